@@ -1,0 +1,58 @@
+# The parameters of every node: one entry per parameter with its type, default,
+# allowed range (or choices) and description. Each node declares exactly these
+# (with a ParameterDescriptor carrying the description and range) and refuses
+# out-of-range values at start with a clear message. Override them as usual:
+#   ros2 run coop_transport planner --ros-args -p scenario:=warehouse -p time_limit:=30.0
+# Units: SI (s, m, rad).
+planner:
+  scenario:
+    type: string
+    default: ''
+    required: true
+    description: Scenario YAML file, or the name of a shipped scenario (e.g. warehouse).
+  time_limit:
+    type: double
+    default: 120.0
+    range: [0.1, 86400.0]
+    description: Wall-time limit of the search, s; reaching it gives status limit.
+  max_iterations:
+    type: integer
+    default: 100000
+    range: [1, 100000000]
+    description: Limit on CONNECTCONFIGS iterations (Algorithm 1); reaching it gives status limit.
+  safety_margin:
+    type: double
+    default: 0.03
+    range: [0.0, 1.0]
+    description: Inflation of every footprint, m, so that cells keep this clearance from walls and obstacles.
+  slice_overlap:
+    type: double
+    default: 0.05
+    range: [0.0, 0.5]
+    description: Widening of each slice interval on each side for the controller, rad or m (paper Table 1 uses 0.05-0.1).
+  min_slice_fraction:
+    type: double
+    default: 0.002
+    range: [0.00001, 0.5]
+    description: Smallest slice width as a fraction of its parameter's domain; refinement stops there (status limit, never a false infeasible).
+  frame_id:
+    type: string
+    default: map
+    description: World frame of the plan and its markers.
+robot:
+  scenario:
+    type: string
+    default: ''
+    required: true
+    description: Scenario YAML file, or the name of a shipped scenario.
+  robot_id:
+    type: integer
+    default: 0
+    range: [0, 1023]
+    description: Index of this robot in the scenario's robots list (node namespace robot_<id>).
+sim:
+  scenario:
+    type: string
+    default: ''
+    required: true
+    description: Scenario YAML file, or the name of a shipped scenario.

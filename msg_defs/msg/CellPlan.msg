@@ -1,0 +1,19 @@
+# The cell plan, published once by the planner on /plan
+# (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1: late subscribers still receive it).
+
+uint8 STATUS_FOUND=0       # a sequence of under-approximation cells connects start and goal
+uint8 STATUS_INFEASIBLE=1  # proved: no path of over-approximation cells exists
+uint8 STATUS_LIMIT=2       # a time, iteration or minimum-slice limit was reached before either proof
+
+std_msgs/Header header     # stamp: time of publication; frame_id: world frame of all positions ("map")
+uint8 status
+string scenario            # scenario name, as in the scenario file
+string reason              # human-readable explanation (why infeasible or limited; empty when found)
+
+uint32[] joint_counts      # per robot, its number of joints N_A - 1 (splits Cell.joints)
+geometry_msgs/Pose2D start # object start pose: x, y in m, theta in rad, world frame
+float64[] start_joints     # start joint values, robot-major like Cell.joints, rad or m
+geometry_msgs/Pose2D goal  # object goal pose: x, y in m, theta in rad, world frame
+
+Cell[] cells               # cells in the order to traverse; empty unless status == STATUS_FOUND
+PlannerStats stats

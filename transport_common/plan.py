@@ -1,0 +1,227 @@
+"""The cell plan: data classes and the JSON format ``cell-plan/1``.
+
+The format is the public contract of ``shared/scenario-format.md`` (README,
+"Plan format"). A plan is a sequence of cells; each cell is the
+under-approximation of a compound slice: every object position in
+``region``, with every orientation in ``theta`` and every joint value in
+``joints``, is a free configuration. Consecutive cells overlap.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import shapely
+from shapely import wkt
+from shapely.geometry import MultiPolygon, Polygon
+
+FORMAT = 'cell-plan/1'
+STATUSES = ('found', 'infeasible', 'limit')
+TWO_PI = 2.0 * math.pi
+
+Interval = tuple[float, float]
+
+
+class PlanError(ValueError):
+    """A plan that does not follow the format; the message is one line."""
+
+
+@dataclass(frozen=True, eq=False)
+class PlanCell:
+    """One cell. ``theta``: object orientation interval, rad, not wrapped;
+    ``joints``: per robot, per joint, its interval (rad or m); ``region``: set
+    of object positions, world frame, m."""
+
+    theta: Interval
+    joints: tuple[tuple[Interval, ...], ...]
+    region: MultiPolygon
+
+    def contains(self, x: float, y: float, theta: float, joints) -> bool:
+        """Whether configuration (x, y, theta, joints) lies in the cell (closed sets)."""
+        if not angle_in_interval(theta, self.theta):
+            return False
+        for qk, box in zip(joints, self.joints):
+            if any(not lo <= v <= hi for v, (lo, hi) in zip(qk, box)):
+                return False
+        return self.region.covers(shapely.Point(x, y))
+
+
+@dataclass(frozen=True)
+class PlanStats:
+    """``seconds``: wall time of the search; ``iterations`` of Algorithm 1;
+    ``slices``: leaf compound slices; ``cells`` in the plan;
+    ``unclassified_volume``: fraction of the joint-space volume neither proved
+    free nor excluded when the search stopped."""
+
+    seconds: float = 0.0
+    iterations: int = 0
+    slices: int = 0
+    cells: int = 0
+    unclassified_volume: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class CellPlan:
+    """A planner result. ``cells`` is empty unless ``status == 'found'``;
+    ``reason`` explains an ``infeasible`` or ``limit`` status."""
+
+    scenario: str
+    status: str
+    stats: PlanStats
+    cells: tuple[PlanCell, ...] = field(default_factory=tuple)
+    reason: str = ''
+
+    def to_json(self) -> dict[str, Any]:
+        out = {
+            'format': FORMAT,
+            'scenario': self.scenario,
+            'status': self.status,
+            'stats': {'seconds': self.stats.seconds, 'iterations': self.stats.iterations,
+                      'slices': self.stats.slices, 'cells': self.stats.cells,
+                      'unclassified_volume': self.stats.unclassified_volume},
+            'cells': [{'theta': list(c.theta),
+                       'joints': [[list(iv) for iv in box] for box in c.joints],
+                       'region': c.region.wkt} for c in self.cells],
+        }
+        if self.reason:
+            out['reason'] = self.reason
+        return out
+
+    def write(self, path: str | Path) -> None:
+        """Write the JSON atomically: a reader never sees a half-written plan."""
+        write_text_atomic(path, json.dumps(self.to_json(), indent=1) + '\n')
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
+    try:
+        with os.fdopen(fd, 'w', encoding='utf-8') as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def angle_in_interval(theta: float, interval: Interval, tol: float = 0.0) -> bool:
+    """Whether angle ``theta`` lies in ``[lo - tol, hi + tol]`` modulo 2 pi."""
+    lo, hi = interval
+    if hi - lo >= TWO_PI:
+        return True
+    return (theta - (lo - tol)) % TWO_PI <= (hi - lo) + 2.0 * tol
+
+
+def lift_angle(theta: float, interval: Interval) -> float:
+    """The representative of ``theta`` modulo 2 pi closest to the interval's middle."""
+    mid = 0.5 * (interval[0] + interval[1])
+    return theta + TWO_PI * round((mid - theta) / TWO_PI)
+
+
+def interval_overlap(a: Interval, b: Interval, periodic: bool = False) -> float:
+    """Length of the overlap of two intervals (modulo 2 pi when ``periodic``)."""
+    if not periodic:
+        return max(0.0, min(a[1], b[1]) - max(a[0], b[0]))
+    shift = TWO_PI * round((0.5 * (a[0] + a[1]) - 0.5 * (b[0] + b[1])) / TWO_PI)
+    return interval_overlap(a, (b[0] + shift, b[1] + shift))
+
+
+# ---------------------------------------------------------------------------
+# Reading
+
+
+def _interval(value: Any, where: str) -> Interval:
+    if (not isinstance(value, list) or len(value) != 2
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+        raise PlanError(f'{where}: expected [lo, hi], got {value!r}')
+    lo, hi = float(value[0]), float(value[1])
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+        raise PlanError(f'{where}: expected finite lo <= hi, got {value!r}')
+    return lo, hi
+
+
+def _region(text: Any, where: str) -> MultiPolygon:
+    try:
+        geom = wkt.loads(text)
+    except Exception:
+        raise PlanError(f'{where}: not a WKT geometry: {str(text)[:60]!r}') from None
+    if isinstance(geom, Polygon):
+        geom = MultiPolygon([geom])
+    if not isinstance(geom, MultiPolygon) or geom.is_empty or not geom.is_valid:
+        raise PlanError(f'{where}: expected a valid, non-empty MULTIPOLYGON')
+    return geom
+
+
+def plan_from_json(data: Any, source: str = '<plan>') -> CellPlan:
+    """Parse a ``cell-plan/1`` JSON object; raises PlanError naming the field."""
+    if not isinstance(data, dict) or data.get('format') != FORMAT:
+        raise PlanError(f'{source}: format: expected {FORMAT!r}')
+    status = data.get('status')
+    if status not in STATUSES:
+        raise PlanError(f'{source}: status: expected one of {STATUSES}, got {status!r}')
+    st = data.get('stats', {})
+    stats = PlanStats(seconds=float(st.get('seconds', 0.0)),
+                      iterations=int(st.get('iterations', 0)),
+                      slices=int(st.get('slices', 0)), cells=int(st.get('cells', 0)),
+                      unclassified_volume=float(st.get('unclassified_volume', 0.0)))
+    cells = []
+    for i, c in enumerate(data.get('cells', [])):
+        where = f'{source}: cells[{i}]'
+        if not isinstance(c, dict):
+            raise PlanError(f'{where}: expected an object')
+        joints = tuple(tuple(_interval(iv, f'{where}.joints[{k}][{j}]')
+                             for j, iv in enumerate(box))
+                       for k, box in enumerate(c.get('joints', [])))
+        cells.append(PlanCell(theta=_interval(c.get('theta'), f'{where}.theta'),
+                              joints=joints, region=_region(c.get('region'), f'{where}.region')))
+    if status != 'found' and cells:
+        raise PlanError(f'{source}: cells: must be empty when status is {status!r}')
+    return CellPlan(scenario=str(data.get('scenario', '')), status=status, stats=stats,
+                    cells=tuple(cells), reason=str(data.get('reason', '')))
+
+
+def read_plan(path: str | Path) -> CellPlan:
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding='utf-8'))
+    except OSError as exc:
+        raise PlanError(f'{path}: cannot read file: {exc.strerror}') from None
+    except json.JSONDecodeError as exc:
+        raise PlanError(f'{path}: invalid JSON at line {exc.lineno}: {exc.msg}') from None
+    return plan_from_json(data, str(path))
+
+
+def plan_problems(plan: CellPlan, joint_counts: tuple[int, ...],
+                  min_overlap: float = 0.0) -> list[str]:
+    """Structural problems of a plan for a scenario with ``joint_counts``
+    (empty: usable). Checks the joint counts, empty regions and that
+    consecutive cells overlap (intervals by more than ``min_overlap``,
+    regions with positive area)."""
+    problems = []
+    if plan.status == 'found' and not plan.cells:
+        problems.append('status is found but the plan has no cells')
+    for i, cell in enumerate(plan.cells):
+        counts = tuple(len(box) for box in cell.joints)
+        if counts != tuple(joint_counts):
+            problems.append(f'cells[{i}]: joint counts {counts} do not match the robots '
+                            f'{tuple(joint_counts)}')
+        if cell.region.is_empty or cell.region.area <= 0.0:
+            problems.append(f'cells[{i}]: empty region')
+    for i, (a, b) in enumerate(zip(plan.cells, plan.cells[1:])):
+        if interval_overlap(a.theta, b.theta, periodic=True) <= min_overlap:
+            problems.append(f'cells[{i}] and cells[{i + 1}]: theta intervals do not overlap')
+        for k, (ba, bb) in enumerate(zip(a.joints, b.joints)):
+            for j, (ia, ib) in enumerate(zip(ba, bb)):
+                if interval_overlap(ia, ib) <= min_overlap:
+                    problems.append(f'cells[{i}] and cells[{i + 1}]: robot_{k} joint {j} '
+                                    'intervals do not overlap')
+        if a.region.intersection(b.region).area <= 0.0:
+            problems.append(f'cells[{i}] and cells[{i + 1}]: regions do not overlap')
+    return problems

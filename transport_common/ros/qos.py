@@ -1,0 +1,28 @@
+"""The QoS profiles of every topic. Publishers and subscribers import these,
+so a mismatch cannot happen silently (see the README's topic table)."""
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+
+#: /plan and /plan_markers: published once, kept for late joiners (latched).
+PLAN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+#: /ready, publisher side: each robot's latest announcement is kept for late joiners.
+READY_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def ready_sub_qos(n_robots: int) -> QoSProfile:
+    """/ready, subscriber side: depth >= the robot count, so one late join
+    receives every robot's latest announcement."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(1, n_robots),
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+#: Object state, joint states, effort commands, grasp wrenches, /safety:
+#: reliable (lock-step mode needs every sample), volatile, only the newest matters.
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)

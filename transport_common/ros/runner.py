@@ -1,0 +1,37 @@
+"""The Jazzy node life cycle shared by every executable: init, build the node,
+spin, and exit 0 on SIGINT/SIGTERM; exit 2 with one logged line for a refused
+parameter or scenario (no traceback)."""
+from __future__ import annotations
+
+from typing import Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from transport_common.parameters import ParameterError
+from transport_common.plan import PlanError
+from transport_common.scenario import ScenarioError
+
+EXIT_OK = 0
+EXIT_INVALID_INPUT = 2
+
+
+def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
+    """Run the node built by ``make_node`` until shutdown; return the exit code."""
+    rclpy.init(args=args)
+    node = None
+    code = EXIT_OK
+    try:
+        node = make_node()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ParameterError, ScenarioError, PlanError) as exc:
+        rclpy.logging.get_logger(name).error(str(exc))
+        code = EXIT_INVALID_INPUT
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,386 @@
+"""The scenario model: loading and validating the scenario format.
+
+The format is the public contract of ``shared/scenario-format.md`` (see the
+README, "Scenario format"). Everything here is SI: metres, radians, kilograms,
+world frame z up, yaw counter-clockwise (REP 103).
+
+Invalid input raises :class:`ScenarioError`, whose one-line message names the
+file, the field (a dotted path such as ``robots[1].arm.joints[0].type``) and
+the offending value. Callers print it and exit with code 2; no traceback.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import shapely
+import yaml
+from shapely.geometry import LinearRing, Polygon
+
+JOINT_TYPES = ('revolute', 'prismatic')
+_MIN_POLYGON_AREA = 1e-9  # m^2; below this a polygon is degenerate
+
+
+class ScenarioError(ValueError):
+    """A scenario file that does not follow the format.
+
+    ``str(error)`` is one line: ``FILE: FIELD: PROBLEM (value: VALUE)``.
+    """
+
+    def __init__(self, source: str, field: str, problem: str, value: Any = None):
+        self.source = source
+        self.field = field
+        self.problem = problem
+        self.value = value
+        text = f'{source}: {field}: {problem}' if field else f'{source}: {problem}'
+        if value is not None:
+            shown = repr(value)
+            if len(shown) > 120:
+                shown = shown[:117] + '...'
+            text += f' (value: {shown})'
+        super().__init__(text)
+
+
+# ---------------------------------------------------------------------------
+# Data classes
+
+
+@dataclass(frozen=True, eq=False)
+class Body:
+    """A rigid planar body: the object or a base.
+
+    ``shape``: (n, 2) polygon vertices in the body frame, m; ``mass`` kg;
+    ``inertia`` kg m^2 about the frame origin (the centre of mass for the
+    object, the centre of rotation for a base).
+    """
+
+    shape: np.ndarray
+    mass: float
+    inertia: float
+
+
+@dataclass(frozen=True, eq=False)
+class Link:
+    """One arm link: ``length`` (m) along its x axis to the next joint (or, for
+    the last link, to the end-effector contact point); ``shape`` in the link
+    frame; ``mass`` kg; ``inertia`` kg m^2 about the link frame origin."""
+
+    length: float
+    shape: np.ndarray
+    mass: float
+    inertia: float
+
+
+@dataclass(frozen=True)
+class Joint:
+    """Joint ``j`` joins link ``j`` to link ``j+1`` at the end of link ``j``.
+
+    ``limits`` are rad (revolute) or m (prismatic)."""
+
+    type: str
+    limits: tuple[float, float]
+
+    @property
+    def revolute(self) -> bool:
+        return self.type == 'revolute'
+
+
+@dataclass(frozen=True, eq=False)
+class Arm:
+    """``mount``: frame of link 1 in the base frame, [x, y, yaw]."""
+
+    mount: tuple[float, float, float]
+    links: tuple[Link, ...]
+    joints: tuple[Joint, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A mobile manipulator. ``grasp``: the end-effector contact frame in the
+    object frame, [x, y, yaw]."""
+
+    grasp: tuple[float, float, float]
+    base: Body
+    arm: Arm
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.arm.joints)
+
+
+@dataclass(frozen=True, eq=False)
+class Workspace:
+    """``boundary``: outer boundary polygon; ``obstacles``: inner static
+    obstacles (may overlap, touch or cross the boundary). World frame, m."""
+
+    boundary: np.ndarray
+    obstacles: tuple[np.ndarray, ...]
+    free: shapely.Geometry  # boundary minus the union of obstacles (closed set)
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """A configuration of the whole system (the format's ``(x, y, theta, q...)``).
+
+    ``x``, ``y``: object centre of mass in the world frame, m; ``theta``: object
+    orientation, rad; ``joints``: per robot, its N_A - 1 joint values."""
+
+    x: float
+    y: float
+    theta: float
+    joints: tuple[tuple[float, ...], ...]
+
+    @property
+    def object_pose(self) -> tuple[float, float, float]:
+        return (self.x, self.y, self.theta)
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """A validated scenario. ``start_object`` and ``goal_object`` are
+    [x, y, theta] of the object frame in the world frame; ``start_joints`` has
+    one tuple of N_A - 1 joint values per robot."""
+
+    name: str
+    source: str
+    workspace: Workspace
+    object: Body
+    robots: tuple[Robot, ...]
+    start_object: tuple[float, float, float]
+    start_joints: tuple[tuple[float, ...], ...]
+    goal_object: tuple[float, float, float]
+
+    @property
+    def joint_counts(self) -> tuple[int, ...]:
+        return tuple(r.n_joints for r in self.robots)
+
+    @property
+    def n_robots(self) -> int:
+        return len(self.robots)
+
+
+# ---------------------------------------------------------------------------
+# Reading with field paths
+
+
+class _Reader:
+    """Typed access to the parsed YAML that reports errors with field paths."""
+
+    def __init__(self, source: str):
+        self.source = source
+
+    def fail(self, field: str, problem: str, value: Any = None):
+        raise ScenarioError(self.source, field, problem, value)
+
+    def mapping(self, node: Any, field: str, required: Sequence[str],
+                optional: Sequence[str] = ()) -> dict:
+        if not isinstance(node, dict):
+            self.fail(field or '(top level)', 'expected a mapping', node)
+        for key in node:
+            if key not in required and key not in optional:
+                self.fail(_join(field, str(key)), 'unknown field (allowed: '
+                          + ', '.join(list(required) + list(optional)) + ')')
+        for key in required:
+            if key not in node:
+                self.fail(_join(field, key), 'missing required field')
+        return node
+
+    def sequence(self, node: Any, field: str, min_len: int = 0) -> list:
+        if not isinstance(node, list):
+            self.fail(field, 'expected a list', node)
+        if len(node) < min_len:
+            self.fail(field, f'expected at least {min_len} entries, got {len(node)}', node)
+        return node
+
+    def number(self, node: Any, field: str, positive: bool = False,
+               non_negative: bool = False) -> float:
+        if isinstance(node, bool) or not isinstance(node, (int, float)):
+            self.fail(field, 'expected a number', node)
+        value = float(node)
+        if not math.isfinite(value):
+            self.fail(field, 'must be a finite number', node)
+        if positive and value <= 0.0:
+            self.fail(field, 'must be positive', node)
+        if non_negative and value < 0.0:
+            self.fail(field, 'must not be negative', node)
+        return value
+
+    def vector(self, node: Any, field: str, length: int) -> tuple[float, ...]:
+        items = self.sequence(node, field)
+        if len(items) != length:
+            self.fail(field, f'expected {length} numbers, got {len(items)}', node)
+        return tuple(self.number(v, f'{field}[{i}]') for i, v in enumerate(items))
+
+    def polygon(self, node: Any, field: str) -> np.ndarray:
+        items = self.sequence(node, field, min_len=3)
+        pts = np.array([self.vector(v, f'{field}[{i}]', 2) for i, v in enumerate(items)])
+        if np.allclose(pts[0], pts[-1]):
+            self.fail(field, 'polygon is closed: the first vertex must not be repeated at the end',
+                      node)
+        steps = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1)
+        if np.any(steps < 1e-12):
+            self.fail(field, 'degenerate polygon: two consecutive vertices coincide', node)
+        if np.linalg.matrix_rank(pts - pts.mean(axis=0), tol=1e-9) < 2:
+            self.fail(field, 'degenerate polygon: all vertices on one line', node)
+        ring = LinearRing(pts)
+        if not ring.is_simple:
+            self.fail(field, 'self-intersecting polygon', node)
+        if Polygon(pts).area < _MIN_POLYGON_AREA:
+            self.fail(field, 'degenerate polygon: zero area', node)
+        return pts
+
+
+def _join(field: str, key: str) -> str:
+    return f'{field}.{key}' if field else key
+
+
+# ---------------------------------------------------------------------------
+# Loading
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load, validate and return the scenario in ``path``.
+
+    Raises :class:`ScenarioError` for any problem, including an unreadable
+    file or invalid YAML."""
+    path = Path(path)
+    source = str(path)
+    try:
+        text = path.read_text(encoding='utf-8')
+    except OSError as exc:
+        raise ScenarioError(source, '', f'cannot read file: {exc.strerror}') from None
+    except UnicodeDecodeError:
+        raise ScenarioError(source, '', 'file is not UTF-8 text') from None
+    return parse_scenario(text, source)
+
+
+def parse_scenario(text: str, source: str = '<string>') -> Scenario:
+    """Parse and validate scenario YAML ``text`` (``source`` names it in errors)."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
+        problem = getattr(exc, 'problem', None) or 'syntax error'
+        raise ScenarioError(source, '', f'invalid YAML{where}: {problem}') from None
+    return scenario_from_dict(data, source)
+
+
+def scenario_from_dict(data: Any, source: str = '<dict>') -> Scenario:
+    """Validate already-parsed scenario data (a dict as YAML gives it)."""
+    rd = _Reader(source)
+    top = rd.mapping(data, '', ['name', 'workspace', 'object', 'robots', 'start', 'goal'])
+    name = top['name']
+    if not isinstance(name, str) or not name.strip():
+        rd.fail('name', 'expected a non-empty string', name)
+
+    workspace = _read_workspace(rd, top['workspace'])
+    obj = _read_body(rd, top['object'], 'object', shape_key='shape')
+    robots_node = rd.sequence(top['robots'], 'robots')
+    if len(robots_node) < 2:
+        rd.fail('robots', f'at least 2 robots are required, got {len(robots_node)}')
+    robots = tuple(_read_robot(rd, r, f'robots[{i}]') for i, r in enumerate(robots_node))
+
+    start = rd.mapping(top['start'], 'start', ['object', 'joints'])
+    start_object = rd.vector(start['object'], 'start.object', 3)
+    joints_node = rd.sequence(start['joints'], 'start.joints')
+    if len(joints_node) != len(robots):
+        rd.fail('start.joints', f'expected one list per robot ({len(robots)}), '
+                f'got {len(joints_node)}', joints_node)
+    start_joints = []
+    for k, (robot, qk) in enumerate(zip(robots, joints_node)):
+        field = f'start.joints[{k}]'
+        if not isinstance(qk, list) or len(qk) != robot.n_joints:
+            got = f'{len(qk)} values' if isinstance(qk, list) else 'no list'
+            rd.fail(field, f'robot_{k} has {robot.n_joints} joints, got {got}', qk)
+        values = rd.vector(qk, field, robot.n_joints)
+        for j, (v, joint) in enumerate(zip(values, robot.arm.joints)):
+            lo, hi = joint.limits
+            if not lo <= v <= hi:
+                rd.fail(f'{field}[{j}]', f'outside the joint limits [{lo}, {hi}] of '
+                        f'robots[{k}].arm.joints[{j}]', v)
+        start_joints.append(values)
+
+    goal = rd.mapping(top['goal'], 'goal', ['object'])
+    goal_object = rd.vector(goal['object'], 'goal.object', 3)
+
+    scenario = Scenario(name=name, source=source, workspace=workspace, object=obj,
+                        robots=robots, start_object=start_object,
+                        start_joints=tuple(start_joints), goal_object=goal_object)
+    _check_start_and_goal(rd, scenario)
+    return scenario
+
+
+def _read_workspace(rd: _Reader, node: Any) -> Workspace:
+    ws = rd.mapping(node, 'workspace', ['boundary'], ['obstacles'])
+    boundary = rd.polygon(ws['boundary'], 'workspace.boundary')
+    obstacles_node = ws.get('obstacles') or []
+    rd.sequence(obstacles_node, 'workspace.obstacles')
+    obstacles = tuple(rd.polygon(o, f'workspace.obstacles[{i}]')
+                      for i, o in enumerate(obstacles_node))
+    free = Polygon(boundary)
+    if obstacles:
+        free = free.difference(shapely.union_all([Polygon(o) for o in obstacles]))
+    if free.is_empty or free.area < _MIN_POLYGON_AREA:
+        rd.fail('workspace', 'the obstacles cover the whole boundary: no free workspace')
+    return Workspace(boundary=boundary, obstacles=obstacles, free=free)
+
+
+def _read_body(rd: _Reader, node: Any, field: str, shape_key: str) -> Body:
+    body = rd.mapping(node, field, [shape_key, 'mass', 'inertia'])
+    return Body(shape=rd.polygon(body[shape_key], f'{field}.{shape_key}'),
+                mass=rd.number(body['mass'], f'{field}.mass', positive=True),
+                inertia=rd.number(body['inertia'], f'{field}.inertia', positive=True))
+
+
+def _read_robot(rd: _Reader, node: Any, field: str) -> Robot:
+    robot = rd.mapping(node, field, ['grasp', 'base', 'arm'])
+    grasp = rd.vector(robot['grasp'], f'{field}.grasp', 3)
+    base = _read_body(rd, robot['base'], f'{field}.base', shape_key='shape')
+    arm_node = rd.mapping(robot['arm'], f'{field}.arm', ['mount', 'links', 'joints'])
+    mount = rd.vector(arm_node['mount'], f'{field}.arm.mount', 3)
+    links_node = rd.sequence(arm_node['links'], f'{field}.arm.links')
+    if len(links_node) < 2:
+        rd.fail(f'{field}.arm.links', f'an arm needs at least 2 links, got {len(links_node)}')
+    links = []
+    for i, ln in enumerate(links_node):
+        lf = f'{field}.arm.links[{i}]'
+        link = rd.mapping(ln, lf, ['length', 'shape', 'mass', 'inertia'])
+        links.append(Link(length=rd.number(link['length'], f'{lf}.length', non_negative=True),
+                          shape=rd.polygon(link['shape'], f'{lf}.shape'),
+                          mass=rd.number(link['mass'], f'{lf}.mass', positive=True),
+                          inertia=rd.number(link['inertia'], f'{lf}.inertia', positive=True)))
+    joints_node = rd.sequence(arm_node['joints'], f'{field}.arm.joints')
+    if len(joints_node) != len(links) - 1:
+        rd.fail(f'{field}.arm.joints', f'{len(links)} links need {len(links) - 1} joints, '
+                f'got {len(joints_node)}')
+    joints = []
+    for i, jn in enumerate(joints_node):
+        jf = f'{field}.arm.joints[{i}]'
+        joint = rd.mapping(jn, jf, ['type', 'limits'])
+        if joint['type'] not in JOINT_TYPES:
+            rd.fail(f'{jf}.type', 'unknown joint type (expected revolute or prismatic)',
+                    joint['type'])
+        lo, hi = rd.vector(joint['limits'], f'{jf}.limits', 2)
+        if not lo < hi:
+            rd.fail(f'{jf}.limits', 'expected [lower, upper] with lower < upper', [lo, hi])
+        joints.append(Joint(type=joint['type'], limits=(lo, hi)))
+    return Robot(grasp=grasp, base=base,
+                 arm=Arm(mount=mount, links=tuple(links), joints=tuple(joints)))
+
+
+def _check_start_and_goal(rd: _Reader, scenario: Scenario) -> None:
+    # Imported here: footprint depends on this module's data classes.
+    from transport_common.footprint import configuration_problems, object_pose_problems
+    start = Configuration(*scenario.start_object, joints=scenario.start_joints)
+    problems = configuration_problems(scenario, start)
+    if problems:
+        rd.fail('start', 'start configuration is not free: ' + problems[0],
+                list(scenario.start_object))
+    problems = object_pose_problems(scenario, scenario.goal_object)
+    if problems:
+        rd.fail('goal.object', 'goal pose is not free: ' + problems[0],
+                list(scenario.goal_object))

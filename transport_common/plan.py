@@ -94,16 +94,18 @@ class CellPlan:
 
     def write(self, path: str | Path) -> None:
         """Write the JSON atomically: a reader never sees a half-written plan."""
-        write_text_atomic(path, json.dumps(self.to_json(), indent=1) + '\n')
+        write_atomic(path, json.dumps(self.to_json(), indent=1) + '\n')
 
 
-def write_text_atomic(path: str | Path, text: str) -> None:
+def write_atomic(path: str | Path, data: str | bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename, so
+    that a reader never sees a half-written file and a failure leaves none."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
     try:
-        with os.fdopen(fd, 'w', encoding='utf-8') as fh:
-            fh.write(text)
+        with os.fdopen(fd, 'wb') as fh:
+            fh.write(data.encode('utf-8') if isinstance(data, str) else data)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -3,16 +3,18 @@
 # with a 2-link arm and one revolute joint each, and a rectangular object, but not
 # the map or the geometry. The geometry follows method-spec section 7 (object
 # 1.2 x 0.3 m grasped at its short ends, links 0.05 m and 0.35 m, bases 0.4 x 0.4 m,
-# joints within +-1.8 rad); the map is a 7 x 9.6 m warehouse with shelf blocks, a
-# narrow aisle on the left, a wide cross aisle at the top and a corner at the top
-# left where the system must turn and reconfigure. Units: m, rad, kg (REP 103).
+# joints within +-1.8 rad); the map is a 7 x 9.6 m warehouse with shelf blocks:
+# a 1.8 m aisle on the left, a 1.8 m cross aisle at the top and a 1.7 m bay on the
+# right, so the 2.8 m long team must turn two tight corners (the object turning by
+# about pi) and fold its arms to do so. Units: m, rad, kg (REP 103).
 name: warehouse
 workspace:
   boundary: [[0, 0], [7, 0], [7, 9.6], [0, 9.6]]
   obstacles:
-    - [[2.4, 1.0], [4.4, 1.0], [4.4, 6.2], [2.4, 6.2]]   # central shelf block
-    - [[5.6, 0.0], [7.0, 0.0], [7.0, 6.0], [5.6, 6.0]]   # shelves against the right wall
-    - [[0.0, 0.0], [2.4, 0.0], [2.4, 0.3], [0.0, 0.3]]   # loading dock kerb
+    - [[1.8, 0.0], [4.2, 0.0], [4.2, 6.6], [1.8, 6.6]]   # central shelf block
+    - [[0.0, 8.4], [4.2, 8.4], [4.2, 9.6], [0.0, 9.6]]   # shelves along the top wall
+    - [[5.9, 0.0], [7.0, 0.0], [7.0, 9.6], [5.9, 9.6]]   # shelves along the right wall
+    - [[0.0, 0.0], [1.8, 0.0], [1.8, 0.3], [0.0, 0.3]]   # loading dock kerb
 object:
   shape: [[-0.6, -0.15], [0.6, -0.15], [0.6, 0.15], [-0.6, 0.15]]
   mass: 1.0

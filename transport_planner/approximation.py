@@ -1,0 +1,356 @@
+"""Conservative over- and under-approximations of the footprint over a slice.
+
+For a compound slice S (a box of object orientations theta and joint values q)
+the paper needs (Eq. 6)
+
+* the over-approximation  N̄(S) ⊇ ∪_{q∈S} N(q)   (every footprint of S inside it), and
+* the under-approximation N̲(S) ⊆ ∩_{q∈S} N(q)   (inside every footprint of S).
+
+Both must hold exactly, or the planner's guarantees are false. We work per
+*part*: a convex piece of one component (the object, a base, a link;
+non-convex shapes are triangulated). A part's pose relative to the object
+depends only on the joints between it and the object (the virtual robot is a
+tree rooted at the object, paper Fig. 3), and theta rotates everything about
+the object's origin.
+
+How each is computed, and why it is conservative
+------------------------------------------------
+Sample every relevant parameter m on a regular grid of its interval with
+spacing Δ_m (end points included), so that any configuration q of the slice
+has a sample s with |q_m - s_m| <= Δ_m / 2 in every coordinate. Move from s to
+q one parameter at a time (all intermediate configurations stay in the box).
+Changing a revolute parameter by δ rotates the part about that joint's pivot,
+moving each of its points along a chord no longer than r·|δ|, where r bounds
+the distance of the part's points from the pivot over the whole slice (a sum
+of link lengths along the chain plus the part's radius, by the triangle
+inequality). A prismatic joint moves points by exactly |δ|. Summing along the
+chain, every point of the part at q lies within
+
+    β = Σ_m r_m Δ_m / 2   (revolute and theta)  +  Σ_m Δ_m / 2   (prismatic)
+
+of the same point at s.
+
+* Over: N_part(q) ⊆ N_part(s) ⊕ disk(β) ⊆ conv(∪_s N_part(s)) ⊕ disk(β). The
+  convex hull of the sampled vertices is exact for the union's hull, and the
+  dilation uses mitre joins, whose offset polygon contains the round one.
+* Under: if x lies in N_part(s) ⊖ disk(β) (its β-ball inside the part at s),
+  then x ∈ N_part(q): follow the pre-image y_t of x along the motion from s to
+  q; while y_t stays in the part it is within β of x, hence inside the β-ball,
+  hence strictly inside the part, so it can never leave it. So
+  ∩_s (N_part(s) ⊖ β) ⊆ ∩_q N_part(q). For a convex part the erosion is the
+  exact inward offset of its edges (half-plane clipping, below).
+* The union over parts of the over-approximations is the over-approximation
+  of the footprint; the union of the parts' under-approximations is inside
+  the intersection (a valid, slightly smaller under-approximation).
+
+The safety margin inflates both (mitre, i.e. outward, for the over; round
+with inscribed arcs, i.e. inward, for the under), so that the planner plans
+for the system grown by the margin.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from scipy.spatial import ConvexHull, QhullError
+from shapely.geometry import Polygon
+
+from transport_common.footprint import components
+from transport_common.kinematics import robot_frames, se2
+from transport_common.scenario import Scenario
+
+# Samples per parameter are chosen so that β stays below this (m), within the
+# caps below; a finer grid only tightens the over-approximation.
+OVER_BETA_TARGET = 0.004
+OVER_MAX_SAMPLES = 6000
+UNDER_MAX_PER_PARAM = 9
+
+
+@dataclass(frozen=True, eq=False)
+class Part:
+    """A convex piece of a component.
+
+    ``params``: indices into the configuration vector (0 = theta, then the
+    joints robot-major) that move the part relative to the object, and for
+    each the bound ``radii`` on the distance of the part's points from that
+    parameter's pivot (m; 0 with ``prismatic`` true means a translation)."""
+
+    name: str
+    component: int
+    robot: int | None
+    link: int | None
+    vertices: np.ndarray       # (k, 2), counter-clockwise, in the component frame
+    joint_params: tuple[int, ...]  # joint parameters on the chain (global indices)
+    radius_theta: float        # bound on |point| about the object origin
+    joint_radii: tuple[float, ...]
+    joint_prismatic: tuple[bool, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class VirtualRobot:
+    """The system as the planner sees it: its parts and its parameter domains."""
+
+    scenario: Scenario
+    parts: tuple[Part, ...]
+    joint_offsets: tuple[int, ...]   # global index of each robot's first joint
+    lower: np.ndarray                # domain lower bounds: theta 0, joint limits
+    upper: np.ndarray                # domain upper bounds: theta 2 pi, joint limits
+
+    @property
+    def n_params(self) -> int:
+        return len(self.lower)
+
+    @property
+    def widths(self) -> np.ndarray:
+        return self.upper - self.lower
+
+
+def _convex_pieces(vertices: np.ndarray) -> list[np.ndarray]:
+    poly = Polygon(vertices)
+    poly = shapely.geometry.polygon.orient(poly, 1.0)
+    if math.isclose(poly.area, poly.convex_hull.area, rel_tol=1e-12, abs_tol=1e-15):
+        return [np.asarray(poly.exterior.coords)[:-1]]
+    pieces = []
+    for tri in shapely.constrained_delaunay_triangles(poly).geoms:
+        tri = shapely.geometry.polygon.orient(tri, 1.0)
+        pieces.append(np.asarray(tri.exterior.coords)[:-1])
+    return pieces
+
+
+def build_virtual_robot(scenario: Scenario) -> VirtualRobot:
+    """The parts of the system with their chains and radius bounds."""
+    offsets, n = [], 1
+    for robot in scenario.robots:
+        offsets.append(n)
+        n += robot.n_joints
+    lower = [0.0] + [j.limits[0] for r in scenario.robots for j in r.arm.joints]
+    upper = [2.0 * math.pi] + [j.limits[1] for r in scenario.robots for j in r.arm.joints]
+
+    parts = []
+    for ci, comp in enumerate(components(scenario)):
+        for vertices in _convex_pieces(comp.shape):
+            radius = float(np.max(np.linalg.norm(vertices, axis=1)))
+            if comp.robot is None:
+                parts.append(Part(comp.name, ci, None, None, vertices, (), radius, (), ()))
+                continue
+            robot = scenario.robots[comp.robot]
+            n_links = len(robot.arm.links)
+            first_link = 0 if comp.link is None else comp.link
+            # Joints between the part and the object: first_link .. n_links - 2.
+            chain = tuple(range(first_link, n_links - 1))
+            # Distance from the origin of link m+1 (pivot of joint m) to the part's
+            # frame origin, by the triangle inequality along the chain.
+            seg = []
+            for m in range(n_links - 1):
+                joint = robot.arm.joints[m]
+                ext = max(abs(joint.limits[0]), abs(joint.limits[1])) if not joint.revolute else 0.0
+                seg.append(robot.arm.links[m].length + ext)
+            to_frame = 0.0 if comp.link is not None else math.hypot(*robot.arm.mount[:2])
+            radii = []
+            for m in chain:
+                # Pivot m -> link m origin -> ... -> link first_link origin (-> base origin).
+                radii.append(sum(seg[first_link:m + 1]) + to_frame + radius)
+            grasp_reach = math.hypot(*robot.grasp[:2]) + robot.arm.links[-1].length
+            radius_theta = grasp_reach + sum(seg[first_link:]) + to_frame + radius
+            parts.append(Part(
+                comp.name, ci, comp.robot, comp.link, vertices,
+                tuple(offsets[comp.robot] + m for m in chain), radius_theta, tuple(radii),
+                tuple(not robot.arm.joints[m].revolute for m in chain)))
+    return VirtualRobot(scenario, tuple(parts), tuple(offsets), np.array(lower),
+                        np.array(upper))
+
+
+# ---------------------------------------------------------------------------
+# Sampling
+
+
+def _grid(lo: float, hi: float, n: int) -> tuple[np.ndarray, float]:
+    """n samples of [lo, hi] (end points included) and the half spacing."""
+    if hi - lo <= 0.0 or n <= 1:
+        return np.array([0.5 * (lo + hi)]), 0.5 * (hi - lo)
+    return np.linspace(lo, hi, n), 0.5 * (hi - lo) / (n - 1)
+
+
+def _sample_counts(widths: list[float], radii: list[float], prismatic: list[bool],
+                   beta_target: float, max_total: int, max_each: int) -> list[int]:
+    """Samples per parameter so that Σ r_m Δ_m / 2 stays near ``beta_target``."""
+    k = max(1, len(widths))
+    counts = []
+    for w, r, p in zip(widths, radii, prismatic):
+        scale = 1.0 if p else r
+        need = scale * w / (2.0 * beta_target / k) + 1.0 if w > 0 else 1.0
+        counts.append(int(min(max_each, max(2 if w > 0 else 1, math.ceil(need)))))
+    while math.prod(counts) > max_total:
+        i = int(np.argmax(counts))
+        counts[i] = max(2, int(counts[i] * 0.8))
+        if all(c <= 2 for c in counts):
+            break
+    return counts
+
+
+def _placed_vertices(vr: VirtualRobot, part: Part, q_samples: np.ndarray) -> np.ndarray:
+    """Part vertices in the object frame (theta = 0) for joint samples of its
+    robot (n, N_A - 1): (n, k, 2)."""
+    if part.robot is None:
+        return part.vertices[None, :, :]
+    robot = vr.scenario.robots[part.robot]
+    frames = robot_frames(robot, se2(0.0, 0.0, 0.0), q_samples)
+    T = frames.base if part.link is None else frames.links[part.link]
+    return np.einsum('nij,kj->nki', T[:, :2, :2], part.vertices) + T[:, None, :2, 2]
+
+
+@dataclass(frozen=True)
+class PartSamples:
+    """Vertices of a part over a sample grid of a slice: (n_theta, n_q, k, 2),
+    world orientation applied, object at the origin; ``beta`` is the bound on
+    the distance of any configuration's points from the nearest sample's."""
+
+    vertices: np.ndarray
+    beta: float
+
+
+def sample_part(vr: VirtualRobot, part: Part, lo: np.ndarray, hi: np.ndarray,
+                beta_target: float, max_total: int, max_each: int,
+                with_theta: bool = True) -> PartSamples:
+    """Sample ``part`` over the box [lo, hi] (global parameter vectors).
+
+    With ``with_theta`` false the object frame is used (theta fixed at 0), as
+    for self-collision, which theta cannot change."""
+    widths = [hi[m] - lo[m] for m in part.joint_params]
+    radii = list(part.joint_radii)
+    prism = list(part.joint_prismatic)
+    if with_theta:
+        widths = [hi[0] - lo[0]] + widths
+        radii = [part.radius_theta] + radii
+        prism = [False] + prism
+    counts = _sample_counts(widths, radii, prism, beta_target, max_total, max_each)
+    grids, beta = [], 0.0
+    for (w, r, p, n), m in zip(zip(widths, radii, prism, counts),
+                               ([0] if with_theta else []) + list(part.joint_params)):
+        g, half = _grid(lo[m], hi[m], n)
+        grids.append(g)
+        beta += (1.0 if p else r) * half
+    theta_grid = grids.pop(0) if with_theta else np.array([0.0])
+    if part.robot is None:
+        q_samples = np.zeros((1, 0))
+    else:
+        robot = vr.scenario.robots[part.robot]
+        off = vr.joint_offsets[part.robot]
+        # Joints off the part's chain do not move it: hold them at their middle.
+        base_q = np.array([0.5 * (lo[off + j] + hi[off + j]) for j in range(robot.n_joints)])
+        mesh = np.meshgrid(*grids, indexing='ij') if grids else []
+        n_q = mesh[0].size if grids else 1
+        q_samples = np.tile(base_q, (n_q, 1))
+        for g, m in zip(mesh, part.joint_params):
+            q_samples[:, m - off] = g.ravel()
+    verts = _placed_vertices(vr, part, q_samples)            # (n_q, k, 2)
+    c, s = np.cos(theta_grid), np.sin(theta_grid)
+    R = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (n_t, 2, 2)
+    rotated = np.einsum('tij,nkj->tnki', R, verts)
+    return PartSamples(vertices=rotated, beta=beta)
+
+
+# ---------------------------------------------------------------------------
+# The two approximations of one part
+
+
+def _mitre_grow(poly: Polygon, distance: float) -> Polygon:
+    """Outward offset containing the round dilation (for over-approximations)."""
+    if distance <= 0.0:
+        return poly
+    return poly.buffer(distance, join_style='mitre', mitre_limit=10.0)
+
+
+def _round_grow_inside(poly: Polygon, distance: float) -> Polygon:
+    """Dilation contained in the round one (inscribed arcs; for under-approximations)."""
+    if distance <= 0.0 or poly.is_empty:
+        return poly
+    return poly.buffer(distance, quad_segs=8, join_style='round')
+
+
+def convex_hull(points: np.ndarray) -> Polygon:
+    """Convex hull of a point cloud (qhull), as a counter-clockwise polygon."""
+    try:
+        hull = ConvexHull(points)
+    except QhullError:  # degenerate (all points on a line): fall back to GEOS
+        return shapely.convex_hull(shapely.multipoints(points)).buffer(1e-9)
+    return Polygon(points[hull.vertices])
+
+
+def over_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
+              with_theta: bool = True) -> Polygon:
+    """Convex polygon containing the part's footprint at every configuration
+    of the box (object at the origin), grown by ``margin``."""
+    smp = sample_part(vr, part, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096, with_theta)
+    hull = convex_hull(smp.vertices.reshape(-1, 2))
+    return _mitre_grow(hull, smp.beta + margin)
+
+
+def over_part_union(vr: VirtualRobot, part: Part, lo, hi, with_theta: bool = False) -> Polygon:
+    """Like :func:`over_part` but the union of the sampled footprints instead
+    of their convex hull: tighter where the sweep is not convex (a base turning
+    about its arm's joint), used for self-collision. The union's mitre offset
+    by β contains every footprint of the box."""
+    smp = sample_part(vr, part, lo, hi, OVER_BETA_TARGET, 512, 256, with_theta)
+    polys = shapely.polygons(smp.vertices.reshape(-1, *smp.vertices.shape[-2:]))
+    return _mitre_grow(shapely.union_all(polys), smp.beta)
+
+
+def clip_convex(poly: np.ndarray, normals: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Intersect convex polygon ``poly`` (k, 2) with half-planes n·x <= c."""
+    for n, c in zip(normals, offsets):
+        if len(poly) == 0:
+            break
+        d = poly @ n - c
+        inside = d <= 0.0
+        if inside.all():
+            continue
+        if not inside.any():
+            return np.zeros((0, 2))
+        out = []
+        k = len(poly)
+        for i in range(k):
+            a, b = poly[i], poly[(i + 1) % k]
+            da, db = d[i], d[(i + 1) % k]
+            if da <= 0.0:
+                out.append(a)
+            if (da <= 0.0) != (db <= 0.0):
+                t = da / (da - db)
+                out.append(a + t * (b - a))
+        poly = np.array(out) if out else np.zeros((0, 2))
+    return poly
+
+
+def _halfplanes(vertices: np.ndarray, inset: float) -> tuple[np.ndarray, np.ndarray]:
+    """Half-planes n·x <= c of a counter-clockwise convex polygon moved inward by ``inset``."""
+    a = vertices
+    b = np.roll(vertices, -1, axis=0)
+    e = b - a
+    length = np.linalg.norm(e, axis=1)
+    keep = length > 1e-15
+    n = np.stack([e[:, 1], -e[:, 0]], axis=1)[keep] / length[keep, None]  # outward normals
+    c = np.einsum('ij,ij->i', n, a[keep]) - inset
+    return n, c
+
+
+def under_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
+               with_theta: bool = True) -> Polygon | None:
+    """Convex polygon inside the part's footprint at every configuration of
+    the box, grown (inward-safely) by ``margin``; None when empty."""
+    smp = sample_part(vr, part, lo, hi, 1e-3, UNDER_MAX_PER_PARAM ** 3, UNDER_MAX_PER_PARAM,
+                      with_theta)
+    samples = smp.vertices.reshape(-1, *smp.vertices.shape[-2:])  # (n, k, 2)
+    normals, offsets = [], []
+    for v in samples:
+        n, c = _halfplanes(v, smp.beta)
+        normals.append(n)
+        offsets.append(c)
+    poly = clip_convex(samples[0], np.concatenate(normals), np.concatenate(offsets))
+    if len(poly) < 3:
+        return None
+    out = Polygon(poly)
+    if out.area <= 1e-12:
+        return None
+    return _round_grow_inside(out, margin)

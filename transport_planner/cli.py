@@ -1,0 +1,108 @@
+"""``./transport plan SCENARIO.yaml --out PLAN.json [--figure PLAN.png] [--time-limit S]``
+
+Plans a scenario with the complete cell-decomposition planner and writes the
+plan (format cell-plan/1). Exit codes: 0 found, 3 infeasible (proved),
+4 limit (time, iteration or minimum slice size), 2 invalid input (nothing
+written). Progress goes to stderr, a summary to stdout.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from transport_common.parameters import ParameterError, defaults, load_schema
+from transport_common.plan import CellPlan
+from transport_common.resources import share_dir
+from transport_common.scenario import ScenarioError, load_scenario
+from transport_planner.decomposition import PlannerConfig, plan_scenario
+
+EXIT_CODES = {'found': 0, 'infeasible': 3, 'limit': 4}
+EXIT_INVALID_INPUT = 2
+
+# command-line flag -> planner parameter (config/parameters.yaml, node "planner")
+FLAGS = {'time_limit': '--time-limit', 'max_iterations': '--max-iterations',
+         'safety_margin': '--safety-margin', 'slice_overlap': '--slice-overlap',
+         'min_slice_fraction': '--min-slice-fraction'}
+
+
+def planner_config(values: dict) -> PlannerConfig:
+    """The planner configuration from checked parameter values."""
+    return PlannerConfig(**{k: values[k] for k in FLAGS})
+
+
+def plan_summary(plan: CellPlan) -> str:
+    s = plan.stats
+    lines = [f'status: {plan.status}',
+             f'cells: {len(plan.cells)}  slices: {s.slices}  iterations: {s.iterations}  '
+             f'seconds: {s.seconds:.2f}  unclassified volume: {s.unclassified_volume:.4f}']
+    if plan.reason:
+        lines.append(f'reason: {plan.reason}')
+    for i, c in enumerate(plan.cells):
+        joints = '  '.join(f'[{lo:.3f}, {hi:.3f}]' for box in c.joints for lo, hi in box)
+        lines.append(f'  {i + 1:3d}  theta [{c.theta[0]:.3f}, {c.theta[1]:.3f}]  q {joints}  '
+                     f'region {c.region.area:.2f} m^2')
+    return '\n'.join(lines)
+
+
+class Progress:
+    """Progress on stderr about once a second: iterations, slices, cells, and
+    the volume not yet classified."""
+
+    def __init__(self, quiet: bool):
+        self.quiet = quiet
+        self.last = -1.0
+
+    def __call__(self, iteration, dec, elapsed) -> None:
+        if self.quiet or elapsed - self.last < 1.0:
+            return
+        self.last = elapsed
+        print(f'plan: {elapsed:6.1f} s  iteration {iteration}  slices {len(dec.leaves)}  '
+              f'cells {dec.n_cells()}  unclassified {dec.unclassified_volume():.4f}',
+              file=sys.stderr, flush=True)
+
+
+def main(argv=None) -> int:
+    specs = {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml',
+                                            'planner')}
+    parser = argparse.ArgumentParser(prog='./transport plan', description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('scenario', help='scenario YAML file')
+    parser.add_argument('--out', required=True, help='plan JSON to write')
+    parser.add_argument('--figure', help='PNG picture of the plan to write')
+    parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
+    kinds = {'double': float, 'integer': int}
+    for name, flag in FLAGS.items():
+        spec = specs[name]
+        parser.add_argument(flag, dest=name, type=kinds[spec.type], default=spec.default,
+                            help=f'{spec.description} (default {spec.default})')
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse has printed its message
+        return EXIT_INVALID_INPUT if exc.code else 0
+    try:
+        values = defaults(tuple(specs.values()))
+        values.update({k: specs[k].check(getattr(args, k)) for k in FLAGS})
+        scenario = load_scenario(args.scenario)
+    except (ScenarioError, ParameterError) as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return EXIT_INVALID_INPUT
+
+    t0 = time.monotonic()
+    print(f'plan: {scenario.name}: {scenario.n_robots} robots, joints '
+          f'{list(scenario.joint_counts)}, time limit {values["time_limit"]} s',
+          file=sys.stderr, flush=True)
+    plan, _, _, blocked = plan_scenario(scenario, planner_config(values),
+                                        Progress(args.quiet))
+    plan.write(args.out)
+    if args.figure:
+        from transport_planner.figure import draw_plan
+        draw_plan(scenario, plan, args.figure, blocked)
+    print(f'plan: {plan.status} after {time.monotonic() - t0:.1f} s; wrote {args.out}'
+          + (f' and {args.figure}' if args.figure else ''), file=sys.stderr)
+    print(plan_summary(plan))
+    return EXIT_CODES[plan.status]
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,629 @@
+"""The complete planner: adaptive cell decomposition of the configuration space
+(paper Section 4.1, Algorithm 1 CONNECTCONFIGS and Algorithm 2 REFINE).
+
+Slices. A *simple slice* is an interval of one parameter: the object
+orientation theta (an angle on the circle) or one joint. A *compound slice* is
+one simple slice per parameter, a box. The cover is a kd-tree of boxes
+(method-spec §8.10): each refinement bisects one leaf along its longest simple
+slice, lengths normalised by their domain (so radians and metres compare).
+Theta slices are sub-intervals of [0, 2 pi]; adjacency compares them modulo
+2 pi, so slices wrap around correctly.
+
+Overlap. Each leaf's geometry is computed for its *augmented* box: every
+interval widened by ``slice_overlap`` on each side (joints clipped to their
+limits), as in the paper's Table 1. Neighbouring leaves then share proper
+intervals, which the controller needs (method-spec §2.7).
+
+Cells. For a leaf S: the under cells are the connected components of
+W̲_S = W ⊖ N̄(S) (safe for every configuration of S) and the over cells those of
+W̄_S = W ⊖ N̲(S) (every free configuration of S lies in one). Self-collision
+(method-spec §8.13): a leaf whose over-approximated parts are pairwise
+disjoint is *admissible*; one where some pair's under-approximations overlap
+is *excluded* (no cell at all); otherwise it is *obscure*: over cells only,
+so it must be refined before it can carry a plan.
+
+Statements (paper Section 4.1): a chain of adjacent under cells from start to
+goal is a solution; none of over cells proves infeasibility (the over cells
+cover the free configuration space and a free path crossing between leaves
+does so in both closed boxes, whose over regions then intersect); otherwise
+refine along the chain of over cells (Algorithm 2) and repeat.
+"""
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Point, Polygon
+
+from transport_common.footprint import collision_pairs
+from transport_common.plan import TWO_PI, CellPlan, PlanCell, PlanStats
+from transport_common.scenario import Scenario
+from transport_planner.approximation import (VirtualRobot, build_virtual_robot, over_part,
+                                             over_part_union, under_part)
+from transport_planner.freespace import boundary_edges, erode_by_convex, polygons_of
+
+ADMISSIBLE, OBSCURE, EXCLUDED = 'admissible', 'obscure', 'excluded'
+UNDER, OVER = 'under', 'over'
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Planner parameters (units: s, m, rad; see config/parameters.yaml)."""
+
+    time_limit: float = 120.0
+    max_iterations: int = 100000
+    safety_margin: float = 0.03
+    slice_overlap: float = 0.05
+    min_slice_fraction: float = 0.002
+    initial_theta_levels: int = 3        # theta pre-split into 2**levels slices
+    depth_weight: float = 0.5            # graph-search penalty per bisection level
+    distance_weight: float = 0.2         # graph-search cost per metre between cells
+    min_cell_area: float = 1e-4          # m^2; smaller under cells are not used
+    min_region_overlap: float = 1e-4     # m^2; under cells must share this much area
+
+
+@dataclass(eq=False)
+class Leaf:
+    """A leaf compound slice. ``lo``/``hi``: ideal box (theta first, then the
+    joints robot-major); ``alo``/``ahi``: the augmented box its geometry is
+    computed for."""
+
+    id: int
+    lo: np.ndarray
+    hi: np.ndarray
+    alo: np.ndarray
+    ahi: np.ndarray
+    depth: int
+    status: str = OBSCURE
+    under: list = field(default_factory=list)       # under cells (Polygons)
+    over: list = field(default_factory=list)        # over cells (Polygons)
+    under_over: list = field(default_factory=list)  # over cell index holding each under cell
+    under_area: float = 0.0
+    over_area: float = 0.0
+    neighbours: set = field(default_factory=set)
+
+
+CellId = tuple[int, str, int]  # (leaf id, UNDER | OVER, index)
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """What CONNECTCONFIGS ended with. ``path``: the under cells (found);
+    ``reachable``: over cells reachable from the start (infeasible)."""
+
+    status: str
+    reason: str
+    path: list
+    reachable: list
+    iterations: int
+    seconds: float
+
+
+class Decomposition:
+    """The cover, its cells and their adjacency for one scenario."""
+
+    def __init__(self, scenario: Scenario, config: PlannerConfig):
+        self.scenario = scenario
+        self.config = config
+        self.vr: VirtualRobot = build_virtual_robot(scenario)
+        self.free = scenario.workspace.free
+        self.edges = boundary_edges(self.free)
+        self.margin = max(config.safety_margin, 1e-6)  # strictly positive: touching is a collision
+        obj_radius = max(p.radius_theta for p in self.vr.parts if p.robot is None)
+        self.position_bound = self.free.buffer(obj_radius + 1e-6)
+        self.min_width = config.min_slice_fraction * self.vr.widths
+        self.leaves: dict[int, Leaf] = {}
+        self._next_id = 0
+        self._pairs = self._part_pairs()
+        self._region_cache: dict = {}
+        self._self_cache: dict = {}
+        self._adjacent_cache: dict = {}
+        self._neighbour_cache: dict = {}
+        self._point_cache: dict = {}
+        self._build_initial_cover()
+
+    # ------------------------------------------------------------------ slices
+
+    def _augment(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        eps = self.config.slice_overlap
+        alo, ahi = lo - eps, hi + eps
+        alo[1:] = np.maximum(alo[1:], self.vr.lower[1:])
+        ahi[1:] = np.minimum(ahi[1:], self.vr.upper[1:])
+        return alo, ahi
+
+    def _new_leaf(self, lo, hi, depth) -> Leaf:
+        alo, ahi = self._augment(lo.copy(), hi.copy())
+        leaf = Leaf(self._next_id, lo, hi, alo, ahi, depth)
+        self._next_id += 1
+        self._classify(leaf)
+        self.leaves[leaf.id] = leaf
+        return leaf
+
+    def _build_initial_cover(self) -> None:
+        # Never plan through a full-circle theta slice (method-spec §8.14).
+        n = 2 ** self.config.initial_theta_levels
+        made = []
+        for i in range(n):
+            lo, hi = self.vr.lower.copy(), self.vr.upper.copy()
+            lo[0], hi[0] = TWO_PI * i / n, TWO_PI * (i + 1) / n
+            made.append(self._new_leaf(lo, hi, self.config.initial_theta_levels))
+        for a in made:
+            for b in made:
+                if a.id < b.id and self._boxes_touch(a, b):
+                    a.neighbours.add(b.id)
+                    b.neighbours.add(a.id)
+
+    def normalised_widths(self, leaf: Leaf) -> np.ndarray:
+        return (leaf.hi - leaf.lo) / self.vr.widths
+
+    def splittable(self, leaf: Leaf) -> np.ndarray:
+        return (leaf.hi - leaf.lo) > 2.0 * self.min_width
+
+    def split(self, leaf: Leaf, dim: int | None = None) -> bool:
+        """Bisect ``leaf`` along ``dim`` (default: its longest splittable simple
+        slice). False when it is at the minimum slice size."""
+        ok = self.splittable(leaf)
+        if not ok.any():
+            return False
+        if dim is None:
+            widths = np.where(ok, self.normalised_widths(leaf), -1.0)
+            dim = int(np.argmax(widths))
+        mid = 0.5 * (leaf.lo[dim] + leaf.hi[dim])
+        lo_a, hi_a = leaf.lo.copy(), leaf.hi.copy()
+        hi_a[dim] = mid
+        lo_b, hi_b = leaf.lo.copy(), leaf.hi.copy()
+        lo_b[dim] = mid
+        del self.leaves[leaf.id]
+        for nid in leaf.neighbours:
+            self.leaves[nid].neighbours.discard(leaf.id)
+            self._forget_neighbours(self.leaves[nid])
+        children = [self._new_leaf(lo_a, hi_a, leaf.depth + 1),
+                    self._new_leaf(lo_b, hi_b, leaf.depth + 1)]
+        a, b = children
+        a.neighbours.add(b.id)
+        b.neighbours.add(a.id)
+        # A child's augmented box lies inside its parent's: its neighbours are
+        # among the parent's.
+        for nid in leaf.neighbours:
+            other = self.leaves[nid]
+            for child in children:
+                if self._boxes_touch(child, other):
+                    child.neighbours.add(nid)
+                    other.neighbours.add(child.id)
+        return True
+
+    def split_longest(self, a: Leaf, b: Leaf) -> bool:
+        """SUBDIVIDELONGEST: bisect the longest simple slice of the two leaves."""
+        best = None
+        for leaf in (a, b):
+            ok = self.splittable(leaf)
+            if ok.any():
+                w = np.where(ok, self.normalised_widths(leaf), -1.0)
+                d = int(np.argmax(w))
+                if best is None or w[d] > best[0]:
+                    best = (w[d], leaf, d)
+        if best is None:
+            return False
+        return self.split(best[1], best[2])
+
+    @staticmethod
+    def _theta_touch(a_lo, a_hi, b_lo, b_hi, strict: bool) -> bool:
+        for shift in (-TWO_PI, 0.0, TWO_PI):
+            lo, hi = max(a_lo, b_lo + shift), min(a_hi, b_hi + shift)
+            if (hi > lo) if strict else (hi >= lo):
+                return True
+        return False
+
+    def _boxes_touch(self, a: Leaf, b: Leaf, strict: bool = False) -> bool:
+        """Augmented boxes intersect (closed), or overlap properly when ``strict``."""
+        if not self._theta_touch(a.alo[0], a.ahi[0], b.alo[0], b.ahi[0], strict):
+            return False
+        lo = np.maximum(a.alo[1:], b.alo[1:])
+        hi = np.minimum(a.ahi[1:], b.ahi[1:])
+        return bool(np.all(hi > lo) if strict else np.all(hi >= lo))
+
+    # ------------------------------------------------------------ geometry
+
+    def _key(self, part_index: int, leaf: Leaf, with_theta: bool) -> tuple:
+        part = self.vr.parts[part_index]
+        dims = ([0] if with_theta else []) + list(part.joint_params)
+        return (part_index, with_theta) + tuple(
+            (round(float(leaf.alo[d]), 12), round(float(leaf.ahi[d]), 12)) for d in dims)
+
+    def _part_regions(self, part_index: int, leaf: Leaf):
+        """(W ⊖ over, W ⊖ under or None) for one part on the leaf's augmented box.
+        Cached: a part's footprint depends only on its ancestors' parameters."""
+        key = self._key(part_index, leaf, True)
+        hit = self._region_cache.get(key)
+        if hit is None:
+            part = self.vr.parts[part_index]
+            over = over_part(self.vr, part, leaf.alo, leaf.ahi, self.margin)
+            under = under_part(self.vr, part, leaf.alo, leaf.ahi, self.margin)
+            hit = (erode_by_convex(self.free, self.edges, over),
+                   None if under is None else erode_by_convex(self.free, self.edges, under))
+            self._region_cache[key] = hit
+        return hit
+
+    def _part_pairs(self) -> list[tuple[int, int]]:
+        """Part index pairs from components that must not overlap."""
+        by_component: dict[int, list[int]] = {}
+        for i, part in enumerate(self.vr.parts):
+            by_component.setdefault(part.component, []).append(i)
+        out = []
+        for ca, cb in collision_pairs(self.scenario):
+            out += [(i, j) for i in by_component[ca] for j in by_component[cb]]
+        return out
+
+    def _object_frame_parts(self, part_index: int, leaf: Leaf):
+        """(over, under) of one part in the object frame (theta cannot change
+        self-collision: it rotates the whole system rigidly)."""
+        key = self._key(part_index, leaf, False)
+        hit = self._self_cache.get(key)
+        if hit is None:
+            part = self.vr.parts[part_index]
+            over = over_part_union(self.vr, part, leaf.alo, leaf.ahi)
+            shapely.prepare(over)
+            hit = (over, under_part(self.vr, part, leaf.alo, leaf.ahi, 0.0, with_theta=False))
+            self._self_cache[key] = hit
+        return hit
+
+    def self_collision_status(self, leaf: Leaf) -> str:
+        unknown = False
+        for i, j in self._pairs:
+            over_i, under_i = self._object_frame_parts(i, leaf)
+            over_j, under_j = self._object_frame_parts(j, leaf)
+            if not shapely.relate_pattern(over_i, over_j, 'T********'):
+                continue
+            if under_i is not None and under_j is not None and \
+                    shapely.relate_pattern(under_i, under_j, 'T********'):
+                return EXCLUDED
+            unknown = True
+        return OBSCURE if unknown else ADMISSIBLE
+
+    def _classify(self, leaf: Leaf) -> None:
+        self_status = self.self_collision_status(leaf)
+        if self_status == EXCLUDED:
+            leaf.status = EXCLUDED
+            return
+        under_region, over_region = None, self.position_bound
+        for i in range(len(self.vr.parts)):
+            w_under, w_over = self._part_regions(i, leaf)
+            under_region = w_under if under_region is None else under_region.intersection(w_under)
+            if w_over is not None:
+                over_region = over_region.intersection(w_over)
+        leaf.over = polygons_of(over_region)
+        leaf.over_area = sum(p.area for p in leaf.over)
+        if not leaf.over:
+            leaf.status = EXCLUDED
+            return
+        leaf.status = self_status
+        if self_status == ADMISSIBLE:
+            cells = [p for p in polygons_of(under_region) if p.area >= self.config.min_cell_area]
+            for cell in cells:
+                rep = cell.representative_point()
+                holder = next((k for k, o in enumerate(leaf.over) if o.covers(rep)), None)
+                if holder is not None:  # always, up to round-off (W̲ ⊆ W̄)
+                    leaf.under.append(cell)
+                    leaf.under_over.append(holder)
+            for cell in leaf.under:
+                shapely.prepare(cell)
+            leaf.under_area = sum(p.area for p in leaf.under)
+        for cell in leaf.over:
+            shapely.prepare(cell)
+
+    # ------------------------------------------------------------ cells
+
+    def region(self, cell: CellId) -> Polygon:
+        leaf = self.leaves[cell[0]]
+        return (leaf.under if cell[1] == UNDER else leaf.over)[cell[2]]
+
+    def cells_of(self, leaf: Leaf, kind: str) -> list[CellId]:
+        n = len(leaf.under if kind == UNDER else leaf.over)
+        return [(leaf.id, kind, k) for k in range(n)]
+
+    def adjacent(self, a: CellId, b: CellId) -> bool:
+        """Cell adjacency: slices adjacent and planar projections intersecting.
+        Under cells (a solution) need properly overlapping intervals and a shared
+        area; over cells (the infeasibility proof) any contact."""
+        key = (a, b) if a < b else (b, a)
+        hit = self._adjacent_cache.get(key)
+        if hit is None:
+            la, lb = self.leaves[a[0]], self.leaves[b[0]]
+            if a[1] == UNDER:
+                hit = self._boxes_touch(la, lb, strict=True) and \
+                    self.region(a).intersection(self.region(b)).area >= \
+                    self.config.min_region_overlap
+            else:
+                hit = self.region(a).intersects(self.region(b))
+            self._adjacent_cache[key] = hit
+        return hit
+
+    def neighbour_cells(self, cell: CellId) -> list[CellId]:
+        """Cells adjacent to ``cell`` (cached until a neighbouring leaf is split)."""
+        hit = self._neighbour_cache.get(cell)
+        if hit is None:
+            leaf = self.leaves[cell[0]]
+            hit = [c for nid in sorted(leaf.neighbours)
+                   for c in self.cells_of(self.leaves[nid], cell[1]) if self.adjacent(cell, c)]
+            self._neighbour_cache[cell] = hit
+        return hit
+
+    def _forget_neighbours(self, leaf: Leaf) -> None:
+        for kind in (UNDER, OVER):
+            for c in self.cells_of(leaf, kind):
+                self._neighbour_cache.pop(c, None)
+
+    def point(self, cell: CellId) -> tuple[float, float]:
+        """A point inside the cell's region (for distances in the search)."""
+        hit = self._point_cache.get(cell)
+        if hit is None:
+            rp = self.region(cell).representative_point()
+            hit = self._point_cache[cell] = (rp.x, rp.y)
+        return hit
+
+    def leaf_containing(self, theta: float, joints: np.ndarray) -> Leaf | None:
+        t = theta % TWO_PI
+        for leaf in self.leaves.values():
+            if leaf.lo[0] <= t <= leaf.hi[0] and np.all(leaf.lo[1:] <= joints) and \
+                    np.all(joints <= leaf.hi[1:]):
+                return leaf
+        return None
+
+    def goal_cells(self, kind: str) -> list[CellId]:
+        """Cells that hold the goal object pose (any joint values)."""
+        gx, gy, gt = self.scenario.goal_object
+        pt = Point(gx, gy)
+        out = []
+        for leaf in self.leaves.values():
+            if not self._theta_touch(leaf.alo[0], leaf.ahi[0], gt % TWO_PI, gt % TWO_PI, False):
+                continue
+            for c in self.cells_of(leaf, kind):
+                if self.region(c).covers(pt):
+                    out.append(c)
+        return out
+
+    def search(self, sources: list[CellId], targets: set[CellId]) -> list[CellId] | None:
+        """A* over the cell graph, preferring larger slices (paper: "a heuristic
+        that penalises cells with smaller slices"): entering a cell costs
+        1 + depth_weight * its bisection depth + distance_weight * the distance
+        travelled; the heuristic is distance_weight * the distance to the goal."""
+        cfg = self.config
+        gx, gy = self.scenario.goal_object[0], self.scenario.goal_object[1]
+
+        def h(c):
+            x, y = self.point(c)
+            return cfg.distance_weight * math.hypot(x - gx, y - gy)
+
+        dist = {s: 0.0 for s in sources}
+        parent: dict = {s: None for s in sources}
+        heap = [(h(s), i, s) for i, s in enumerate(sources)]
+        counter = len(heap)
+        done = set()
+        while heap:
+            _, _, cell = heapq.heappop(heap)
+            if cell in done:
+                continue
+            done.add(cell)
+            if cell in targets:
+                path = [cell]
+                while parent[path[-1]] is not None:
+                    path.append(parent[path[-1]])
+                return path[::-1]
+            hx, hy = self.point(cell)
+            for nxt in self.neighbour_cells(cell):
+                if nxt in done:
+                    continue
+                nx, ny = self.point(nxt)
+                nd = dist[cell] + 1.0 + cfg.depth_weight * self.leaves[nxt[0]].depth + \
+                    cfg.distance_weight * math.hypot(nx - hx, ny - hy)
+                if nd < dist.get(nxt, math.inf):
+                    dist[nxt] = nd
+                    parent[nxt] = cell
+                    counter += 1
+                    heapq.heappush(heap, (nd + h(nxt), counter, nxt))
+        return None
+
+    def reachable(self, sources: list[CellId]) -> list[CellId]:
+        seen, stack = set(sources), list(sources)
+        while stack:
+            for nxt in self.neighbour_cells(stack.pop()):
+                if nxt not in seen:
+                    seen.add(nxt)
+                    stack.append(nxt)
+        return sorted(seen)
+
+    # ------------------------------------------------------------ statistics
+
+    def unclassified_volume(self) -> float:
+        """Fraction of the configuration space (normalised slice volume times
+        workspace area) still neither proved free nor excluded."""
+        total = 0.0
+        for leaf in self.leaves.values():
+            if leaf.status != EXCLUDED:
+                vol = float(np.prod(self.normalised_widths(leaf)))
+                total += vol * max(0.0, leaf.over_area - leaf.under_area)
+        return min(1.0, total / self.free.area)
+
+    def n_cells(self) -> int:
+        return sum(len(l.under) + len(l.over) for l in self.leaves.values())
+
+
+# ---------------------------------------------------------------------------
+# Algorithms 1 and 2
+
+
+class LimitReached(Exception):
+    """Raised inside the loop when a limit stops the search (status limit)."""
+
+
+def find_start_cell(dec: Decomposition) -> CellId:
+    """FINDENCLOSINGCELLS for the start: subdivide the leaf holding the start
+    configuration until an under cell contains it. Raises ValueError when
+    the start is not free with the safety margin, LimitReached at the
+    minimum slice size."""
+    s = dec.scenario
+    q = np.array([v for qk in s.start_joints for v in qk])
+    p = Point(s.start_object[0], s.start_object[1])
+    while True:
+        leaf = dec.leaf_containing(s.start_object[2], q)
+        for c in dec.cells_of(leaf, UNDER):
+            if dec.region(c).covers(p):
+                return c
+        if leaf.status == EXCLUDED or not any(o.covers(p) for o in leaf.over):
+            raise ValueError('the start configuration does not keep the safety margin '
+                             f'{dec.config.safety_margin} m (or collides)')
+        if not dec.split(leaf):
+            raise LimitReached('the start is too close to collision: the minimum slice size '
+                               'was reached before an under cell enclosed it')
+
+
+def refine(dec: Decomposition, over_path: list[CellId], src: list[CellId],
+           dst: list[CellId]) -> bool:
+    """Algorithm 2 (REFINE): follow the chain of over cells with the under cells
+    reachable so far; subdivide where the under cells lose the connection.
+    Returns False when nothing can be subdivided any more."""
+    dst = set(dst)
+    while True:
+        if len(over_path) == 1:
+            return dec.split(dec.leaves[over_path[0][0]])
+        o0, o1 = over_path[0], over_path[1]
+        leaf1 = dec.leaves[o1[0]]
+        if len(over_path) == 2:
+            candidates = [u for u in dst if u[0] == leaf1.id and leaf1.under_over[u[2]] == o1[2]]
+        else:
+            candidates = [c for c in dec.cells_of(leaf1, UNDER)
+                          if leaf1.under_over[c[2]] == o1[2]]
+        reached = [u for u in candidates if any(dec.adjacent(v, u) for v in src)]
+        if reached:
+            over_path, src = over_path[1:], reached
+            continue
+        return dec.split_longest(dec.leaves[o0[0]], leaf1)
+
+
+def connect_configs(dec: Decomposition,
+                    progress: Callable[[int, 'Decomposition', float], None] | None = None
+                    ) -> SearchResult:
+    """Algorithm 1 (CONNECTCONFIGS) with the time and iteration limits."""
+    cfg = dec.config
+    t0 = time.monotonic()
+    iteration = 0
+
+    def result(status, reason, path=(), reachable=()):
+        return SearchResult(status, reason, list(path), list(reachable), iteration,
+                            time.monotonic() - t0)
+
+    try:
+        while True:
+            elapsed = time.monotonic() - t0
+            if elapsed > cfg.time_limit:
+                raise LimitReached(f'time limit of {cfg.time_limit} s reached')
+            if iteration >= cfg.max_iterations:
+                raise LimitReached(f'iteration limit of {cfg.max_iterations} reached')
+            if progress is not None:
+                progress(iteration, dec, elapsed)
+            try:
+                u_init = find_start_cell(dec)
+            except ValueError as exc:
+                return result('infeasible', str(exc))
+            leaf = dec.leaves[u_init[0]]
+            o_init = (leaf.id, OVER, leaf.under_over[u_init[2]])
+            o_goal = dec.goal_cells(OVER)
+            if not o_goal:
+                gx, gy, gt = dec.scenario.goal_object
+                return result('infeasible',
+                              f'no over-approximation cell holds the goal pose ({gx}, {gy}, '
+                              f'{gt}): at the goal every joint configuration collides or '
+                              'violates the safety margin')
+            u_goal = dec.goal_cells(UNDER)
+            if u_goal:
+                path = dec.search([u_init], set(u_goal))
+                if path is not None:
+                    return result('found', '', path=path)
+            over_path = dec.search([o_init], set(o_goal))
+            if over_path is None:
+                return result('infeasible', '', reachable=dec.reachable([o_init]))
+            if not refine(dec, over_path, [u_init], u_goal):
+                raise LimitReached('the minimum slice size was reached along the chain of '
+                                   'over-approximation cells')
+            iteration += 1
+    except LimitReached as exc:
+        return result('limit', str(exc))
+
+
+# ---------------------------------------------------------------------------
+# From cells to the plan
+
+
+def lifted_theta(leaf: Leaf, reference: float) -> tuple[float, float]:
+    """The leaf's augmented theta interval, shifted by a multiple of 2 pi so
+    that its middle is closest to ``reference``."""
+    lo, hi = float(leaf.alo[0]), float(leaf.ahi[0])
+    shift = TWO_PI * round((reference - 0.5 * (lo + hi)) / TWO_PI)
+    return lo + shift, hi + shift
+
+
+def plan_cells(dec: Decomposition, path: list[CellId]) -> tuple[PlanCell, ...]:
+    """The plan's cells: augmented intervals, theta lifted continuously along
+    the path from the start orientation, regions as MULTIPOLYGONs."""
+    cells, reference = [], dec.scenario.start_object[2]
+    for cell in path:
+        leaf = dec.leaves[cell[0]]
+        theta = lifted_theta(leaf, reference)
+        reference = 0.5 * (theta[0] + theta[1])
+        joints, k0 = [], 1
+        for robot in dec.scenario.robots:
+            joints.append(tuple((float(leaf.alo[k0 + j]), float(leaf.ahi[k0 + j]))
+                                for j in range(robot.n_joints)))
+            k0 += robot.n_joints
+        cells.append(PlanCell(theta=theta, joints=tuple(joints),
+                              region=MultiPolygon([shapely.normalize(dec.region(cell))])))
+    return tuple(cells)
+
+
+def explain_infeasible(dec: Decomposition, reachable: list[CellId]) -> tuple[str, object]:
+    """Words, and the planar region, for where the over-approximation separates
+    the start from the goal."""
+    region = shapely.union_all([dec.region(c) for c in reachable])
+    leaves = sorted({c[0] for c in reachable})
+    thetas = [(float(dec.leaves[i].alo[0]), float(dec.leaves[i].ahi[0])) for i in leaves]
+    gx, gy, gt = dec.scenario.goal_object
+    goal = Point(gx, gy)
+    nearest = min(reachable, key=lambda c: dec.region(c).distance(goal))
+    nl = dec.leaves[nearest[0]]
+    box = ', '.join(f'[{a:.3f}, {b:.3f}]' for a, b in zip(nl.alo, nl.ahi))
+    minx, miny, maxx, maxy = region.bounds
+    text = (f'no chain of over-approximation cells joins the start to the goal: the '
+            f'{len(reachable)} over cells reachable from the start ({len(leaves)} slices, '
+            f'theta from {min(t[0] for t in thetas):.3f} to {max(t[1] for t in thetas):.3f} '
+            f'rad) cover object positions in x [{minx:.2f}, {maxx:.2f}] m, y [{miny:.2f}, '
+            f'{maxy:.2f}] m ({region.area:.2f} m^2); the goal position ({gx}, {gy}) is '
+            f'{region.distance(goal):.2f} m from them; the closest is in the slice '
+            f'(theta, joints) = {box}')
+    return text, region
+
+
+def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
+                  progress=None) -> tuple[CellPlan, Decomposition, SearchResult, object]:
+    """Plan ``scenario``: the plan, the decomposition, the raw result and (for
+    infeasible) the planar region reachable from the start."""
+    t0 = time.monotonic()
+    dec = Decomposition(scenario, config)
+    res = connect_configs(dec, progress)
+    seconds = time.monotonic() - t0
+    reason, blocked = res.reason, None
+    cells: tuple[PlanCell, ...] = ()
+    if res.status == 'found':
+        cells = plan_cells(dec, res.path)
+    elif res.status == 'infeasible' and res.reachable:
+        reason, blocked = explain_infeasible(dec, res.reachable)
+    stats = PlanStats(seconds=round(seconds, 3), iterations=res.iterations,
+                      slices=len(dec.leaves), cells=len(cells),
+                      unclassified_volume=round(dec.unclassified_volume(), 6))
+    plan = CellPlan(scenario=scenario.name, status=res.status, stats=stats, cells=cells,
+                    reason=reason)
+    return plan, dec, res, blocked

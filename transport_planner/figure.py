@@ -1,0 +1,114 @@
+"""The plan's picture: the workspace, the cells' regions, the start and goal
+footprints, and a table of the cells' intervals (like the paper's Table 1).
+For an infeasible scenario, the region reachable from the start by over
+cells is drawn, which is where the proof separates start from goal."""
+from __future__ import annotations
+
+import io
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import PathPatch  # noqa: E402
+from matplotlib.path import Path as MplPath  # noqa: E402
+
+from transport_common.footprint import placed_polygons  # noqa: E402
+from transport_common.plan import CellPlan, write_atomic  # noqa: E402
+from transport_common.scenario import Configuration, Scenario  # noqa: E402
+
+
+def _patch(poly, **kw) -> PathPatch:
+    verts, codes = [], []
+    for ring in [poly.exterior, *poly.interiors]:
+        pts = np.asarray(ring.coords)
+        verts.extend(pts)
+        codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(pts) - 2) + [MplPath.CLOSEPOLY])
+    return PathPatch(MplPath(verts, codes), **kw)
+
+
+def _draw_footprint(ax, scenario: Scenario, config: Configuration, color: str, label: str):
+    for k, poly in enumerate(placed_polygons(scenario, config).values()):
+        ax.add_patch(_patch(poly, facecolor=color, edgecolor='black', lw=0.5, alpha=0.8,
+                            label=label if k == 0 else None))
+
+
+def _goal_configuration(scenario: Scenario, plan: CellPlan) -> Configuration:
+    """The goal pose with the joints in the middle of the last cell (or zero)."""
+    if plan.cells:
+        joints = tuple(tuple(0.5 * (lo + hi) for lo, hi in box) for box in plan.cells[-1].joints)
+    else:
+        joints = tuple(tuple(0.0 for _ in r.arm.joints) for r in scenario.robots)
+    return Configuration(*scenario.goal_object, joints=joints)
+
+
+def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> None:
+    """Write the plan's figure (PNG) to ``path`` atomically."""
+    n = len(plan.cells)
+    fig = plt.figure(figsize=(13, 8))
+    ax = fig.add_axes([0.05, 0.08, 0.5, 0.84])
+    ws = scenario.workspace
+    ax.add_patch(_patch(ws.free, facecolor='#f4f4f4', edgecolor='black', lw=1.2))
+    cmap = plt.get_cmap('viridis')
+    for i, cell in enumerate(plan.cells):
+        color = cmap(i / max(1, n - 1))
+        for poly in cell.region.geoms:
+            ax.add_patch(_patch(poly, facecolor=color, edgecolor=color, alpha=0.25, lw=0.8))
+        c = cell.region.representative_point()
+        ax.annotate(str(i + 1), (c.x, c.y), fontsize=7, ha='center', va='center')
+    if plan.cells:
+        pts = [(scenario.start_object[0], scenario.start_object[1])]
+        for a, b in zip(plan.cells, plan.cells[1:]):
+            p = a.region.intersection(b.region).representative_point()
+            pts.append((p.x, p.y))
+        pts.append(scenario.goal_object[:2])
+        xs, ys = zip(*pts)
+        ax.plot(xs, ys, '-o', color='tab:blue', ms=3, lw=1.2, label='cell transitions')
+    if blocked is not None and not blocked.is_empty:
+        for poly in getattr(blocked, 'geoms', [blocked]):
+            ax.add_patch(_patch(poly, facecolor='tab:red', alpha=0.25, edgecolor='tab:red',
+                                hatch='//', label=None))
+        ax.plot([], [], color='tab:red', lw=6, alpha=0.3,
+                label='reachable from start (over cells)')
+    start = Configuration(*scenario.start_object, joints=scenario.start_joints)
+    _draw_footprint(ax, scenario, start, 'tab:green', 'start')
+    _draw_footprint(ax, scenario, _goal_configuration(scenario, plan), 'tab:orange', 'goal')
+    minx, miny, maxx, maxy = ws.free.bounds
+    pad = 0.3
+    ax.set_xlim(minx - pad, maxx + pad)
+    ax.set_ylim(miny - pad, maxy + pad)
+    ax.set_aspect('equal')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.set_title(f'{scenario.name}: {plan.status}, {n} cells, {plan.stats.seconds:.1f} s, '
+                 f'{plan.stats.slices} slices')
+    ax.legend(loc='lower right', fontsize=7)
+
+    tab = fig.add_axes([0.58, 0.08, 0.4, 0.84])
+    tab.axis('off')
+    if plan.cells:
+        header = ['cell', 'theta_l', 'theta_u']
+        for k, r in enumerate(scenario.robots):
+            for j in range(r.n_joints):
+                header += [f'q{k + 1}{j + 1} lo', f'q{k + 1}{j + 1} hi']
+        rows = []
+        for i, cell in enumerate(plan.cells[:40]):
+            row = [str(i + 1), f'{cell.theta[0]:.3f}', f'{cell.theta[1]:.3f}']
+            for box in cell.joints:
+                for lo, hi in box:
+                    row += [f'{lo:.3f}', f'{hi:.3f}']
+            rows.append(row)
+        table = tab.table(cellText=rows, colLabels=header, loc='upper center')
+        table.auto_set_font_size(False)
+        table.set_fontsize(7)
+        table.scale(1.0, 1.0)
+        tab.set_title('cell intervals (rad or m)' + (' (first 40)' if n > 40 else ''))
+    else:
+        text = plan.reason or plan.status
+        wrapped = '\n'.join(text[i:i + 70] for i in range(0, len(text), 70))
+        tab.text(0.0, 0.95, wrapped, va='top', fontsize=9, family='monospace')
+    buf = io.BytesIO()
+    fig.savefig(buf, format='png', dpi=110)
+    plt.close(fig)
+    write_atomic(path, buf.getvalue())

@@ -102,8 +102,9 @@ def test_collision_rule(warehouse):
 
 
 def test_touching_an_obstacle_is_a_collision(warehouse):
-    # Object alone: put its right edge (x + 0.15 at theta = pi/2) exactly on the
-    # central shelf's left face x = 2.4.
+    # Object alone, vertical: its right edge x + 0.15 exactly on the central
+    # shelf's left face x = 1.8 (a contact, not an overlap), then 5 cm away.
     from transport_common.footprint import object_pose_problems
-    assert object_pose_problems(warehouse, (2.25, 7.0, math.pi / 2)) == []
-    assert object_pose_problems(warehouse, (2.25, 5.0, math.pi / 2)) != []
+    assert object_pose_problems(warehouse, (1.65, 5.0, math.pi / 2)) == \
+        ['object meets workspace.obstacles[0]']
+    assert object_pose_problems(warehouse, (1.60, 5.0, math.pi / 2)) == []

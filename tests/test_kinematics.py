@@ -101,10 +101,12 @@ def test_collision_rule(warehouse):
         'robot_0/link_2 overlaps robot_0/base' in probs, probs
 
 
-def test_touching_an_obstacle_is_a_collision(warehouse):
-    # Object alone, vertical: its right edge x + 0.15 exactly on the central
-    # shelf's left face x = 1.8 (a contact, not an overlap), then 5 cm away.
+def test_touching_an_obstacle_is_a_collision(tmp_path):
+    # An object 1.0 x 0.5 m, horizontal: at x = 1.3 its right edge is exactly on the
+    # central shelf's left face x = 1.8 (1.3 + 0.5 is exact in floating point): a
+    # contact, which the format counts as a collision; 5 cm to the left it is free.
     from transport_common.footprint import object_pose_problems
-    assert object_pose_problems(warehouse, (1.65, 5.0, math.pi / 2)) == \
-        ['object meets workspace.obstacles[0]']
-    assert object_pose_problems(warehouse, (1.60, 5.0, math.pi / 2)) == []
+    shape = [[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]]
+    s = load_scenario(write(tmp_path, variant(lambda d: d['object'].update(shape=shape))))
+    assert object_pose_problems(s, (1.3, 5.0, 0.0)) == ['object meets workspace.obstacles[0]']
+    assert object_pose_problems(s, (1.25, 5.0, 0.0)) == []

@@ -120,8 +120,10 @@ class Decomposition:
         self.leaves: dict[int, Leaf] = {}
         self._next_id = 0
         self._pairs = self._part_pairs()
-        self._region_cache: dict = {}
-        self._self_cache: dict = {}
+        self._safe_cache: dict = {}
+        self._possible_cache: dict = {}
+        self._self_over_cache: dict = {}
+        self._self_under_cache: dict = {}
         self._adjacent_cache: dict = {}
         self._neighbour_cache: dict = {}
         self._point_cache: dict = {}
@@ -219,6 +221,12 @@ class Decomposition:
                 return True
         return False
 
+    def _ideal_boxes_touch(self, a: Leaf, b: Leaf) -> bool:
+        """Ideal (not augmented) boxes intersect as closed sets."""
+        if not self._theta_touch(a.lo[0], a.hi[0], b.lo[0], b.hi[0], False):
+            return False
+        return bool(np.all(np.minimum(a.hi[1:], b.hi[1:]) >= np.maximum(a.lo[1:], b.lo[1:])))
+
     def _boxes_touch(self, a: Leaf, b: Leaf, strict: bool = False) -> bool:
         """Augmented boxes intersect (closed), or overlap properly when ``strict``."""
         if not self._theta_touch(a.alo[0], a.ahi[0], b.alo[0], b.ahi[0], strict):
@@ -229,25 +237,37 @@ class Decomposition:
 
     # ------------------------------------------------------------ geometry
 
-    def _key(self, part_index: int, leaf: Leaf, with_theta: bool) -> tuple:
-        part = self.vr.parts[part_index]
-        dims = ([0] if with_theta else []) + list(part.joint_params)
-        return (part_index, with_theta) + tuple(
-            (round(float(leaf.alo[d]), 12), round(float(leaf.ahi[d]), 12)) for d in dims)
+    @staticmethod
+    def _key(part_index: int, lo: np.ndarray, hi: np.ndarray, dims) -> tuple:
+        return (part_index,) + tuple((round(float(lo[d]), 12), round(float(hi[d]), 12))
+                                     for d in dims)
 
-    def _part_regions(self, part_index: int, leaf: Leaf):
-        """(W ⊖ over, W ⊖ under or None) for one part on the leaf's augmented box.
+    def _dims(self, part_index: int, with_theta: bool) -> list[int]:
+        return ([0] if with_theta else []) + list(self.vr.parts[part_index].joint_params)
+
+    def _safe_region(self, part_index: int, leaf: Leaf):
+        """W ⊖ (over-approximation of the part on the *augmented* box): positions
+        where the part is safe for every configuration the controller may use.
         Cached: a part's footprint depends only on its ancestors' parameters."""
-        key = self._key(part_index, leaf, True)
-        hit = self._region_cache.get(key)
+        key = self._key(part_index, leaf.alo, leaf.ahi, self._dims(part_index, True))
+        hit = self._safe_cache.get(key)
         if hit is None:
-            part = self.vr.parts[part_index]
-            over = over_part(self.vr, part, leaf.alo, leaf.ahi, self.margin)
-            under = under_part(self.vr, part, leaf.alo, leaf.ahi, self.margin)
-            hit = (erode_by_convex(self.free, self.edges, over),
-                   None if under is None else erode_by_convex(self.free, self.edges, under))
-            self._region_cache[key] = hit
+            over = over_part(self.vr, self.vr.parts[part_index], leaf.alo, leaf.ahi, self.margin)
+            hit = self._safe_cache[key] = erode_by_convex(self.free, self.edges, over)
         return hit
+
+    def _possible_region(self, part_index: int, leaf: Leaf):
+        """W ⊖ (under-approximation of the part on the *ideal* box), or None when
+        that is empty: every position where the part may fit for some
+        configuration of the leaf. The ideal boxes cover the configuration
+        space, so these regions are enough for the infeasibility proof."""
+        key = self._key(part_index, leaf.lo, leaf.hi, self._dims(part_index, True))
+        if key not in self._possible_cache:
+            under = under_part(self.vr, self.vr.parts[part_index], leaf.lo, leaf.hi,
+                               self.margin)
+            self._possible_cache[key] = None if under is None else \
+                erode_by_convex(self.free, self.edges, under)
+        return self._possible_cache[key]
 
     def _part_pairs(self) -> list[tuple[int, int]]:
         """Part index pairs from components that must not overlap."""
@@ -259,26 +279,35 @@ class Decomposition:
             out += [(i, j) for i in by_component[ca] for j in by_component[cb]]
         return out
 
-    def _object_frame_parts(self, part_index: int, leaf: Leaf):
-        """(over, under) of one part in the object frame (theta cannot change
-        self-collision: it rotates the whole system rigidly)."""
-        key = self._key(part_index, leaf, False)
-        hit = self._self_cache.get(key)
+    def _self_over(self, part_index: int, leaf: Leaf):
+        """Over-approximation of a part in the object frame on the augmented box
+        (theta cannot change self-collision: it turns the whole system rigidly)."""
+        key = self._key(part_index, leaf.alo, leaf.ahi, self._dims(part_index, False))
+        hit = self._self_over_cache.get(key)
         if hit is None:
-            part = self.vr.parts[part_index]
-            over = over_part_union(self.vr, part, leaf.alo, leaf.ahi)
-            shapely.prepare(over)
-            hit = (over, under_part(self.vr, part, leaf.alo, leaf.ahi, 0.0, with_theta=False))
-            self._self_cache[key] = hit
+            hit = over_part_union(self.vr, self.vr.parts[part_index], leaf.alo, leaf.ahi)
+            shapely.prepare(hit)
+            self._self_over_cache[key] = hit
         return hit
 
+    def _self_under(self, part_index: int, leaf: Leaf):
+        """Under-approximation of a part in the object frame on the ideal box."""
+        key = self._key(part_index, leaf.lo, leaf.hi, self._dims(part_index, False))
+        if key not in self._self_under_cache:
+            self._self_under_cache[key] = under_part(self.vr, self.vr.parts[part_index],
+                                                     leaf.lo, leaf.hi, 0.0, with_theta=False)
+        return self._self_under_cache[key]
+
     def self_collision_status(self, leaf: Leaf) -> str:
+        """EXCLUDED when two parts that must not overlap overlap for every
+        configuration of the ideal box; ADMISSIBLE when no such pair can overlap
+        anywhere in the augmented box; OBSCURE otherwise."""
         unknown = False
         for i, j in self._pairs:
-            over_i, under_i = self._object_frame_parts(i, leaf)
-            over_j, under_j = self._object_frame_parts(j, leaf)
-            if not shapely.relate_pattern(over_i, over_j, 'T********'):
+            if not shapely.relate_pattern(self._self_over(i, leaf), self._self_over(j, leaf),
+                                          'T********'):
                 continue
+            under_i, under_j = self._self_under(i, leaf), self._self_under(j, leaf)
             if under_i is not None and under_j is not None and \
                     shapely.relate_pattern(under_i, under_j, 'T********'):
                 return EXCLUDED
@@ -290,12 +319,11 @@ class Decomposition:
         if self_status == EXCLUDED:
             leaf.status = EXCLUDED
             return
-        under_region, over_region = None, self.position_bound
+        over_region = self.position_bound
         for i in range(len(self.vr.parts)):
-            w_under, w_over = self._part_regions(i, leaf)
-            under_region = w_under if under_region is None else under_region.intersection(w_under)
-            if w_over is not None:
-                over_region = over_region.intersection(w_over)
+            possible = self._possible_region(i, leaf)
+            if possible is not None:
+                over_region = over_region.intersection(possible)
         leaf.over = polygons_of(over_region)
         leaf.over_area = sum(p.area for p in leaf.over)
         if not leaf.over:
@@ -303,6 +331,11 @@ class Decomposition:
             return
         leaf.status = self_status
         if self_status == ADMISSIBLE:
+            under_region = self._safe_region(0, leaf)
+            for i in range(1, len(self.vr.parts)):
+                if under_region.is_empty:
+                    break
+                under_region = under_region.intersection(self._safe_region(i, leaf))
             cells = [p for p in polygons_of(under_region) if p.area >= self.config.min_cell_area]
             for cell in cells:
                 rep = cell.representative_point()
@@ -339,7 +372,7 @@ class Decomposition:
                     self.region(a).intersection(self.region(b)).area >= \
                     self.config.min_region_overlap
             else:
-                hit = self.region(a).intersects(self.region(b))
+                hit = self._ideal_boxes_touch(la, lb) and self.region(a).intersects(self.region(b))
             self._adjacent_cache[key] = hit
         return hit
 
@@ -380,7 +413,9 @@ class Decomposition:
         pt = Point(gx, gy)
         out = []
         for leaf in self.leaves.values():
-            if not self._theta_touch(leaf.alo[0], leaf.ahi[0], gt % TWO_PI, gt % TWO_PI, False):
+            # Over cells: the ideal boxes cover the goal; under cells: the plan's boxes.
+            lo, hi = (leaf.lo[0], leaf.hi[0]) if kind == OVER else (leaf.alo[0], leaf.ahi[0])
+            if not self._theta_touch(lo, hi, gt % TWO_PI, gt % TWO_PI, False):
                 continue
             for c in self.cells_of(leaf, kind):
                 if self.region(c).covers(pt):

@@ -1,0 +1,104 @@
+"""The footprint approximations against brute force: the over-approximation
+contains densely sampled footprints of the slice, the under-approximation lies
+inside each of them; the Minkowski difference is exact."""
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import Polygon
+
+from scenario_fixtures import SCENARIOS
+from transport_common.footprint import placed_polygons
+from transport_common.scenario import Configuration, load_scenario
+from transport_planner.approximation import (build_virtual_robot, over_part, over_part_union,
+                                             under_part)
+from transport_planner.freespace import boundary_edges, erode_by_convex
+
+
+@pytest.fixture(scope='module', params=['warehouse', 'three_robots', 'corridor_infeasible'])
+def vr(request):
+    return build_virtual_robot(load_scenario(SCENARIOS / f'{request.param}.yaml'))
+
+
+def _random_box(vr, rng, with_theta=True):
+    lo, hi = vr.lower.copy(), vr.upper.copy()
+    for d in range(vr.n_params):
+        w = (vr.upper[d] - vr.lower[d]) * rng.choice([0.05, 0.15, 0.4])
+        a = rng.uniform(vr.lower[d], vr.upper[d] - w)
+        lo[d], hi[d] = a, a + w
+    return lo, hi
+
+
+def _dense_footprints(vr, part, lo, hi, n, rng, with_theta=True):
+    """Footprints of ``part`` at n random configurations of the box and at its corners."""
+    s = vr.scenario
+    qs = [rng.uniform(lo, hi) for _ in range(n)] + [lo.copy(), hi.copy()]
+    out = []
+    for q in qs:
+        theta = q[0] if with_theta else 0.0
+        joints, k = [], 1
+        for r in s.robots:
+            joints.append(tuple(q[k:k + r.n_joints]))
+            k += r.n_joints
+        out.append(placed_polygons(s, Configuration(0.0, 0.0, theta, tuple(joints)))[part.name])
+    return out
+
+
+def test_over_contains_and_under_is_inside_sampled_footprints(vr):
+    rng = np.random.default_rng(7)
+    for trial in range(6):
+        lo, hi = _random_box(vr, rng)
+        for part in vr.parts:
+            over = over_part(vr, part, lo, hi, 0.0)
+            under = under_part(vr, part, lo, hi, 0.0)
+            for fp in _dense_footprints(vr, part, lo, hi, 150, rng):
+                assert over.buffer(1e-9).covers(fp), (part.name, lo, hi)
+                if under is not None:
+                    assert fp.buffer(1e-9).covers(under), (part.name, lo, hi)
+
+
+def test_object_frame_approximations_for_self_collision(vr):
+    rng = np.random.default_rng(11)
+    for trial in range(4):
+        lo, hi = _random_box(vr, rng)
+        for part in vr.parts:
+            over = over_part_union(vr, part, lo, hi)
+            under = under_part(vr, part, lo, hi, 0.0, with_theta=False)
+            for fp in _dense_footprints(vr, part, lo, hi, 100, rng, with_theta=False):
+                assert over.buffer(1e-9).covers(fp)
+                if under is not None:
+                    assert fp.buffer(1e-9).covers(under)
+
+
+def test_margin_grows_both_approximations(vr):
+    rng = np.random.default_rng(3)
+    lo, hi = _random_box(vr, rng)
+    part = vr.parts[0]
+    assert over_part(vr, part, lo, hi, 0.1).area > over_part(vr, part, lo, hi, 0.0).area
+    narrow_lo, narrow_hi = lo.copy(), lo.copy() + 1e-3
+    under0 = under_part(vr, part, narrow_lo, narrow_hi, 0.0)
+    under1 = under_part(vr, part, narrow_lo, narrow_hi, 0.1)
+    assert under0 is not None and under1.area > under0.area
+
+
+def test_minkowski_difference_is_exact():
+    scenario = load_scenario(SCENARIOS / 'warehouse.yaml')
+    free = scenario.workspace.free
+    edges = boundary_edges(free)
+    part = Polygon([(-0.3, -0.2), (0.5, -0.1), (0.4, 0.3), (-0.2, 0.25)])
+    region = erode_by_convex(free, edges, part)
+    rng = np.random.default_rng(5)
+    minx, miny, maxx, maxy = free.bounds
+    inside = outside = 0
+    for _ in range(3000):
+        p = (rng.uniform(minx, maxx), rng.uniform(miny, maxy))
+        placed = shapely.affinity.translate(part, *p)
+        fits = free.contains(placed)
+        pt = shapely.Point(p)
+        if region.contains(pt):
+            assert fits
+            inside += 1
+        elif not region.boundary.distance(pt) < 1e-9:
+            assert not free.contains_properly(placed)
+            outside += 1
+    assert inside > 100 and outside > 100

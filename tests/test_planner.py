@@ -1,0 +1,92 @@
+"""The planner: plans checked independently, infeasibility proved, limits honoured."""
+import json
+
+import pytest
+
+from plan_checks import check_plan
+from scenario_fixtures import SCENARIOS
+from transport_common.scenario import load_scenario
+from transport_planner.decomposition import PlannerConfig, plan_scenario
+
+FEASIBLE = ['open_room', 'three_robots', 'warehouse']
+INFEASIBLE = ['doorway_infeasible', 'corridor_infeasible']
+
+
+@pytest.fixture(scope='module')
+def plans():
+    cache = {}
+
+    def get(name, **overrides):
+        key = (name, tuple(sorted(overrides.items())))
+        if key not in cache:
+            scenario = load_scenario(SCENARIOS / f'{name}.yaml')
+            config = PlannerConfig(**{'time_limit': 300.0, **overrides})
+            cache[key] = (scenario, plan_scenario(scenario, config)[0])
+        return cache[key]
+    return get
+
+
+@pytest.mark.parametrize('name', FEASIBLE)
+def test_feasible_scenario_gives_a_plan_whose_every_cell_is_free(plans, name):
+    scenario, plan = plans(name)
+    assert plan.status == 'found', plan.reason
+    check_plan(scenario, plan)
+
+
+@pytest.mark.parametrize('name', INFEASIBLE)
+def test_infeasible_scenario_is_proved(plans, name):
+    _, plan = plans(name)
+    assert plan.status == 'infeasible'
+    assert plan.cells == ()
+    assert 'no chain of over-approximation cells' in plan.reason
+
+
+def test_warehouse_reconfigures_through_its_corners(plans):
+    scenario, plan = plans('warehouse')
+    thetas = [0.5 * (c.theta[0] + c.theta[1]) for c in plan.cells]
+    # The object turns by about pi (from 1.57 to 4.663 modulo 2 pi) ...
+    assert abs(abs(thetas[-1] - thetas[0]) - 3.1) < 0.8
+    # ... and the joints swing: the cells' joint intervals are not all the same.
+    assert len({c.joints for c in plan.cells}) > 1
+
+
+def test_tight_time_limit_gives_limit(plans):
+    _, plan = plans('warehouse', time_limit=0.3)
+    assert plan.status == 'limit'
+    assert 'time limit' in plan.reason
+
+
+def test_iteration_limit_gives_limit(plans):
+    _, plan = plans('warehouse', max_iterations=3)
+    assert plan.status == 'limit' and 'iteration limit' in plan.reason
+
+
+def test_minimum_slice_size_gives_limit_not_infeasible(plans):
+    # Slices may not be split below half the domain: the search runs out of
+    # refinements and must say limit; it cannot prove anything it has not.
+    _, plan = plans('warehouse', min_slice_fraction=0.3)
+    assert plan.status == 'limit' and 'minimum slice size' in plan.reason
+
+
+def test_same_input_same_plan(plans):
+    scenario, first = plans('open_room')
+    second = plan_scenario(scenario, PlannerConfig(time_limit=300.0))[0]
+    a, b = first.to_json(), second.to_json()
+    a['stats'].pop('seconds')
+    b['stats'].pop('seconds')
+    assert json.dumps(a) == json.dumps(b)
+
+
+def test_safety_margin_keeps_clearance(plans):
+    scenario, plan = plans('open_room', safety_margin=0.1)
+    assert plan.status == 'found'
+    from shapely.geometry import Polygon
+    from transport_common.footprint import placed_polygons
+    from transport_common.scenario import Configuration
+    walls = Polygon(scenario.workspace.boundary).exterior
+    cell = plan.cells[0]
+    for x, y in list(cell.region.geoms[0].exterior.coords)[:20]:
+        config = Configuration(x, y, cell.theta[0], tuple(
+            tuple(lo for lo, _ in box) for box in cell.joints))
+        clearance = min(p.distance(walls) for p in placed_polygons(scenario, config).values())
+        assert clearance >= 0.1 - 1e-6

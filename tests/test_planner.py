@@ -3,10 +3,10 @@ import json
 
 import pytest
 
-from plan_checks import check_plan
 from scenario_fixtures import SCENARIOS
 from transport_common.scenario import load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
+from transport_planner.validation import plan_violations
 
 FEASIBLE = ['open_room', 'three_robots', 'warehouse']
 INFEASIBLE = ['doorway_infeasible', 'corridor_infeasible']
@@ -30,7 +30,7 @@ def plans():
 def test_feasible_scenario_gives_a_plan_whose_every_cell_is_free(plans, name):
     scenario, plan = plans(name)
     assert plan.status == 'found', plan.reason
-    check_plan(scenario, plan)
+    assert plan_violations(scenario, plan) == []
 
 
 @pytest.mark.parametrize('name', INFEASIBLE)

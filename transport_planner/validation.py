@@ -1,4 +1,8 @@
-"""Independent checks of a plan against the scenario model (no planner code)."""
+"""Independent checks of a plan against the scenario model.
+
+Uses only the scenario model's collision rule (transport_common.footprint),
+none of the planner's approximations: the tests and the benchmarks use it to
+check that every configuration of every cell is really free."""
 from __future__ import annotations
 
 import itertools
@@ -50,19 +54,25 @@ def cell_configurations(cell: PlanCell, n_random: int, rng):
         yield Configuration(x, y, c[0], split(c[1:]))
 
 
-def check_plan(scenario: Scenario, plan: CellPlan, n_random: int = 60, seed: int = 0) -> None:
-    """Assert every sampled configuration of every cell is free, consecutive
-    cells overlap, the start lies in the first cell and the goal pose in the last."""
+def plan_violations(scenario: Scenario, plan: CellPlan, n_random: int = 60,
+                    seed: int = 0) -> list[str]:
+    """Every problem found (empty: the plan is valid): a sampled configuration
+    of a cell that is not free, consecutive cells that do not overlap, the
+    start outside the first cell or the goal pose outside the last."""
     rng = np.random.default_rng(seed)
-    assert plan.status == 'found' and plan.cells
-    assert plan_problems(plan, scenario.joint_counts, min_overlap=1e-6) == []
+    if plan.status != 'found' or not plan.cells:
+        return [f'no cells (status {plan.status})']
+    out = list(plan_problems(plan, scenario.joint_counts, min_overlap=1e-6))
     for i, cell in enumerate(plan.cells):
         for config in cell_configurations(cell, n_random, rng):
             problems = configuration_problems(scenario, config)
-            assert not problems, f'cell {i}: {config}: {problems}'
+            if problems:
+                out.append(f'cell {i}: {config}: {problems[0]}')
     sx, sy, st = scenario.start_object
-    assert plan.cells[0].contains(sx, sy, st, scenario.start_joints)
+    if not plan.cells[0].contains(sx, sy, st, scenario.start_joints):
+        out.append('the start configuration is not in the first cell')
     gx, gy, gt = scenario.goal_object
     last = plan.cells[-1]
-    assert angle_in_interval(gt, last.theta)
-    assert last.region.covers(shapely.Point(gx, gy))
+    if not (angle_in_interval(gt, last.theta) and last.region.covers(shapely.Point(gx, gy))):
+        out.append('the goal pose is not in the last cell')
+    return out

@@ -56,3 +56,22 @@ sim:
     default: ''
     required: true
     description: Scenario YAML file, or the name of a shipped scenario.
+  mode:
+    type: string
+    default: lockstep
+    choices: [lockstep, realtime]
+    description: lockstep waits for every robot's command for the current state before stepping (exactly reproducible); realtime steps on the wall clock with the latest commands held, like hardware.
+  control_period:
+    type: double
+    default: 0.005
+    range: [0.001, 0.1]
+    description: Simulated time between published states (and command updates), s; a multiple of the 1 ms physics step.
+  command_timeout:
+    type: double
+    default: 0.1
+    range: [0.001, 10.0]
+    description: In realtime mode, a command older than this (wall time, s) is treated as zero effort.
+  frame_id:
+    type: string
+    default: map
+    description: World frame of the published states.

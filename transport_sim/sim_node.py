@@ -1,30 +1,188 @@
 """The ``sim`` node: the MuJoCo stand-in for the hardware.
 
-Built so far: parameters and the scenario. The MuJoCo model and stepping are
-not built yet: this node publishes no state and no /clock.
+Every control period it publishes the step's state (the object's odometry,
+each robot's joint states and grasp wrench, the safety report) and then
+``/clock`` from simulation time; it takes each robot's effort command on
+``/robot_<i>/effort_command`` (sensor_msgs/JointState, ``effort`` field, the
+header stamp echoing the state it answers).
+
+* lockstep mode: after publishing the state of time t it waits until every
+  robot's command stamped t has arrived, then steps. Runs are exactly
+  reproducible whatever the machine's load. While waiting it re-publishes the
+  state every 0.5 s (wall time), so robots started late still get it.
+* realtime mode: steps on the wall clock with the latest commands held; a
+  command older than ``command_timeout`` counts as zero effort (throttled
+  warning).
+
+The odometry's twist is expressed in the world frame (not the child frame),
+like its pose.
 """
 from __future__ import annotations
 
 import sys
+import time
 
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from transport_msgs.msg import Contact, SafetyStatus
 
 from transport_common.resources import resolve_scenario
 from transport_common.ros.node_params import declare_parameters
+from transport_common.ros.qos import STATE_QOS
 from transport_common.ros.runner import run_node
 from transport_common.scenario import load_scenario
+from transport_sim.mjcf import TIMESTEP
+from transport_sim.physics import (CommandBuffer, SafetyMonitor, Simulation,
+                                   yaw_to_quaternion_xyzw)
+
+
+def _stamp(t: float):
+    return Time(seconds=t).to_msg()
 
 
 class SimNode(Node):
-    """Loads the scenario the simulation will be generated from."""
+    """Steps the simulation and translates its state to messages."""
 
     def __init__(self):
         super().__init__('sim')
-        params = declare_parameters(self, 'sim')
-        self.scenario = load_scenario(resolve_scenario(params['scenario']))
+        p = declare_parameters(self, 'sim')
+        self.frame_id = p['frame_id']
+        self.mode = p['mode']
+        self.scenario = load_scenario(resolve_scenario(p['scenario']))
+        self.sim = Simulation(self.scenario)
+        self.steps_per_period = max(1, int(round(p['control_period'] / TIMESTEP)))
+        n = self.scenario.n_robots
+        self.joint_labels = [[name.split('/', 1)[1] for name in self.sim.joint_names[k]]
+                             for k in range(n)]
+        self.commands = CommandBuffer([len(x) for x in self.joint_labels], p['command_timeout'])
+        self.monitor = SafetyMonitor()
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+
+        self.odom_pub = self.create_publisher(Odometry, '/object/odom', STATE_QOS)
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
+        self.safety_pub = self.create_publisher(SafetyStatus, '/safety', STATE_QOS)
+        self.joint_pubs, self.wrench_pubs = [], []
+        for k in range(n):
+            self.joint_pubs.append(self.create_publisher(
+                JointState, f'/robot_{k}/joint_states', STATE_QOS))
+            self.wrench_pubs.append(self.create_publisher(
+                WrenchStamped, f'/robot_{k}/grasp_wrench', STATE_QOS))
+            self.create_subscription(JointState, f'/robot_{k}/effort_command',
+                                     lambda msg, k=k: self._on_command(k, msg), STATE_QOS)
+        self._last_publish = -1.0
+        if self.mode == 'lockstep':
+            self.create_timer(0.5, self._lockstep_heartbeat, clock=self.wall)
+        else:
+            self.create_timer(self.steps_per_period * TIMESTEP, self._realtime_tick,
+                              clock=self.wall)
         self.get_logger().info(
-            f'scenario {self.scenario.name!r}: {self.scenario.n_robots} robots; '
-            'the MuJoCo simulation is not built yet, so no state or /clock is published')
+            f'scenario {self.scenario.name!r}: {n} robots, {self.sim.model.nbody - 1} bodies, '
+            f'{self.sim.model.neq} grasp welds; {self.mode} mode, physics step {TIMESTEP} s, '
+            f'state every {self.steps_per_period * TIMESTEP:.3f} s')
+        self._publish_state()
+
+    # ------------------------------------------------------------ commands
+
+    def _on_command(self, k: int, msg: JointState) -> None:
+        effort = list(msg.effort)
+        if msg.name:
+            index = {name: i for i, name in enumerate(msg.name)}
+            if sorted(index) != sorted(self.joint_labels[k]) or len(effort) != len(msg.name):
+                self.get_logger().error(
+                    f'robot_{k}: effort command for joints {list(msg.name)} does not match '
+                    f'{self.joint_labels[k]}; ignored', throttle_duration_sec=2.0)
+                return
+            effort = [effort[index[name]] for name in self.joint_labels[k]]
+        stamp = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
+        now = self.wall.now().nanoseconds * 1e-9
+        if not self.commands.put(k, np.array(effort, float), stamp, now):
+            self.get_logger().error(f'robot_{k}: malformed effort command (size or NaN); '
+                                    'ignored', throttle_duration_sec=2.0)
+            return
+        if self.mode == 'lockstep' and self.commands.answered(self.sim.time):
+            self._advance([self.commands.effort(i, now) for i in range(self.scenario.n_robots)])
+
+    # ------------------------------------------------------------ stepping
+
+    def _advance(self, efforts) -> None:
+        self.sim.step(efforts, self.steps_per_period)
+        self._publish_state()
+
+    def _realtime_tick(self) -> None:
+        now = self.wall.now().nanoseconds * 1e-9
+        stale = self.commands.stale(now)
+        if stale:
+            self.get_logger().warning(
+                'stale or missing effort command from ' + ', '.join(f'robot_{k}' for k in stale)
+                + ': applying zero effort', throttle_duration_sec=2.0)
+        self._advance([self.commands.effort(k, now) for k in range(self.scenario.n_robots)])
+
+    def _lockstep_heartbeat(self) -> None:
+        if time.monotonic() - self._last_publish < 0.5:
+            return
+        missing = self.commands.missing(self.sim.time)
+        self.get_logger().warning(
+            f'lockstep: waiting at t = {self.sim.time:.3f} s for the effort command of '
+            + ', '.join(f'robot_{k}' for k in missing), throttle_duration_sec=5.0)
+        self._publish_state()
+
+    # ------------------------------------------------------------ publishing
+
+    def _publish_state(self) -> None:
+        t = self.sim.time
+        stamp = _stamp(t)
+        obj = self.sim.object_state()
+        odom = Odometry()
+        odom.header.stamp = stamp
+        odom.header.frame_id = self.frame_id
+        odom.child_frame_id = 'object'
+        odom.pose.pose.position.x, odom.pose.pose.position.y = float(obj.pose[0]), float(obj.pose[1])
+        q = yaw_to_quaternion_xyzw(float(obj.pose[2]))
+        o = odom.pose.pose.orientation
+        o.x, o.y, o.z, o.w = q
+        odom.twist.twist.linear.x, odom.twist.twist.linear.y = float(obj.twist[0]), float(obj.twist[1])
+        odom.twist.twist.angular.z = float(obj.twist[2])
+        self.odom_pub.publish(odom)
+        for k in range(self.scenario.n_robots):
+            rs = self.sim.robot_state(k)
+            js = JointState(name=self.joint_labels[k], position=rs.position.tolist(),
+                            velocity=rs.velocity.tolist(),
+                            effort=self.sim.applied_effort(k).tolist())
+            js.header.stamp = stamp
+            self.joint_pubs[k].publish(js)
+            w = self.sim.grasp_wrench(k)
+            ws = WrenchStamped()
+            ws.header.stamp = stamp
+            ws.header.frame_id = self.frame_id
+            ws.wrench.force.x, ws.wrench.force.y, ws.wrench.torque.z = (float(v) for v in w)
+            self.wrench_pubs[k].publish(ws)
+        self._publish_safety(stamp)
+        self.clock_pub.publish(ClockMsg(clock=stamp))  # state first, then the clock tick
+        self._last_publish = time.monotonic()
+
+    def _publish_safety(self, stamp) -> None:
+        before = self.monitor.count
+        contacts = self.monitor.update(self.sim.contacts())
+        if self.monitor.count > before:
+            self.get_logger().error(
+                f'collision at t = {self.sim.time:.3f} s: ' + '; '.join(
+                    f'{c.body1} with {c.body2} ({c.distance * 1000:.1f} mm)' for c in contacts)
+                + f' (total {self.monitor.count})')
+        msg = SafetyStatus(collision_count=self.monitor.count,
+                           max_grasp_violation=self.sim.grasp_violation())
+        msg.header.stamp = stamp
+        msg.header.frame_id = self.frame_id
+        for c in contacts:
+            m = Contact(body1=c.body1, body2=c.body2, distance=c.distance)
+            m.position.x, m.position.y, m.position.z = c.position
+            msg.contacts.append(m)
+        self.safety_pub.publish(msg)
 
 
 def main(args=None) -> None:

@@ -1,0 +1,138 @@
+"""The MuJoCo model generated from the scenario: kinematics, dynamics against
+Pinocchio (the controller's model), weld drift, determinism, contacts."""
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from scenario_fixtures import SCENARIOS
+from transport_common.dynamics import robot_dynamics
+from transport_common.footprint import component_transforms, components
+from transport_common.kinematics import pose_of
+from transport_common.scenario import Configuration, load_scenario
+from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation, yaw_to_quaternion_xyzw
+
+NAMES = ['warehouse', 'three_robots', 'corridor_infeasible']  # revolute, 3 robots, prismatic
+
+
+@pytest.fixture(scope='module', params=NAMES)
+def sim(request):
+    return Simulation(load_scenario(SCENARIOS / f'{request.param}.yaml'))
+
+
+def _random_config(s, rng):
+    joints = tuple(tuple(rng.uniform(*j.limits) for j in r.arm.joints) for r in s.robots)
+    return Configuration(rng.uniform(2, 5), rng.uniform(2, 5), rng.uniform(-math.pi, math.pi),
+                         joints)
+
+
+def test_body_poses_equal_the_scenario_kinematics(sim):
+    s = sim.scenario
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        config = _random_config(s, rng)
+        sim.reset(config)
+        expected = component_transforms(s, config.object_pose, config.joints)
+        for comp, T in zip(components(s), expected):
+            body = sim.model.body(comp.name).id
+            x, y, yaw = pose_of(T)
+            assert np.allclose(sim.data.xpos[body][:2], [x, y], atol=1e-9), comp.name
+            w, _, _, z = sim.data.xquat[body]
+            assert math.isclose(math.remainder(2 * math.atan2(z, w) - yaw, 2 * math.pi), 0.0,
+                                abs_tol=1e-9), comp.name
+        assert sim.grasp_violation() < 1e-9  # the welds are satisfied at every reset
+
+
+def test_mass_matrix_and_bias_match_pinocchio(sim):
+    s = sim.scenario
+    rng = np.random.default_rng(4)
+    M = np.zeros((sim.model.nv, sim.model.nv))
+    for k, robot in enumerate(s.robots):
+        dyn = robot_dynamics(robot)
+        qi, vi = sim._robot_q[k], sim._robot_v[k]
+        for _ in range(5):
+            sim.reset(_random_config(s, rng))
+            z = sim.data.qpos[qi].copy()
+            sim.data.qvel[:] = rng.normal(size=sim.model.nv)
+            mujoco.mj_forward(sim.model, sim.data)
+            mujoco.mj_fullM(sim.model, sim.data, M)
+            assert np.allclose(M[np.ix_(vi, vi)], dyn.mass_matrix(z), atol=1e-10)
+            assert np.allclose(sim.data.qfrc_bias[vi], dyn.bias(z, sim.data.qvel[vi]), atol=1e-10)
+            ee = dyn.ee_pose(z)
+            assert np.allclose(sim.data.site_xpos[sim._ee_site[k]][:2], ee[:2], atol=1e-10)
+
+
+# Measured peaks: 0.9 mm (efforts of 5 N std) to 1.7 mm (10 N), at joint-limit and wall
+# impacts; between impacts the welds hold to well under a millimetre.
+WELD_BOUND = 2.5e-3  # m
+
+
+def test_welds_hold_under_random_efforts(sim):
+    s = sim.scenario
+    sim.reset(Configuration(*s.start_object, joints=s.start_joints))
+    rng = np.random.default_rng(9)
+    worst = 0.0
+    for i in range(10000):  # 10 s
+        if i % 50 == 0:
+            efforts = [rng.normal(0.0, 10.0, 3 + r.n_joints) for r in s.robots]
+        sim.step(efforts)
+        worst = max(worst, sim.grasp_violation())
+    assert worst < WELD_BOUND, worst
+    assert np.all(np.isfinite(sim.data.qpos))
+
+
+def test_same_efforts_same_trajectory():
+    s = load_scenario(SCENARIOS / 'warehouse.yaml')
+    runs = []
+    for _ in range(2):
+        sim = Simulation(s)
+        rng = np.random.default_rng(1)
+        traj = []
+        for _ in range(500):
+            sim.step([rng.normal(0, 5, 4) for _ in s.robots])
+            traj.append(sim.data.qpos.copy())
+        runs.append(np.array(traj))
+    assert np.array_equal(runs[0], runs[1])
+
+
+def test_pushing_the_team_into_a_wall_is_reported():
+    s = load_scenario(SCENARIOS / 'warehouse.yaml')
+    sim = Simulation(s)
+    monitor = SafetyMonitor()
+    seen = []
+    for _ in range(3000):
+        sim.step([np.array([-40.0, 0, 0, 0]), np.array([-40.0, 0, 0, 0])])
+        seen += monitor.update(sim.contacts())
+        if monitor.count:
+            break
+    assert monitor.count >= 1
+    assert any('wall' in (c.body1, c.body2) for c in seen)
+    assert all(c.distance <= 0.0 for c in seen)
+
+
+def test_safety_monitor_counts_each_onset_once():
+    from transport_sim.physics import ContactReport
+    a = ContactReport('robot_0/base', 'wall', -0.001, (0.0, 0.0, 0.0))
+    b = ContactReport('object', 'obstacle_1', -0.002, (0.0, 0.0, 0.0))
+    monitor = SafetyMonitor()
+    for contacts, total in [([a], 1), ([a], 1), ([a, b], 2), ([b], 2), ([], 2), ([a], 3)]:
+        monitor.update(contacts)
+        assert monitor.count == total
+
+
+def test_stale_command_means_zero_effort():
+    buf = CommandBuffer([4, 4], timeout=0.1)
+    assert np.array_equal(buf.effort(0, now=0.0), np.zeros(4))  # none yet
+    assert buf.put(0, np.ones(4), stamp=0.0, now=1.0)
+    assert np.array_equal(buf.effort(0, now=1.05), np.ones(4))
+    assert np.array_equal(buf.effort(0, now=1.2), np.zeros(4))   # stale
+    assert buf.stale(1.2) == [0, 1]
+    assert not buf.put(1, np.array([1.0, np.nan, 0, 0]), stamp=0.0, now=1.0)
+    assert not buf.put(1, np.ones(3), stamp=0.0, now=1.0)
+    assert not buf.answered(0.0) and buf.missing(0.0) == [1]
+
+
+def test_quaternion_conversion_is_xyzw():
+    x, y, z, w = yaw_to_quaternion_xyzw(math.pi / 2)
+    assert (x, y) == (0.0, 0.0) and math.isclose(z, math.sqrt(0.5)) and math.isclose(w, z)

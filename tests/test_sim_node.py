@@ -1,0 +1,96 @@
+"""The sim node over DDS: lock-step stepping is exactly reproducible, stale
+commands in real-time mode mean zero effort, collisions are reported."""
+import math
+
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from transport_msgs.msg import SafetyStatus
+
+from ros_harness import executable
+from scenario_fixtures import SCENARIOS
+from transport_common.ros.qos import STATE_QOS
+
+
+class Driver:
+    """The test's stand-in for the robots' effort commands: answers every
+    published state with a fixed effort per robot, stamped with that state."""
+
+    def __init__(self, probe, n_robots, efforts):
+        self.probe = probe
+        self.efforts = efforts
+        self.odom, self.safety, self.clock = [], [], []
+        self.pubs = [probe.create_publisher(JointState, f'/robot_{k}/effort_command', STATE_QOS)
+                     for k in range(n_robots)]
+        self.answered = set()
+        for k in range(n_robots):
+            probe.create_subscription(JointState, f'/robot_{k}/joint_states',
+                                      lambda m, k=k: self._answer(k, m), STATE_QOS)
+        probe.create_subscription(Odometry, '/object/odom', self.odom.append, STATE_QOS)
+        probe.create_subscription(SafetyStatus, '/safety', self.safety.append, STATE_QOS)
+        probe.create_subscription(Clock, '/clock', self.clock.append, 10)
+
+    def _answer(self, k, state):
+        key = (k, state.header.stamp.sec, state.header.stamp.nanosec)
+        if self.efforts is None or key in self.answered:
+            return
+        self.answered.add(key)
+        cmd = JointState(name=list(state.name), effort=list(self.efforts[k]))
+        cmd.header.stamp = state.header.stamp
+        self.pubs[k].publish(cmd)
+
+
+def _odom_time(m):
+    return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+
+
+def _run_lockstep(ros_domain, tmp_path, tag, efforts, until):
+    sim = ros_domain.start([executable('sim'), '--ros-args', '-p',
+                            f'scenario:={SCENARIOS / "open_room.yaml"}', '-p', 'mode:=lockstep'],
+                           f'sim_{tag}', tmp_path)
+    probe = ros_domain.node(f'driver_{tag}')
+    driver = Driver(probe, 2, efforts)
+    probe.wait_for(lambda: driver.odom and _odom_time(driver.odom[-1]) >= until, 60,
+                   f'lock-step simulation to reach t = {until} s')
+    assert sim.stop() == 0, sim.output()
+    # Keep one sample per time stamp (the heartbeat may repeat a state).
+    by_time = {}
+    for m in driver.odom:
+        by_time.setdefault(_odom_time(m), (m.pose.pose.position.x, m.pose.pose.position.y,
+                                           m.pose.pose.orientation.z))
+    return by_time, driver
+
+
+def test_lockstep_runs_are_identical(ros_domain, tmp_path):
+    efforts = [[8.0, 3.0, 0.5, 0.1], [8.0, 3.0, -0.5, 0.0]]
+    a, driver = _run_lockstep(ros_domain, tmp_path, 'a', efforts, until=0.5)
+    b, _ = _run_lockstep(ros_domain, tmp_path, 'b', efforts, until=0.5)
+    common = sorted(set(a) & set(b))
+    assert len(common) >= 90  # every 5 ms for 0.5 s
+    assert [a[t] for t in common] == [b[t] for t in common]
+    assert a[common[-1]][0] > a[common[0]][0] + 1e-3  # it did move under the efforts
+    # State first, then the clock: the last clock tick is not ahead of the last state.
+    assert driver.clock and driver.clock[-1].clock.sec * 1.0 <= max(common) + 1e-9
+
+
+def test_realtime_without_commands_holds_still_and_warns(ros_domain, tmp_path):
+    sim = ros_domain.start([executable('sim'), '--ros-args', '-p', 'scenario:=open_room', '-p',
+                            'mode:=realtime'], 'sim', tmp_path)
+    probe = ros_domain.node()
+    driver = Driver(probe, 2, None)
+    probe.wait_for(lambda: driver.odom and _odom_time(driver.odom[-1]) > 0.5, 60,
+                   'real-time simulation to run 0.5 s')
+    sim.wait_for_output('stale or missing effort command', timeout=10)
+    first, last = driver.odom[0].pose.pose.position, driver.odom[-1].pose.pose.position
+    assert math.hypot(last.x - first.x, last.y - first.y) < 1e-9
+    assert sim.stop() == 0
+
+
+def test_team_pushed_into_a_wall_is_reported(ros_domain, tmp_path):
+    # Both bases pushed towards -y: in open_room the team starts 4.5 m above the wall y = 0.
+    _, driver = _run_lockstep(ros_domain, tmp_path, 'wall',
+                              [[0.0, -400.0, 0.0, 0.0], [0.0, -400.0, 0.0, 0.0]], until=2.5)
+    hits = [s for s in driver.safety if s.collision_count > 0]
+    assert hits, 'no collision reported'
+    bodies = {(c.body1, c.body2) for s in hits for c in s.contacts}
+    assert any('wall' in pair for pair in bodies), bodies

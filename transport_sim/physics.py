@@ -1,0 +1,213 @@
+"""The MuJoCo simulation of the scenario: state in and out, efforts in,
+contacts and grasp diagnostics out. No ROS here.
+
+Frames and units: world frame (REP 103: z up, yaw counter-clockwise), m, rad,
+N, N m, s. MuJoCo quaternions are w-x-y-z; this module deals in planar poses
+[x, y, yaw] only, so no quaternion leaves it (the node converts yaw to an
+x-y-z-w quaternion in one place, ``yaw_to_quaternion_xyzw``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from transport_common.footprint import joined_pairs
+from transport_common.kinematics import base_pose, pose_of, se2
+from transport_common.scenario import Configuration, Scenario
+from transport_sim.mjcf import generate_mjcf, joint_names
+
+
+def yaw_to_quaternion_xyzw(yaw: float) -> tuple[float, float, float, float]:
+    """The ROS (x, y, z, w) quaternion of a rotation by ``yaw`` about z."""
+    return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+
+
+@dataclass(frozen=True)
+class ObjectState:
+    """Object pose [x, y, yaw] (m, rad) and twist [vx, vy, wz] (m/s, rad/s), world frame."""
+
+    pose: np.ndarray
+    twist: np.ndarray
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """One robot's joints: base x, y, yaw, then its arm joints (m or rad), and
+    their velocities."""
+
+    names: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+
+
+@dataclass(frozen=True)
+class ContactReport:
+    """A forbidden contact: two bodies (component names, ``wall`` or
+    ``obstacle_<i>``), signed distance (m, negative = penetration), point."""
+
+    body1: str
+    body2: str
+    distance: float
+    position: tuple[float, float, float]
+
+
+def _body_of_geom(name: str) -> str:
+    return name.rsplit('/geom_', 1)[0]
+
+
+class Simulation:
+    """The scenario's world in MuJoCo, started at the scenario's start."""
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        self.model = mujoco.MjModel.from_xml_string(generate_mjcf(scenario))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._obj_q = [m.joint(f'object/{a}').qposadr[0] for a in ('x', 'y', 'yaw')]
+        self._obj_v = [m.joint(f'object/{a}').dofadr[0] for a in ('x', 'y', 'yaw')]
+        self.joint_names = [tuple(joint_names(scenario, k)) for k in range(scenario.n_robots)]
+        self._robot_q = [np.array([m.joint(n).qposadr[0] for n in names])
+                         for names in self.joint_names]
+        self._robot_v = [np.array([m.joint(n).dofadr[0] for n in names])
+                         for names in self.joint_names]
+        self._robot_u = [np.array([m.actuator(f'{n}/effort').id for n in names])
+                         for names in self.joint_names]
+        self._ee_site = [m.site(f'robot_{k}/ee').id for k in range(scenario.n_robots)]
+        self._weld = [m.equality(f'robot_{k}/grasp').id for k in range(scenario.n_robots)]
+        self._geom_body = [_body_of_geom(m.geom(i).name) for i in range(m.ngeom)]
+        joined = joined_pairs(scenario)
+        self._allowed = {frozenset(p) for p in joined}
+        self.reset(Configuration(*scenario.start_object, joints=scenario.start_joints))
+
+    # ------------------------------------------------------------------ state
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def reset(self, config: Configuration) -> None:
+        """Place the system at ``config`` at rest, time 0; bases follow from the grasp."""
+        mujoco.mj_resetData(self.model, self.data)
+        q = self.data.qpos
+        q[self._obj_q] = config.object_pose
+        for k, robot in enumerate(self.scenario.robots):
+            qk = np.asarray(config.joints[k], float)
+            bx, by, byaw = base_pose(robot, config.object_pose, qk)
+            q[self._robot_q[k]] = np.concatenate([[bx, by, byaw], qk])
+        mujoco.mj_forward(self.model, self.data)
+
+    def step(self, efforts: list[np.ndarray], n_steps: int = 1) -> None:
+        """Apply each robot's joint efforts (N, N m; base x, y, yaw, then arm
+        joints) for ``n_steps`` physics steps."""
+        for k, u in enumerate(efforts):
+            self.data.ctrl[self._robot_u[k]] = u
+        for _ in range(n_steps):
+            mujoco.mj_step(self.model, self.data)
+
+    def object_state(self) -> ObjectState:
+        return ObjectState(pose=self.data.qpos[self._obj_q].copy(),
+                           twist=self.data.qvel[self._obj_v].copy())
+
+    def robot_state(self, k: int) -> RobotState:
+        return RobotState(names=self.joint_names[k],
+                          position=self.data.qpos[self._robot_q[k]].copy(),
+                          velocity=self.data.qvel[self._robot_v[k]].copy())
+
+    def applied_effort(self, k: int) -> np.ndarray:
+        return self.data.ctrl[self._robot_u[k]].copy()
+
+    # ------------------------------------------------------------ diagnostics
+
+    def grasp_violation(self) -> float:
+        """Largest distance (m) between an end effector's contact point and its
+        grasp point on the object (the weld's position residual)."""
+        T_obj = se2(*self.data.qpos[self._obj_q])
+        worst = 0.0
+        for k, robot in enumerate(self.scenario.robots):
+            want = pose_of(T_obj @ se2(*robot.grasp))[:2]
+            have = self.data.site_xpos[self._ee_site[k]][:2]
+            worst = max(worst, float(np.linalg.norm(have - want)))
+        return worst
+
+    def grasp_wrench(self, k: int) -> np.ndarray:
+        """[fx, fy, tz]: the force (N, world frame) and torque about the object's
+        centre of mass (N m) that robot k's grasp applies to the object."""
+        d = self.data
+        rows = [i for i in range(d.nefc)
+                if d.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+                and d.efc_id[i] == self._weld[k]]
+        if not rows:
+            return np.zeros(3)
+        J = d.efc_J.reshape(d.nefc, self.model.nv)[rows]
+        qfrc = J.T @ d.efc_force[rows]
+        return qfrc[self._obj_v].copy()
+
+    def contacts(self) -> list[ContactReport]:
+        """Contacts between the system and walls or obstacles, and between
+        parts that must not overlap (touching counts: distance <= 0)."""
+        out = []
+        d = self.data
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if c.dist > 0.0:
+                continue  # within the detection margin, not touching
+            a, b = self._geom_body[c.geom1], self._geom_body[c.geom2]
+            if frozenset((a, b)) in self._allowed or a == b:
+                continue
+            out.append(ContactReport(a, b, float(c.dist), tuple(float(v) for v in c.pos)))
+        return out
+
+
+class SafetyMonitor:
+    """Counts forbidden contacts: a pair of bodies in contact counts once per
+    onset (the step it starts touching), however long it persists."""
+
+    def __init__(self):
+        self.count = 0
+        self._active: set[frozenset[str]] = set()
+
+    def update(self, contacts: list[ContactReport]) -> list[ContactReport]:
+        now = {frozenset((c.body1, c.body2)) for c in contacts}
+        self.count += len(now - self._active)
+        self._active = now
+        return contacts
+
+
+class CommandBuffer:
+    """The latest effort command of each robot with its arrival time. A
+    command older than ``timeout`` (s), or none yet, means zero effort."""
+
+    def __init__(self, sizes: list[int], timeout: float):
+        self.timeout = timeout
+        self._effort = [np.zeros(n) for n in sizes]
+        self._stamp = [None] * len(sizes)   # state time the command answers
+        self._arrival = [-math.inf] * len(sizes)
+
+    def put(self, k: int, effort: np.ndarray, stamp: float, now: float) -> bool:
+        """Store robot k's command (answering the state of time ``stamp``).
+        False (and ignored) if it has the wrong size or is not finite."""
+        effort = np.asarray(effort, float)
+        if effort.shape != self._effort[k].shape or not np.all(np.isfinite(effort)):
+            return False
+        self._effort[k] = effort
+        self._stamp[k] = stamp
+        self._arrival[k] = now
+        return True
+
+    def effort(self, k: int, now: float) -> np.ndarray:
+        if now - self._arrival[k] > self.timeout:
+            return np.zeros_like(self._effort[k])
+        return self._effort[k].copy()
+
+    def stale(self, now: float) -> list[int]:
+        return [k for k in range(len(self._effort)) if now - self._arrival[k] > self.timeout]
+
+    def answered(self, stamp: float) -> bool:
+        """Whether every robot has sent its command for the state at ``stamp``."""
+        return all(s is not None and abs(s - stamp) < 1e-9 for s in self._stamp)
+
+    def missing(self, stamp: float) -> list[int]:
+        return [k for k, s in enumerate(self._stamp) if s is None or abs(s - stamp) >= 1e-9]

@@ -75,3 +75,7 @@ sim:
     type: string
     default: map
     description: World frame of the published states.
+  record:
+    type: string
+    default: ''
+    description: MCAP file to record every topic of the run to (plan, ready, states, commands, wrenches, safety, clock); empty for none.

@@ -94,3 +94,25 @@ def test_team_pushed_into_a_wall_is_reported(ros_domain, tmp_path):
     assert hits, 'no collision reported'
     bodies = {(c.body1, c.body2) for s in hits for c in s.contacts}
     assert any('wall' in pair for pair in bodies), bodies
+
+
+def test_recording_holds_every_topic_and_replays(ros_domain, tmp_path):
+    from mcap_ros2.reader import read_ros2_messages
+    path = tmp_path / 'run.mcap'
+    sim = ros_domain.start([executable('sim'), '--ros-args', '-p', 'scenario:=open_room', '-p',
+                            f'record:={path}'], 'sim', tmp_path)
+    probe = ros_domain.node()
+    driver = Driver(probe, 2, [[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]])
+    probe.wait_for(lambda: driver.odom and _odom_time(driver.odom[-1]) >= 0.2, 60,
+                   'the simulation to reach 0.2 s')
+    assert sim.stop() == 0, sim.output()
+    assert path.exists() and not path.with_name('run.mcap.part').exists()
+    topics, odom = set(), []
+    for m in read_ros2_messages(str(path)):
+        topics.add(m.channel.topic)
+        if m.channel.topic == '/object/odom':
+            odom.append(m.ros_msg)
+    assert {'/object/odom', '/clock', '/safety', '/robot_0/joint_states',
+            '/robot_1/grasp_wrench', '/robot_0/effort_command'} <= topics
+    assert len(odom) >= 40
+    assert odom[-1].pose.pose.position.x > odom[0].pose.pose.position.x  # pushed along +x

@@ -136,14 +136,14 @@ class Simulation:
         """[fx, fy, tz]: the force (N, world frame) and torque about the object's
         centre of mass (N m) that robot k's grasp applies to the object."""
         d = self.data
-        rows = [i for i in range(d.nefc)
-                if d.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
-                and d.efc_id[i] == self._weld[k]]
-        if not rows:
+        n = d.nefc
+        rows = np.flatnonzero((d.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+                              & (d.efc_id[:n] == self._weld[k]))
+        if rows.size == 0:
             return np.zeros(3)
-        J = d.efc_J.reshape(d.nefc, self.model.nv)[rows]
-        qfrc = J.T @ d.efc_force[rows]
-        return qfrc[self._obj_v].copy()
+        # The weld's generalized force J^T f, read on the object's x, y, yaw dofs.
+        J = d.efc_J[:n * self.model.nv].reshape(n, self.model.nv)[rows][:, self._obj_v]
+        return J.T @ d.efc_force[rows]
 
     def contacts(self) -> list[ContactReport]:
         """Contacts between the system and walls or obstacles, and between

@@ -30,11 +30,12 @@ from rclpy.node import Node
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from transport_msgs.msg import Contact, SafetyStatus
+from transport_msgs.msg import CellPlan, Contact, Ready, SafetyStatus
 
 from transport_common.resources import resolve_scenario
 from transport_common.ros.node_params import declare_parameters
-from transport_common.ros.qos import STATE_QOS
+from transport_common.ros.qos import PLAN_QOS, STATE_QOS, ready_sub_qos
+from transport_common.ros.recorder import McapRecorder
 from transport_common.ros.runner import run_node
 from transport_common.scenario import load_scenario
 from transport_sim.mjcf import TIMESTEP
@@ -75,6 +76,13 @@ class SimNode(Node):
                 WrenchStamped, f'/robot_{k}/grasp_wrench', STATE_QOS))
             self.create_subscription(JointState, f'/robot_{k}/effort_command',
                                      lambda msg, k=k: self._on_command(k, msg), STATE_QOS)
+        self.recorder = McapRecorder(p['record']) if p['record'] else None
+        if self.recorder is not None:
+            # Everything else the system says, for the recording.
+            self.create_subscription(CellPlan, '/plan', lambda m: self._record('/plan', m),
+                                     PLAN_QOS)
+            self.create_subscription(Ready, '/ready', lambda m: self._record('/ready', m),
+                                     ready_sub_qos(n))
         self._last_publish = -1.0
         if self.mode == 'lockstep':
             self.create_timer(0.5, self._lockstep_heartbeat, clock=self.wall)
@@ -89,7 +97,19 @@ class SimNode(Node):
 
     # ------------------------------------------------------------ commands
 
+    def _record(self, topic: str, msg) -> None:
+        if self.recorder is not None:
+            self.recorder.write(topic, msg, int(round(self.sim.time * 1e9)))
+
+    def destroy_node(self):
+        if self.recorder is not None:
+            self.recorder.close()
+            self.get_logger().info(f'recording written to {self.recorder.path} '
+                                   f'({self.recorder.count} messages)')
+        return super().destroy_node()
+
     def _on_command(self, k: int, msg: JointState) -> None:
+        self._record(f'/robot_{k}/effort_command', msg)
         effort = list(msg.effort)
         if msg.name:
             index = {name: i for i, name in enumerate(msg.name)}
@@ -149,6 +169,7 @@ class SimNode(Node):
         odom.twist.twist.linear.x, odom.twist.twist.linear.y = float(obj.twist[0]), float(obj.twist[1])
         odom.twist.twist.angular.z = float(obj.twist[2])
         self.odom_pub.publish(odom)
+        self._record('/object/odom', odom)
         for k in range(self.scenario.n_robots):
             rs = self.sim.robot_state(k)
             js = JointState(name=self.joint_labels[k], position=rs.position.tolist(),
@@ -156,14 +177,18 @@ class SimNode(Node):
                             effort=self.sim.applied_effort(k).tolist())
             js.header.stamp = stamp
             self.joint_pubs[k].publish(js)
+            self._record(f'/robot_{k}/joint_states', js)
             w = self.sim.grasp_wrench(k)
             ws = WrenchStamped()
             ws.header.stamp = stamp
             ws.header.frame_id = self.frame_id
             ws.wrench.force.x, ws.wrench.force.y, ws.wrench.torque.z = (float(v) for v in w)
             self.wrench_pubs[k].publish(ws)
+            self._record(f'/robot_{k}/grasp_wrench', ws)
         self._publish_safety(stamp)
-        self.clock_pub.publish(ClockMsg(clock=stamp))  # state first, then the clock tick
+        clock = ClockMsg(clock=stamp)
+        self.clock_pub.publish(clock)  # state first, then the clock tick
+        self._record('/clock', clock)
         self._last_publish = time.monotonic()
 
     def _publish_safety(self, stamp) -> None:
@@ -183,6 +208,7 @@ class SimNode(Node):
             m.position.x, m.position.y, m.position.z = c.position
             msg.contacts.append(m)
         self.safety_pub.publish(msg)
+        self._record('/safety', msg)
 
 
 def main(args=None) -> None:

@@ -8,7 +8,7 @@ from transport_common.scenario import load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 from transport_planner.validation import plan_violations
 
-FEASIBLE = ['open_room', 'three_robots', 'warehouse']
+FEASIBLE = ['open_room', 'three_robots', 'four_robots', 'warehouse']
 INFEASIBLE = ['doorway_infeasible', 'corridor_infeasible']
 
 

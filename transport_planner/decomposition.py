@@ -625,12 +625,12 @@ def explain_infeasible(dec: Decomposition, reachable: list[CellId]) -> tuple[str
     the start from the goal."""
     region = shapely.union_all([dec.region(c) for c in reachable])
     leaves = sorted({c[0] for c in reachable})
-    thetas = [(float(dec.leaves[i].alo[0]), float(dec.leaves[i].ahi[0])) for i in leaves]
+    thetas = [(float(dec.leaves[i].lo[0]), float(dec.leaves[i].hi[0])) for i in leaves]
     gx, gy, gt = dec.scenario.goal_object
     goal = Point(gx, gy)
     nearest = min(reachable, key=lambda c: dec.region(c).distance(goal))
     nl = dec.leaves[nearest[0]]
-    box = ', '.join(f'[{a:.3f}, {b:.3f}]' for a, b in zip(nl.alo, nl.ahi))
+    box = ', '.join(f'[{a:.3f}, {b:.3f}]' for a, b in zip(nl.lo, nl.hi))
     minx, miny, maxx, maxy = region.bounds
     text = (f'no chain of over-approximation cells joins the start to the goal: the '
             f'{len(reachable)} over cells reachable from the start ({len(leaves)} slices, '

@@ -1,0 +1,264 @@
+"""One robot's distributed controller (paper Section 4.2; method-spec §6.5).
+
+Inputs, and nothing else: the plan, the object's measured state, this
+robot's own state, the ready announcements, and this robot's own clock. No
+robot reads another robot's state.
+
+Per step:
+
+1. the object's desired acceleration: the reference governor's force
+   (Eq. 14) over M_L and the orientation PPC (Eq. 18) over I_L; every robot
+   computes the same, from the same measurement;
+2. this robot's joints' desired accelerations from the joint PPC (Eq. 36);
+3. the exact decoupling of method-spec §6.5: the rigid grasp ties the end
+   effector's acceleration to the object's (Eqs. 27-29), so the base's
+   acceleration follows from J_R z̈ = ẍ_E - J̇_R ż with the joints' part
+   prescribed; then τ = M z̈_des + C ż + G + J_Rᵀ τ_e with the equal wrench
+   share τ_e (Eq. 21/30). With exact models the closed chain is consistent and
+   every acceleration is achieved (the paper's Moore-Penrose projector is not
+   dynamically decoupling, §6.5);
+4. cell sequencing: announce "ready for cell i+1" once, when the object's
+   position, orientation and this robot's joints are inside the transition's
+   goal sets with margins and the energy margin of cell i+1 is positive
+   (§6.4); switch to cell i+1 when every robot has announced it.
+
+Units: SI, world frame; efforts are N (base x, y), N m (base yaw, revolute
+joints) or N (prismatic joints).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+import shapely
+from shapely.geometry import Point, Polygon
+
+from transport_common.dynamics import robot_dynamics
+from transport_common.plan import TWO_PI, CellPlan, lift_angle
+from transport_common.scenario import Scenario
+from transport_robot.governor import GovernorGains, PositionLaw, goal_point, largest_polygon
+from transport_robot.ppc import Funnel, ppc_acceleration
+from transport_robot.wrench import share_of_wrench
+
+S = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+def rot(theta: float) -> np.ndarray:
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+@dataclass(frozen=True)
+class ControlGains:
+    """Paper Table 2 where it gives them; the rest per method-spec §8."""
+
+    governor: GovernorGains = GovernorGains()
+    lambda_theta: float = 2.0
+    k_theta: tuple[float, float] = (1.0, 1.0)
+    lambda_q: float = 2.0
+    k_q: tuple[float, float] = (1.0, 1.0)
+    ready_margin_p: float = 0.02      # m: p_L inside the goal set eroded by this
+    ready_margin_theta: float = 0.01  # rad
+    ready_margin_q: float = 0.01      # rad or m
+    ready_speed: float = 0.05         # m/s, rad/s: transitions start near rest
+    final_theta_half_width: float = 0.05  # rad: the last cell's orientation goal (§8.5)
+
+
+@dataclass
+class CellTask:
+    """What the robots do in one cell: the position law towards the goal
+    point, the orientation interval and goal, this robot's joint boxes."""
+
+    index: int
+    position: PositionLaw
+    theta: tuple[float, float]
+    theta_goal: tuple[float, float]
+    joints: tuple[tuple[float, float], ...]
+    joint_goals: tuple[tuple[float, float], ...]
+    ready_region: Polygon | None      # goal set G_p eroded (None in the last cell)
+    next_position: PositionLaw | None
+
+
+def _overlap(a, b) -> tuple[float, float]:
+    return max(a[0], b[0]), min(a[1], b[1])
+
+
+def _shrink(iv, m) -> tuple[float, float]:
+    lo, hi = iv[0] + m, iv[1] - m
+    if lo > hi:
+        mid = 0.5 * (iv[0] + iv[1])
+        return mid, mid
+    return lo, hi
+
+
+def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
+                gains: ControlGains) -> list[CellTask]:
+    """Prepare every cell once (harmonic maps included), when the plan arrives."""
+    regions = [largest_polygon(c.region) for c in plan.cells]
+    tasks = []
+    goal = np.array(scenario.goal_object[:2])
+    positions = []
+    for i, cell in enumerate(plan.cells):
+        last = i == len(plan.cells) - 1
+        if last:
+            target = goal
+        else:
+            target = goal_point(largest_polygon(regions[i].intersection(regions[i + 1])))
+        positions.append(PositionLaw(regions[i], target, gains.governor))
+    for i, cell in enumerate(plan.cells):
+        last = i == len(plan.cells) - 1
+        own = plan.cells[i].joints[robot_id]
+        if last:
+            tg = lift_angle(scenario.goal_object[2], cell.theta)
+            h = gains.final_theta_half_width
+            theta_goal = _overlap((tg - h, tg + h), cell.theta)
+            joint_goals = own
+            ready_region = None
+        else:
+            nxt = plan.cells[i + 1]
+            shift = TWO_PI * round((sum(cell.theta) - sum(nxt.theta)) / (2 * TWO_PI))
+            theta_goal = _overlap(cell.theta, (nxt.theta[0] + shift, nxt.theta[1] + shift))
+            joint_goals = tuple(_overlap(a, b) for a, b in zip(own, nxt.joints[robot_id]))
+            ready_region = largest_polygon(regions[i].intersection(regions[i + 1])).buffer(
+                -gains.ready_margin_p)
+            shapely.prepare(ready_region)
+        tasks.append(CellTask(i, positions[i], cell.theta, theta_goal, own, joint_goals,
+                              ready_region, None if last else positions[i + 1]))
+    return tasks
+
+
+@dataclass
+class ControlOutput:
+    """One step's result: the effort (base x, y, yaw, then the arm joints),
+    the cell index to announce ready for (or None), and diagnostics."""
+
+    effort: np.ndarray
+    announce: int | None
+    cell: int
+    object_accel: np.ndarray
+    governor: np.ndarray
+
+
+@dataclass
+class RobotController:
+    """The controller of robot ``robot_id`` for one plan."""
+
+    scenario: Scenario
+    plan: CellPlan
+    robot_id: int
+    gains: ControlGains = field(default_factory=ControlGains)
+
+    def __post_init__(self):
+        self.robot = self.scenario.robots[self.robot_id]
+        self.dyn = robot_dynamics(self.robot)
+        self.tasks = build_tasks(self.scenario, self.plan, self.robot_id, self.gains)
+        self.n_robots = self.scenario.n_robots
+        self.cell = 0
+        self.ready_from: dict[int, int] = {}
+        self.announced: set[int] = set()
+        self.p_gov: np.ndarray | None = None
+        self.t_switch: float | None = None
+        self.t_last: float | None = None
+        self.theta_prev: float | None = None
+        self.grasp = np.array(self.robot.grasp[:2])
+
+    # ------------------------------------------------------------ sequencing
+
+    def receive_ready(self, robot_id: int, cell_index: int) -> None:
+        """An announcement (idempotent: only the highest cell per robot counts)."""
+        if cell_index > self.ready_from.get(robot_id, -1):
+            self.ready_from[robot_id] = cell_index
+
+    def _all_ready_for(self, index: int) -> bool:
+        return all(self.ready_from.get(k, -1) >= index for k in range(self.n_robots))
+
+    def _start_cell(self, index: int, t: float, p_obj: np.ndarray) -> None:
+        # Common initialisation policy (method-spec §4): p_G <- p_L, funnel time 0.
+        self.cell = index
+        self.p_gov = p_obj.copy()
+        self.t_switch = t
+
+    # ------------------------------------------------------------ the law
+
+    def _lift(self, theta: float) -> float:
+        if self.theta_prev is None:
+            lifted = lift_angle(theta, self.tasks[0].theta)
+        else:
+            lifted = self.theta_prev + math.remainder(theta - self.theta_prev, TWO_PI)
+        self.theta_prev = lifted
+        return lifted
+
+    def step(self, t: float, obj_pose, obj_twist, z, dz) -> ControlOutput:
+        """One control step at this robot's clock time t (s)."""
+        obj_pose = np.asarray(obj_pose, float)
+        obj_twist = np.asarray(obj_twist, float)
+        z, dz = np.asarray(z, float), np.asarray(dz, float)
+        p, v = obj_pose[:2], obj_twist[:2]
+        theta, omega = self._lift(float(obj_pose[2])), float(obj_twist[2])
+        if self.p_gov is None:
+            self._start_cell(0, t, p)
+        if self.cell + 1 < len(self.tasks) and self._all_ready_for(self.cell + 1):
+            self._start_cell(self.cell + 1, t, p)
+        task = self.tasks[self.cell]
+        tau = t - self.t_switch
+        dt = 0.0 if self.t_last is None else max(0.0, t - self.t_last)
+        self.t_last = t
+
+        # Governor (Eq. 14b), integrated with this robot's control step.
+        self.p_gov = self.p_gov + dt * task.position.governor_rate(self.p_gov, p, v)
+        obj = self.scenario.object
+        force = task.position.force(obj.mass, self.p_gov, p, v)            # Eq. 14a
+        theta_funnel = Funnel(*task.theta, *task.theta_goal, self.gains.lambda_theta)
+        alpha = ppc_acceleration(theta, omega, theta_funnel, tau, *self.gains.k_theta)  # Eq. 18
+        a_obj = np.array([force[0] / obj.mass, force[1] / obj.mass, alpha])
+
+        # Joints (Eq. 36), each in its funnel from the cell's box to the goal box.
+        q, dq = z[3:], dz[3:]
+        ddq = np.array([ppc_acceleration(q[j], dq[j], Funnel(*task.joints[j], *task.joint_goals[j],
+                                                          self.gains.lambda_q), tau,
+                                         *self.gains.k_q) for j in range(len(q))])
+        effort = self._torque(z, dz, obj_pose, obj_twist, a_obj, ddq)
+        announce = self._ready_check(task, p, v, theta, omega, q, dq)
+        return ControlOutput(effort, announce, self.cell, a_obj, self.p_gov.copy())
+
+    def _torque(self, z, dz, obj_pose, obj_twist, a_obj, ddq) -> np.ndarray:
+        """τ = M z̈_des + C ż + G + J_Rᵀ τ_e (method-spec §6.5)."""
+        theta, omega = obj_pose[2], obj_twist[2]
+        R = rot(theta)
+        d = R @ self.grasp                                   # grasp point from the com, world
+        # End-effector acceleration required by the rigid grasp (Eqs. 27-29).
+        acc_ee = np.array([*(a_obj[:2] + a_obj[2] * (S @ d) - omega ** 2 * d), a_obj[2]])
+        model, data = self.dyn.model, self.dyn.data
+        pin.forwardKinematics(model, data, z, dz, np.zeros_like(z))
+        pin.updateFramePlacements(model, data)
+        drift = pin.getFrameClassicalAcceleration(model, data, self.dyn.ee_frame,
+                                                  pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        drift = np.array([drift.linear[0], drift.linear[1], drift.angular[2]])
+        J = self.dyn.ee_jacobian(z)
+        ddz = np.zeros_like(z)
+        ddz[3:] = ddq
+        ddz[:3] = np.linalg.solve(J[:, :3], acc_ee - drift - J[:, 3:] @ ddq)
+        p_com = obj_pose[:2]
+        tau_e = share_of_wrench(self.scenario.object, a_obj, p_com, p_com + d, self.n_robots)
+        return self.dyn.mass_matrix(z) @ ddz + self.dyn.bias(z, dz) + J.T @ tau_e
+
+    def _ready_check(self, task: CellTask, p, v, theta, omega, q, dq) -> int | None:
+        nxt = task.index + 1
+        if task.ready_region is None or nxt in self.announced:
+            return None
+        g = self.gains
+        lo, hi = _shrink(task.theta_goal, g.ready_margin_theta)
+        ok = task.ready_region.contains(Point(p[0], p[1])) and lo <= theta <= hi
+        for j, goal in enumerate(task.joint_goals):
+            jlo, jhi = _shrink(goal, g.ready_margin_q)
+            ok = ok and jlo <= q[j] <= jhi
+        ok = ok and float(np.linalg.norm(v)) < g.ready_speed and abs(omega) < g.ready_speed
+        # The next cell's energy margin at p_G = p_L must be positive (method-spec §6.4).
+        ok = ok and task.next_position.energy_margin(p, p, v) > 0.0
+        if not ok:
+            return None
+        self.announced.add(nxt)
+        self.receive_ready(self.robot_id, nxt)
+        return nxt

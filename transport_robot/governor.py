@@ -1,0 +1,96 @@
+"""The object's position law: the harmonic-map field (Eq. 13) lifted to the
+object's second-order dynamics by a reference governor (Eqs. 14-16, after
+Arslan and Koditschek, paper ref. [41]; method-spec §4).
+
+    v(p)   = J(p)^-1 (q_G - T(p))                                  (13)
+    f_des  = -M_L (K_p (p_L - p_G) + ξ ṗ_L)                         (14a)
+    ṗ_G    = v(p_G)/|v(p_G)| · min(|v(p_G)|, k_G max(ΔE, 0))       (14b)
+    ΔE     = ½ K_p d(p_G, ∂F)² - E                                  (15)
+    E      = ½ (|ṗ_L|² + K_p |p_L - p_G|²)                           (16)
+
+ΔE >= 0 keeps |p_L - p_G| <= d(p_G, ∂F), so the object stays in the ball
+around p_G that lies inside the cell's region F. We use the spec's option B:
+F is the cell's region itself and q_G = T(p*) for a point p* well inside the
+goal set. Units: m, s, kg; world frame.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Point, Polygon
+
+from transport_robot.harmonic_map import HarmonicMap
+
+
+@dataclass(frozen=True)
+class GovernorGains:
+    """Paper Table 2: K_p = 50, ξ = 5, K_p,G = 5 (k_G = 1/K_p,G, method-spec §8.1)."""
+
+    k_p: float = 50.0
+    xi: float = 5.0
+    k_g: float = 0.2
+
+
+class PositionLaw:
+    """The field and the governor for one cell (map built once, when the plan
+    arrives)."""
+
+    def __init__(self, region: Polygon, target: np.ndarray, gains: GovernorGains,
+                 hmap: HarmonicMap | None = None):
+        self.region = region
+        self.boundary = region.boundary
+        shapely.prepare(self.boundary)
+        self.map = hmap or HarmonicMap(region)
+        self.target = np.asarray(target, float)
+        self.q_goal = self.map.value(self.target)
+        self.gains = gains
+
+    def field(self, p: np.ndarray) -> np.ndarray:
+        """v(p) of Eq. 13 (m/s per unit gain)."""
+        return np.linalg.solve(self.map.jacobian(p), self.q_goal - self.map.value(p))
+
+    def clearance(self, p: np.ndarray) -> float:
+        """d(p, ∂F), m (0 outside F)."""
+        if not self.region.contains(Point(p[0], p[1])):
+            return 0.0
+        return float(self.boundary.distance(Point(p[0], p[1])))
+
+    def energy_margin(self, p_gov, p_obj, v_obj) -> float:
+        """ΔE of Eq. 15."""
+        k = self.gains.k_p
+        d = self.clearance(p_gov)
+        energy = 0.5 * (float(v_obj @ v_obj) + k * float((p_obj - p_gov) @ (p_obj - p_gov)))
+        return 0.5 * k * d * d - energy
+
+    def governor_rate(self, p_gov, p_obj, v_obj) -> np.ndarray:
+        """ṗ_G of Eq. 14b."""
+        if float(np.linalg.norm(p_gov - self.target)) < 1e-9:
+            return np.zeros(2)
+        v = self.field(p_gov)
+        speed = float(np.linalg.norm(v))
+        if speed < 1e-12:
+            return np.zeros(2)
+        allowed = self.gains.k_g * max(self.energy_margin(p_gov, p_obj, v_obj), 0.0)
+        return v / speed * min(speed, allowed)
+
+    def force(self, mass: float, p_gov, p_obj, v_obj) -> np.ndarray:
+        """Desired total force on the object, N (Eq. 14a)."""
+        g = self.gains
+        return -mass * (g.k_p * (p_obj - p_gov) + g.xi * v_obj)
+
+
+def goal_point(region) -> np.ndarray:
+    """A point well inside ``region``: the centre of its largest inscribed circle."""
+    circle = shapely.maximum_inscribed_circle(region)
+    x, y = circle.coords[0]
+    return np.array([x, y])
+
+
+def largest_polygon(geom) -> Polygon:
+    polys = [geom] if isinstance(geom, Polygon) else list(getattr(geom, 'geoms', []))
+    polys = [p for p in polys if isinstance(p, Polygon)]
+    return max(polys, key=lambda p: p.area)
+
+

@@ -120,7 +120,10 @@ class HarmonicMap:
     """The harmonic map of one region (a shapely Polygon with holes, world
     frame, m). Build once per cell; then :meth:`value` and :meth:`jacobian`."""
 
-    def __init__(self, region: Polygon, elements_per_ring: int = 160, min_elements: int = 12):
+    def __init__(self, region: Polygon, element_size: float = 0.05, max_elements: int = 1500):
+        """``element_size``: boundary element length, m; the map is accurate at
+        clearances above about one element (method-spec §3.3, h <= 1/3 of the
+        clearance at which it is evaluated). Capped at ``max_elements``."""
         region = orient(region, 1.0)
         minx, miny, maxx, maxy = region.bounds
         self.center = np.array([0.5 * (minx + maxx), 0.5 * (miny + maxy)])
@@ -129,8 +132,8 @@ class HarmonicMap:
         normalised = Polygon((np.asarray(region.exterior.coords) - self.center) * self.scale,
                              [(np.asarray(r.coords) - self.center) * self.scale
                               for r in region.interiors])
-        perimeter = normalised.exterior.length
-        h = perimeter / elements_per_ring
+        perimeter = normalised.exterior.length + sum(r.length for r in normalised.interiors)
+        h = max(element_size * self.scale, perimeter / max_elements)
         el = _elements(normalised, h)
         self.elements = el
         self.n_holes = len(region.interiors)

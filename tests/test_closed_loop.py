@@ -1,0 +1,88 @@
+"""The N independent control laws on the full dynamics (MuJoCo, welds),
+without ROS: invariance of every cell, completed transitions, convergence,
+one ready announcement per robot per transition, no need for synchronised
+clocks, and a start near a cell's boundary."""
+import math
+
+import numpy as np
+import pytest
+from shapely.geometry import Point
+
+import closed_loop
+from scenario_fixtures import SCENARIOS
+from transport_common.footprint import is_free
+from transport_common.scenario import Configuration, load_scenario
+from transport_planner.decomposition import PlannerConfig, plan_scenario
+
+DURATION = 14.0      # s of simulated time
+PERIOD = 0.001       # s, control period (1 kHz)
+POSITION_TOL = 0.01  # m
+ANGLE_TOL = 0.01     # rad
+
+
+@pytest.fixture(scope='module')
+def pillar():
+    scenario = load_scenario(SCENARIOS / 'pillar_room.yaml')
+    plan = plan_scenario(scenario, PlannerConfig())[0]
+    assert plan.status == 'found' and len(plan.cells) >= 2
+    assert any(p.interiors for c in plan.cells for p in c.region.geoms)  # a hole
+    return scenario, plan
+
+
+@pytest.fixture(scope='module')
+def nominal(pillar):
+    scenario, plan = pillar
+    return closed_loop.run(scenario, plan, DURATION, PERIOD)
+
+
+def _final_errors(scenario, trace):
+    x, y, th = trace.pose[-1]
+    gx, gy, gt = scenario.goal_object
+    return math.hypot(x - gx, y - gy), abs(math.remainder(th - gt, 2 * math.pi))
+
+
+def test_invariance_transitions_and_convergence(pillar, nominal):
+    scenario, plan = pillar
+    trace, _, _ = nominal
+    assert trace.violations == []
+    assert trace.cells[-1] == [len(plan.cells) - 1] * scenario.n_robots
+    pos_err, ang_err = _final_errors(scenario, trace)
+    assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL
+    # Ground truth too: every sampled configuration was free.
+    for pose, joints in zip(trace.pose[::200], trace.joints[::200]):
+        assert is_free(scenario, Configuration(*pose, joints=joints))
+
+
+def test_exactly_one_announcement_per_robot_per_transition(pillar, nominal):
+    scenario, plan = pillar
+    trace, _, _ = nominal
+    got = sorted((k, cell) for _, k, cell in trace.announcements)
+    assert got == sorted((k, c) for k in range(scenario.n_robots)
+                         for c in range(1, len(plan.cells)))
+
+
+def test_clock_offsets_change_nothing(pillar, nominal):
+    scenario, plan = pillar
+    trace, _, _ = nominal
+    shifted, _, _ = closed_loop.run(scenario, plan, DURATION, PERIOD,
+                                    clock_offsets=[0.0, 1234.5678])
+    assert shifted.violations == []
+    assert np.allclose(shifted.pose[-1], trace.pose[-1], atol=1e-6)
+    assert [a[2] for a in shifted.announcements] == [a[2] for a in trace.announcements]
+
+
+def test_start_near_the_boundary_of_the_first_cell(pillar):
+    scenario, plan = pillar
+    cell = plan.cells[0]
+    region = cell.region.geoms[0]
+    # 5 cm inside the region's outer boundary, below the scenario's start. The
+    # governor creeps while its energy margin (the clearance) is small, so this
+    # run takes longer to arrive (method-spec §4, "observed behaviour").
+    inner = region.buffer(-0.05).exterior
+    p = inner.interpolate(inner.project(Point(scenario.start_object[0], 0.0)))
+    start = Configuration(p.x, p.y, scenario.start_object[2], scenario.start_joints)
+    assert cell.contains(p.x, p.y, start.theta, start.joints) and is_free(scenario, start)
+    trace, _, _ = closed_loop.run(scenario, plan, 25.0, PERIOD, start=start)
+    assert trace.violations == []
+    pos_err, ang_err = _final_errors(scenario, trace)
+    assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL

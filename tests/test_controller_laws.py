@@ -1,0 +1,118 @@
+"""The control laws, each alone: harmonic map, PPC, wrench share, governor."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from shapely.geometry import Point, Polygon
+
+from transport_common.scenario import Body
+from transport_robot.governor import GovernorGains, PositionLaw
+from transport_robot.harmonic_map import HarmonicMap, _elements, kernel
+from transport_robot.ppc import Funnel, ppc_acceleration
+from transport_robot.wrench import cross2, share_of_wrench
+
+# A non-convex region (an L) with two holes, a few metres across like a cell.
+REGION = Polygon([(0, 0), (6, 0), (6, 2), (2.5, 2), (2.5, 5), (0, 5)],
+                 [[(1.0, 0.6), (1.0, 1.4), (1.8, 1.4), (1.8, 0.6)],
+                  [(4.0, 0.8), (4.4, 1.3), (4.8, 0.7)]])
+
+
+H = 0.03  # m, element size
+
+
+@pytest.fixture(scope='module')
+def hmap():
+    return HarmonicMap(REGION, element_size=H)
+
+
+def _interior_points(n, margin, seed=0):
+    rng = np.random.default_rng(seed)
+    inner = REGION.buffer(-margin)
+    pts = []
+    while len(pts) < n:
+        p = rng.uniform([0, 0], [6, 5])
+        if inner.contains(Point(p)):
+            pts.append(p)
+    return np.array(pts)
+
+
+def test_kernel_matches_quadrature():
+    el = _elements(Polygon([(0, 0), (1, 0), (1, 1), (0, 1)]), 0.4)
+    x = np.array([[0.3, 0.7], [0.25, 1e-4], [2.0, -1.0], [0.5, 0.0]])
+    W = kernel(el, x)
+    for j in range(len(el.length)):
+        for i in range(len(x)):
+            exact = quad(lambda s: math.log(np.sum((x[i] - (el.a[j] + s * el.t[j])) ** 2)),
+                         0, el.length[j], limit=200, points=[0.25, 0.5])[0]
+            assert W[i, j] == pytest.approx(exact, abs=1e-9)
+
+
+def test_outer_boundary_lands_on_the_unit_circle_and_holes_on_points(hmap):
+    el = hmap.elements
+    world = el.mid / hmap.scale + hmap.center
+    T = hmap.value(world)
+    assert np.allclose(np.linalg.norm(T[el.ring == 0], axis=1), 1.0, atol=1e-9)
+    for k in (1, 2):
+        assert np.ptp(T[el.ring == k], axis=0).max() < 1e-9
+        assert np.allclose(T[el.ring == k][0], hmap.punctures[k - 1], atol=1e-9)
+        assert np.linalg.norm(hmap.punctures[k - 1]) < 1.0
+    assert np.linalg.norm(hmap.punctures[0] - hmap.punctures[1]) > 1e-3
+
+
+def test_map_is_a_diffeomorphism_on_a_dense_sample(hmap):
+    pts = _interior_points(3000, 2 * H)  # BEM is accurate beyond about one element
+    det = np.linalg.det(hmap.jacobian(pts))
+    assert det.min() > 0.0
+    assert np.linalg.norm(hmap.value(pts), axis=1).max() < 1.0
+
+
+def test_jacobian_matches_finite_differences(hmap):
+    pts = _interior_points(100, 0.05, seed=1)
+    e = 1e-6
+    fd = np.stack([(hmap.value(pts + [e, 0]) - hmap.value(pts - [e, 0])) / (2 * e),
+                   (hmap.value(pts + [0, e]) - hmap.value(pts - [0, e])) / (2 * e)], -1)
+    assert np.allclose(hmap.jacobian(pts), fd, atol=1e-6)
+
+
+def test_ppc_keeps_the_state_inside_and_converges_to_the_goal_middle():
+    # method-spec §5: start 1.57 with 0.8 rad/s in [1.470, 1.867], goal [1.667, 1.867].
+    funnel = Funnel(1.470, 1.867, 1.667, 1.867, rate=2.0)
+    x, dx, dt, margin = 1.57, 0.8, 1e-4, math.inf
+    for i in range(100000):  # 10 s
+        t = i * dt
+        rl, ru, *_ = funnel.at(t)
+        margin = min(margin, x - rl, ru - x)
+        assert rl < x < ru
+        a = ppc_acceleration(x, dx, funnel, t)
+        dx += a * dt
+        x += dx * dt
+    assert margin > 0.0
+    assert x == pytest.approx(0.5 * (1.667 + 1.867), abs=1e-3)
+
+
+def test_wrench_shares_sum_to_the_desired_wrench():
+    obj = Body(shape=np.zeros((3, 2)), mass=1.7, inertia=0.9)
+    accel = np.array([0.3, -1.1, 2.5])
+    com = np.array([1.0, 2.0])
+    contacts = [com + [0.6, 0.1], com + [-0.5, 0.2], com + [0.0, -0.4]]
+    force, moment = np.zeros(2), 0.0
+    for c in contacts:
+        w = share_of_wrench(obj, accel, com, c, len(contacts))
+        force += w[:2]
+        moment += w[2] + cross2(c - com, w[:2])  # moved back to the centre of mass
+    assert np.allclose(force, obj.mass * accel[:2])
+    assert moment == pytest.approx(obj.inertia * accel[2])
+
+
+def test_governor_keeps_a_point_mass_in_the_region_and_reaches_the_goal():
+    law = PositionLaw(REGION, np.array([5.5, 1.0]), GovernorGains())
+    p, v = np.array([0.5, 4.5]), np.zeros(2)
+    gov, dt = p.copy(), 1e-3
+    for _ in range(60000):
+        assert REGION.contains(Point(p))
+        gov = gov + dt * law.governor_rate(gov, p, v)
+        a = law.force(1.0, gov, p, v)
+        v = v + a * dt
+        p = p + v * dt
+    assert np.linalg.norm(p - law.target) < 0.02

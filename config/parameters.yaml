@@ -50,6 +50,11 @@ robot:
     default: 0
     range: [0, 1023]
     description: Index of this robot in the scenario's robots list (node namespace robot_<id>).
+  state_timeout:
+    type: double
+    default: 0.5
+    range: [0.01, 60.0]
+    description: Wall time without a new state (object odometry and own joint states) after which the robot stops (zero effort, throttled warning), s.
 sim:
   scenario:
     type: string
@@ -63,9 +68,9 @@ sim:
     description: lockstep waits for every robot's command for the current state before stepping (exactly reproducible); realtime steps on the wall clock with the latest commands held, like hardware.
   control_period:
     type: double
-    default: 0.005
+    default: 0.001
     range: [0.001, 0.1]
-    description: Simulated time between published states (and command updates), s; a multiple of the 1 ms physics step.
+    description: Simulated time between published states (and command updates), s; a multiple of the 1 ms physics step. The robots' prescribed-performance laws need 1 kHz.
   command_timeout:
     type: double
     default: 0.1

@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import Callable
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
@@ -27,6 +28,11 @@ def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        # A callback that was running while Ctrl-C shut the context down and then
+        # published: part of shutting down, not an error. Anything else is.
+        if rclpy.ok():
+            raise
     except (ParameterError, ScenarioError, PlanError) as exc:
         rclpy.logging.get_logger(name).error(str(exc))
         code = EXIT_INVALID_INPUT

@@ -5,10 +5,10 @@
 For each scenario (open_room: 2 robots, four_robots: 4 robots), in one run:
 
 * physics alone: MuJoCo steps (1 ms) with constant efforts, and the same with
-  the safety monitor's contact scan and the grasp diagnostics every 5 ms as the
-  node does them;
+  the safety monitor's contact scan and the grasp diagnostics every control
+  period (``--period``, default 1 ms, the node's default) as the node does them;
 * with the ROS 2 node: the real ``sim`` executable in lock-step mode, every
-  5 ms state answered by this script's effort commands over DDS (an isolated
+  state answered by this script's effort commands over DDS (an isolated
   domain on localhost), so the figure includes the full message round trip.
 
 Real-time factor = simulated seconds / wall seconds (higher is faster).
@@ -29,17 +29,18 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / 'tests'))
 
 
-def physics_alone(name: str, seconds: float, with_diagnostics: bool) -> float:
+def physics_alone(name: str, seconds: float, period: float, with_diagnostics: bool) -> float:
     from transport_common.scenario import load_scenario
     from transport_sim.physics import SafetyMonitor, Simulation
     s = load_scenario(REPO / 'config' / 'scenarios' / f'{name}.yaml')
     sim = Simulation(s)
     monitor = SafetyMonitor()
     efforts = [np.full(3 + r.n_joints, 0.5) for r in s.robots]
-    steps = int(seconds / 0.005)
+    per = max(1, int(round(period / 0.001)))
+    steps = int(seconds / (per * 0.001))
     t0 = time.perf_counter()
     for _ in range(steps):
-        sim.step(efforts, 5)
+        sim.step(efforts, per)
         if with_diagnostics:
             monitor.update(sim.contacts())
             sim.grasp_violation()
@@ -48,7 +49,7 @@ def physics_alone(name: str, seconds: float, with_diagnostics: bool) -> float:
     return sim.time / (time.perf_counter() - t0)
 
 
-def with_node(name: str, seconds: float) -> float:
+def with_node(name: str, seconds: float, period: float) -> float:
     import rclpy
     from domain_coordinator import domain_id
     from rclpy.context import Context
@@ -63,7 +64,8 @@ def with_node(name: str, seconds: float) -> float:
         env = dict(os.environ, ROS_DOMAIN_ID=str(did), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         proc = subprocess.Popen([executable('sim'), '--ros-args', '-p', f'scenario:={name}', '-p',
-                                 'mode:=lockstep', '--log-level', 'warn'], env=env,
+                                 'mode:=lockstep', '-p', f'control_period:={period}',
+                                 '--log-level', 'warn'], env=env,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         ctx = Context()
         rclpy.init(context=ctx, domain_id=did)
@@ -103,15 +105,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--seconds', type=float, default=10.0, help='simulated time per case')
+    parser.add_argument('--period', type=float, default=0.001, help='control period, s')
     args = parser.parse_args()
     print(f'machine: {platform.machine()}, {os.cpu_count()} cores, Python '
-          f'{platform.python_version()}; {args.seconds} s simulated per case')
+          f'{platform.python_version()}; {args.seconds} s simulated per case, a state every '
+          f'{args.period * 1000:.0f} ms')
     print('| scenario | robots | physics alone | physics + monitor | sim node, lock-step over DDS |')
     print('|---|---|---|---|---|')
     for name, n in (('open_room', 2), ('four_robots', 4)):
-        a = physics_alone(name, args.seconds, False)
-        b = physics_alone(name, args.seconds, True)
-        c = with_node(name, min(args.seconds, 5.0))
+        a = physics_alone(name, args.seconds, args.period, False)
+        b = physics_alone(name, args.seconds, args.period, True)
+        c = with_node(name, min(args.seconds, 5.0), args.period)
         print(f'| {name} | {n} | {a:.1f}x | {b:.1f}x | {c:.2f}x |', flush=True)
 
 

@@ -26,11 +26,15 @@ from transport_robot.harmonic_map import HarmonicMap
 
 @dataclass(frozen=True)
 class GovernorGains:
-    """Paper Table 2: K_p = 50, ξ = 5, K_p,G = 5 (k_G = 1/K_p,G, method-spec §8.1)."""
+    """Paper Table 2: K_p = 50, ξ = 5, K_p,G = 5. The OCR leaves open whether
+    Eq. 14b caps the speed by ΔE / K_p,G or by K_p,G ΔE (method-spec §8.1); we
+    read it as k_G = K_p,G = 5: with 0.2 the governor creeps wherever the
+    region is narrow (ΔE grows with the squared clearance), and the safety
+    argument (ΔE >= 0) holds for any positive k_G."""
 
     k_p: float = 50.0
     xi: float = 5.0
-    k_g: float = 0.2
+    k_g: float = 5.0
 
 
 class PositionLaw:

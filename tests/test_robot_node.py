@@ -77,3 +77,54 @@ def test_malformed_plan_is_rejected_and_nothing_moves(ros_domain, tmp_path):
     assert efforts == []
     for proc in procs:
         assert proc.stop() == 0, proc.output()
+
+
+def _state(stamp_sec, nan=False):
+    odom = Odometry()
+    odom.header.stamp.sec = stamp_sec
+    odom.header.frame_id = 'map'
+    odom.pose.pose.position.x, odom.pose.pose.position.y = 3.0, 4.5
+    odom.pose.pose.orientation.w = 1.0
+    js = JointState(name=['base_x', 'base_y', 'base_yaw', 'joint_1'],
+                    position=[4.2, 4.5, math.pi, 0.0],
+                    velocity=[float('nan') if nan else 0.0, 0.0, 0.0, 0.0])
+    js.header.stamp.sec = stamp_sec
+    return odom, js
+
+
+def test_stale_or_nan_state_means_zero_effort(ros_domain, tmp_path):
+    planner = ros_domain.start([executable('planner'), '--ros-args', '-p',
+                                f'scenario:={SCENARIO}'], 'planner', tmp_path)
+    robot = ros_domain.start([executable('robot'), '--ros-args', '-p', 'robot_id:=0', '-p',
+                              f'scenario:={SCENARIO}', '-p', 'state_timeout:=0.3'], 'robot',
+                             tmp_path)
+    robot.wait_for_output('controller ready', timeout=120)
+    probe = ros_domain.node()
+    odom_pub = probe.create_publisher(Odometry, '/object/odom', STATE_QOS)
+    js_pub = probe.create_publisher(JointState, '/robot_0/joint_states', STATE_QOS)
+    efforts = []
+    probe.create_subscription(JointState, '/robot_0/effort_command', efforts.append, STATE_QOS)
+    probe.wait_for(lambda: probe.count_subscribers('/robot_0/joint_states') > 0, 30,
+                   'the robot to subscribe')
+
+    def send(stamp, nan=False):
+        odom, js = _state(stamp, nan)
+        odom_pub.publish(odom)
+        js_pub.publish(js)
+
+    send(1)
+    probe.wait_for(lambda: efforts, 30, 'an effort command answering the state')
+    assert efforts[0].header.stamp.sec == 1 and any(e != 0.0 for e in efforts[0].effort)
+    # No new state: past the timeout the robot stops and says so.
+    robot.wait_for_output('stopping (zero effort)', timeout=30)
+    probe.wait_for(lambda: len(efforts) > 1, 30, 'the stop command')
+    assert all(e == 0.0 for e in efforts[-1].effort)
+    # A state with NaN: zero effort, with a warning.
+    n = len(efforts)
+    send(2, nan=True)
+    probe.wait_for(lambda: any(m.header.stamp.sec == 2 for m in efforts[n:]), 30,
+                   'the answer to the NaN state')
+    answer = next(m for m in efforts[n:] if m.header.stamp.sec == 2)
+    assert all(e == 0.0 for e in answer.effort)
+    robot.wait_for_output('NaN', timeout=10)
+    assert robot.stop() == 0 and planner.stop() == 0

@@ -35,6 +35,11 @@ planner:
     default: 0.002
     range: [0.00001, 0.5]
     description: Smallest slice width as a fraction of its parameter's domain; refinement stops there (status limit, never a false infeasible).
+  min_region_width:
+    type: double
+    default: 0.15
+    range: [0.0, 10.0]
+    description: Once a plan is found, its cells whose regions are narrower than this (m, 2 area / perimeter) are refined further, within the limits, so that the controller's governor does not creep; 0 returns the first plan found (the paper's behaviour).
   frame_id:
     type: string
     default: map

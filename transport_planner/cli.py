@@ -23,7 +23,7 @@ EXIT_INVALID_INPUT = 2
 # command-line flag -> planner parameter (config/parameters.yaml, node "planner")
 FLAGS = {'time_limit': '--time-limit', 'max_iterations': '--max-iterations',
          'safety_margin': '--safety-margin', 'slice_overlap': '--slice-overlap',
-         'min_slice_fraction': '--min-slice-fraction'}
+         'min_slice_fraction': '--min-slice-fraction', 'min_region_width': '--min-region-width'}
 
 
 def planner_config(values: dict) -> PlannerConfig:

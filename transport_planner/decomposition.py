@@ -9,10 +9,13 @@ slice, lengths normalised by their domain (so radians and metres compare).
 Theta slices are sub-intervals of [0, 2 pi]; adjacency compares them modulo
 2 pi, so slices wrap around correctly.
 
-Overlap. Each leaf's geometry is computed for its *augmented* box: every
+Overlap. A leaf's under cells are computed for its *augmented* box: every
 interval widened by ``slice_overlap`` on each side (joints clipped to their
-limits), as in the paper's Table 1. Neighbouring leaves then share proper
-intervals, which the controller needs (method-spec §2.7).
+limits), as in the paper's Table 1, so that neighbouring leaves' cells share
+proper intervals, which the controller needs (method-spec §2.7). Its over
+cells are computed for the leaf's own (ideal) box: the ideal boxes cover the
+configuration space, which is all the infeasibility proof needs, and they
+give tighter over-approximations.
 
 Cells. For a leaf S: the under cells are the connected components of
 W̲_S = W ⊖ N̄(S) (safe for every configuration of S) and the over cells those of
@@ -65,6 +68,7 @@ class PlannerConfig:
     distance_weight: float = 0.2         # graph-search cost per metre between cells
     min_cell_area: float = 1e-4          # m^2; smaller under cells are not used
     min_region_overlap: float = 1e-4     # m^2; under cells must share this much area
+    min_region_width: float = 0.15       # m; once found, refine path cells narrower than this
 
 
 @dataclass(eq=False)
@@ -102,6 +106,7 @@ class SearchResult:
     reachable: list
     iterations: int
     seconds: float
+    cells: tuple | None = None   # the plan's cells when found
 
 
 class Decomposition:
@@ -548,9 +553,11 @@ def connect_configs(dec: Decomposition,
     t0 = time.monotonic()
     iteration = 0
 
-    def result(status, reason, path=(), reachable=()):
+    best = None  # the cells of the last solution found, before widening them
+
+    def result(status, reason, path=(), reachable=(), cells=None):
         return SearchResult(status, reason, list(path), list(reachable), iteration,
-                            time.monotonic() - t0)
+                            time.monotonic() - t0, cells)
 
     try:
         while True:
@@ -578,7 +585,12 @@ def connect_configs(dec: Decomposition,
             if u_goal:
                 path = dec.search([u_init], set(u_goal))
                 if path is not None:
-                    return result('found', '', path=path)
+                    best = plan_cells(dec, path)
+                    narrow = narrowest_cell(dec, path)
+                    if narrow is None or not dec.split(dec.leaves[narrow[0]]):
+                        return result('found', '', path=path, cells=best)
+                    iteration += 1
+                    continue
             over_path = dec.search([o_init], set(o_goal))
             if over_path is None:
                 return result('infeasible', '', reachable=dec.reachable([o_init]))
@@ -587,11 +599,30 @@ def connect_configs(dec: Decomposition,
                                    'over-approximation cells')
             iteration += 1
     except LimitReached as exc:
+        if best is not None:  # a solution exists; the limit only stopped widening it
+            return result('found', '', cells=best)
         return result('limit', str(exc))
 
 
 # ---------------------------------------------------------------------------
 # From cells to the plan
+
+
+def region_width(region: Polygon) -> float:
+    """A cheap width of a region: 2 area / perimeter (the width of a long strip)."""
+    return 2.0 * region.area / max(region.length, 1e-12)
+
+
+def narrowest_cell(dec: Decomposition, path: list[CellId]) -> CellId | None:
+    """The narrowest cell of the path below ``min_region_width`` whose slice can
+    still be split, or None. Narrow regions make the controller's governor
+    creep (its speed is capped by the squared clearance), so a found path is
+    refined until its cells are wide enough or the limits stop it (method-spec
+    §4, "observed behaviour"; beyond the paper)."""
+    narrow = [(region_width(dec.region(c)), c) for c in path
+              if dec.splittable(dec.leaves[c[0]]).any()]
+    narrow = [(w, c) for w, c in narrow if w < dec.config.min_region_width]
+    return min(narrow)[1] if narrow else None
 
 
 def lifted_theta(leaf: Leaf, reference: float) -> tuple[float, float]:
@@ -653,7 +684,7 @@ def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
     reason, blocked = res.reason, None
     cells: tuple[PlanCell, ...] = ()
     if res.status == 'found':
-        cells = plan_cells(dec, res.path)
+        cells = res.cells
     elif res.status == 'infeasible' and res.reachable:
         reason, blocked = explain_infeasible(dec, res.reachable)
     stats = PlanStats(seconds=round(seconds, 3), iterations=res.iterations,

@@ -26,7 +26,6 @@ must not overlap; directly joined pairs never generate contacts.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -49,26 +48,16 @@ WELD_SOLIMP = '0.99 0.999 0.0001'
 BASE_JOINTS = ('base_x', 'base_y', 'base_yaw')
 
 
-@dataclass(frozen=True)
-class ModelNames:
-    """Names used in the generated model, for the simulator to look things up."""
-
-    object_body: str = 'object'
-
-    @staticmethod
-    def robot_joint(k: int, j: str | int) -> str:
-        return f'robot_{k}/{j}' if isinstance(j, str) else f'robot_{k}/joint_{j + 1}'
-
-    @staticmethod
-    def component_body(name: str) -> str:
-        return name  # 'object', 'robot_0/base', 'robot_0/link_2'
+def robot_joint_name(k: int, joint: str | int) -> str:
+    """Model name of robot k's joint: a base joint (``base_x``, ...) or arm joint index."""
+    return f'robot_{k}/{joint}' if isinstance(joint, str) else f'robot_{k}/joint_{joint + 1}'
 
 
 def joint_names(scenario: Scenario, k: int) -> list[str]:
     """Names of robot k's joints: base x, y, yaw, then its arm joints."""
     robot = scenario.robots[k]
-    return [ModelNames.robot_joint(k, b) for b in BASE_JOINTS] + \
-        [ModelNames.robot_joint(k, j) for j in range(robot.n_joints)]
+    return [robot_joint_name(k, b) for b in BASE_JOINTS] + \
+        [robot_joint_name(k, j) for j in range(robot.n_joints)]
 
 
 def _convex_pieces(poly: Polygon) -> list[np.ndarray]:

@@ -23,3 +23,24 @@ def ros_domain():
             yield domain
         finally:
             domain.close()
+
+
+_PLANS: dict = {}
+
+
+@pytest.fixture(scope='session')
+def planned():
+    """Plans of shipped scenarios, made once per test session:
+    ``planned(name, **planner_overrides) -> (scenario, plan)``."""
+    from scenario_fixtures import SCENARIOS
+    from transport_common.scenario import load_scenario
+    from transport_planner.decomposition import PlannerConfig, plan_scenario
+
+    def get(name, **overrides):
+        key = (name, tuple(sorted(overrides.items())))
+        if key not in _PLANS:
+            scenario = load_scenario(SCENARIOS / f'{name}.yaml')
+            config = PlannerConfig(**{'time_limit': 300.0, **overrides})
+            _PLANS[key] = (scenario, plan_scenario(scenario, config)[0])
+        return _PLANS[key]
+    return get

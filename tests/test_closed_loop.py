@@ -86,3 +86,16 @@ def test_start_near_the_boundary_of_the_first_cell(pillar):
     assert trace.violations == []
     pos_err, ang_err = _final_errors(scenario, trace)
     assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL
+
+
+def test_warehouse_transport_completes(planned):
+    """The paper's Section 6 set-up: through both tight corners, the object
+    turning by about pi, every transition completed inside its cells."""
+    scenario, plan = planned('warehouse')
+    assert plan.status == 'found'
+    trace, _, _ = closed_loop.run(scenario, plan, 60.0, PERIOD)
+    assert trace.violations == []
+    assert trace.cells[-1] == [len(plan.cells) - 1] * scenario.n_robots
+    pos_err, ang_err = _final_errors(scenario, trace)
+    assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL
+    assert trace.max_grasp_violation < 0.01

@@ -12,18 +12,9 @@ FEASIBLE = ['open_room', 'three_robots', 'four_robots', 'warehouse']
 INFEASIBLE = ['doorway_infeasible', 'corridor_infeasible']
 
 
-@pytest.fixture(scope='module')
-def plans():
-    cache = {}
-
-    def get(name, **overrides):
-        key = (name, tuple(sorted(overrides.items())))
-        if key not in cache:
-            scenario = load_scenario(SCENARIOS / f'{name}.yaml')
-            config = PlannerConfig(**{'time_limit': 300.0, **overrides})
-            cache[key] = (scenario, plan_scenario(scenario, config)[0])
-        return cache[key]
-    return get
+@pytest.fixture
+def plans(planned):
+    return planned
 
 
 @pytest.mark.parametrize('name', FEASIBLE)

@@ -418,9 +418,10 @@ class Decomposition:
         pt = Point(gx, gy)
         out = []
         for leaf in self.leaves.values():
-            # Over cells: the ideal boxes cover the goal; under cells: the plan's boxes.
-            lo, hi = (leaf.lo[0], leaf.hi[0]) if kind == OVER else (leaf.alo[0], leaf.ahi[0])
-            if not self._theta_touch(lo, hi, gt % TWO_PI, gt % TWO_PI, False):
+            # The goal orientation in the leaf's own (ideal) interval: the over cells
+            # cover it, and an under cell then holds it at least slice_overlap inside
+            # its plan interval, room for the controller's final orientation funnel.
+            if not self._theta_touch(leaf.lo[0], leaf.hi[0], gt % TWO_PI, gt % TWO_PI, False):
                 continue
             for c in self.cells_of(leaf, kind):
                 if self.region(c).covers(pt):
@@ -619,8 +620,14 @@ def narrowest_cell(dec: Decomposition, path: list[CellId]) -> CellId | None:
     creep (its speed is capped by the squared clearance), so a found path is
     refined until its cells are wide enough or the limits stop it (method-spec
     §4, "observed behaviour"; beyond the paper)."""
-    narrow = [(region_width(dec.region(c)), c) for c in path
-              if dec.splittable(dec.leaves[c[0]]).any()]
+    goal = Point(dec.scenario.goal_object[0], dec.scenario.goal_object[1])
+
+    def width(c):
+        w = region_width(dec.region(c))
+        if c == path[-1]:  # the governor must also reach the goal point itself
+            w = min(w, 2.0 * dec.region(c).exterior.distance(goal))
+        return w
+    narrow = [(width(c), c) for c in path if dec.splittable(dec.leaves[c[0]]).any()]
     narrow = [(w, c) for w, c in narrow if w < dec.config.min_region_width]
     return min(narrow)[1] if narrow else None
 

@@ -121,8 +121,13 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
             shift = TWO_PI * round((sum(cell.theta) - sum(nxt.theta)) / (2 * TWO_PI))
             theta_goal = _overlap(cell.theta, (nxt.theta[0] + shift, nxt.theta[1] + shift))
             joint_goals = tuple(_overlap(a, b) for a, b in zip(own, nxt.joints[robot_id]))
-            ready_region = largest_polygon(regions[i].intersection(regions[i + 1])).buffer(
-                -gains.ready_margin_p)
+            # The goal set eroded by the margin, but never past its goal point: in a
+            # narrow overlap the erosion must not swallow the point the governor seeks.
+            overlap = largest_polygon(regions[i].intersection(regions[i + 1]))
+            clearance = overlap.exterior.distance(Point(*positions[i].target))
+            clearance = min([clearance] + [h.distance(Point(*positions[i].target))
+                                           for h in overlap.interiors])
+            ready_region = overlap.buffer(-min(gains.ready_margin_p, 0.5 * clearance))
             shapely.prepare(ready_region)
         tasks.append(CellTask(i, positions[i], cell.theta, theta_goal, own, joint_goals,
                               ready_region, None if last else positions[i + 1]))

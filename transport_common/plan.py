@@ -135,6 +135,21 @@ def interval_overlap(a: Interval, b: Interval, periodic: bool = False) -> float:
     return interval_overlap(a, (b[0] + shift, b[1] + shift))
 
 
+def largest_polygon(geom) -> Polygon:
+    """The largest polygon of a (multi)polygon geometry."""
+    polys = [geom] if isinstance(geom, Polygon) else list(getattr(geom, 'geoms', []))
+    return max((p for p in polys if isinstance(p, Polygon)), key=lambda p: p.area)
+
+
+def transition_point(a: PlanCell, b: PlanCell) -> tuple[float, float]:
+    """Where the object is sent to pass from cell a to cell b: the centre of the
+    largest circle inscribed in the overlap of their regions (method-spec §3.4,
+    option B), world frame, m."""
+    overlap = largest_polygon(largest_polygon(a.region).intersection(largest_polygon(b.region)))
+    x, y = shapely.maximum_inscribed_circle(overlap).coords[0]
+    return x, y
+
+
 # ---------------------------------------------------------------------------
 # Reading
 

@@ -227,11 +227,11 @@ def sample_part(vr: VirtualRobot, part: Part, lo: np.ndarray, hi: np.ndarray,
         prism = [False] + prism
     counts = _sample_counts(widths, radii, prism, beta_target, max_total, max_each)
     grids, beta = [], 0.0
-    for (w, r, p, n), m in zip(zip(widths, radii, prism, counts),
-                               ([0] if with_theta else []) + list(part.joint_params)):
+    dims = ([0] if with_theta else []) + list(part.joint_params)
+    for m, r, p, n in zip(dims, radii, prism, counts):
         g, half = _grid(lo[m], hi[m], n)
         grids.append(g)
-        beta += (1.0 if p else r) * half
+        beta += (1.0 if p else r) * half  # chord <= r * angle; a slide moves by its length
     theta_grid = grids.pop(0) if with_theta else np.array([0.0])
     if part.robot is None:
         q_samples = np.zeros((1, 0))

@@ -15,7 +15,7 @@ from matplotlib.patches import PathPatch  # noqa: E402
 from matplotlib.path import Path as MplPath  # noqa: E402
 
 from transport_common.footprint import placed_polygons  # noqa: E402
-from transport_common.plan import CellPlan, write_atomic  # noqa: E402
+from transport_common.plan import CellPlan, transition_point, write_atomic  # noqa: E402
 from transport_common.scenario import Configuration, Scenario  # noqa: E402
 
 
@@ -59,9 +59,8 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
         ax.annotate(str(i + 1), (c.x, c.y), fontsize=7, ha='center', va='center')
     if plan.cells:
         pts = [(scenario.start_object[0], scenario.start_object[1])]
-        for a, b in zip(plan.cells, plan.cells[1:]):
-            p = a.region.intersection(b.region).representative_point()
-            pts.append((p.x, p.y))
+        # Where the controller sends the object at each transition.
+        pts += [transition_point(a, b) for a, b in zip(plan.cells, plan.cells[1:])]
         pts.append(scenario.goal_object[:2])
         xs, ys = zip(*pts)
         ax.plot(xs, ys, '-o', color='tab:blue', ms=3, lw=1.2, label='cell transitions')

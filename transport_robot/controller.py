@@ -36,9 +36,10 @@ import shapely
 from shapely.geometry import Point, Polygon
 
 from transport_common.dynamics import robot_dynamics
-from transport_common.plan import TWO_PI, CellPlan, lift_angle
+from transport_common.plan import (TWO_PI, CellPlan, largest_polygon, lift_angle,
+                                   transition_point)
 from transport_common.scenario import Scenario
-from transport_robot.governor import GovernorGains, PositionLaw, goal_point, largest_polygon
+from transport_robot.governor import GovernorGains, PositionLaw
 from transport_robot.ppc import Funnel, ppc_acceleration
 from transport_robot.wrench import share_of_wrench
 
@@ -105,7 +106,7 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
         if last:
             target = goal
         else:
-            target = goal_point(largest_polygon(regions[i].intersection(regions[i + 1])))
+            target = np.array(transition_point(cell, plan.cells[i + 1]))
         positions.append(PositionLaw(regions[i], target, gains.governor))
     for i, cell in enumerate(plan.cells):
         last = i == len(plan.cells) - 1

@@ -83,18 +83,3 @@ class PositionLaw:
         """Desired total force on the object, N (Eq. 14a)."""
         g = self.gains
         return -mass * (g.k_p * (p_obj - p_gov) + g.xi * v_obj)
-
-
-def goal_point(region) -> np.ndarray:
-    """A point well inside ``region``: the centre of its largest inscribed circle."""
-    circle = shapely.maximum_inscribed_circle(region)
-    x, y = circle.coords[0]
-    return np.array([x, y])
-
-
-def largest_polygon(geom) -> Polygon:
-    polys = [geom] if isinstance(geom, Polygon) else list(getattr(geom, 'geoms', []))
-    polys = [p for p in polys if isinstance(p, Polygon)]
-    return max(polys, key=lambda p: p.area)
-
-

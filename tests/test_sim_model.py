@@ -11,7 +11,8 @@ from transport_common.dynamics import robot_dynamics
 from transport_common.footprint import component_transforms, components
 from transport_common.kinematics import pose_of
 from transport_common.scenario import Configuration, load_scenario
-from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation, yaw_to_quaternion_xyzw
+from transport_common.kinematics import quaternion_xyzw_to_yaw, yaw_to_quaternion_xyzw
+from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
 
 NAMES = ['warehouse', 'three_robots', 'corridor_infeasible']  # revolute, 3 robots, prismatic
 
@@ -133,6 +134,14 @@ def test_stale_command_means_zero_effort():
     assert not buf.answered(0.0) and buf.missing(0.0) == [1]
 
 
-def test_quaternion_conversion_is_xyzw():
+def test_quaternion_conversion_is_xyzw_and_round_trips():
     x, y, z, w = yaw_to_quaternion_xyzw(math.pi / 2)
     assert (x, y) == (0.0, 0.0) and math.isclose(z, math.sqrt(0.5)) and math.isclose(w, z)
+    for yaw in (-3.0, -1.2, 0.0, 0.4, 2.9):
+        assert math.isclose(quaternion_xyzw_to_yaw(*yaw_to_quaternion_xyzw(yaw)), yaw,
+                            abs_tol=1e-12)
+    # MuJoCo's w-x-y-z body quaternion of the same yaw, read the same way.
+    sim = Simulation(load_scenario(SCENARIOS / 'open_room.yaml'))
+    w, x, y, z = sim.data.xquat[sim.model.body('object').id]
+    assert math.isclose(quaternion_xyzw_to_yaw(x, y, z, w), sim.object_state().pose[2],
+                        abs_tol=1e-12)

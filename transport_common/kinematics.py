@@ -14,11 +14,29 @@ sampled configurations at once. Positions in m, angles in rad, world frame.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from transport_common.scenario import Robot, Scenario
+
+
+def rotation(theta: float) -> np.ndarray:
+    """The 2 x 2 rotation matrix R(theta) (scalar, for control loops)."""
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def yaw_to_quaternion_xyzw(yaw: float) -> tuple[float, float, float, float]:
+    """The ROS (x, y, z, w) quaternion of a rotation by ``yaw`` about z (REP 103).
+    MuJoCo orders quaternions w, x, y, z; this project converts only here."""
+    return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+
+
+def quaternion_xyzw_to_yaw(x: float, y: float, z: float, w: float) -> float:
+    """The yaw (rad, in (-pi, pi]) of a ROS (x, y, z, w) quaternion of a planar pose."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def se2(x, y, a) -> np.ndarray:

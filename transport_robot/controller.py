@@ -36,6 +36,7 @@ import shapely
 from shapely.geometry import Point, Polygon
 
 from transport_common.dynamics import robot_dynamics
+from transport_common.kinematics import rotation
 from transport_common.plan import (TWO_PI, CellPlan, largest_polygon, lift_angle,
                                    transition_point)
 from transport_common.scenario import Scenario
@@ -44,11 +45,6 @@ from transport_robot.ppc import Funnel, ppc_acceleration
 from transport_robot.wrench import share_of_wrench
 
 S = np.array([[0.0, -1.0], [1.0, 0.0]])
-
-
-def rot(theta: float) -> np.ndarray:
-    c, s = math.cos(theta), math.sin(theta)
-    return np.array([[c, -s], [s, c]])
 
 
 @dataclass(frozen=True)
@@ -232,7 +228,7 @@ class RobotController:
     def _torque(self, z, dz, obj_pose, obj_twist, a_obj, ddq) -> np.ndarray:
         """τ = M z̈_des + C ż + G + J_Rᵀ τ_e (method-spec §6.5)."""
         theta, omega = obj_pose[2], obj_twist[2]
-        R = rot(theta)
+        R = rotation(theta)
         d = R @ self.grasp                                   # grasp point from the com, world
         # End-effector acceleration required by the rigid grasp (Eqs. 27-29).
         acc_ee = np.array([*(a_obj[:2] + a_obj[2] * (S @ d) - omega ** 2 * d), a_obj[2]])

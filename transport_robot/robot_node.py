@@ -16,7 +16,6 @@ moves.
 """
 from __future__ import annotations
 
-import math
 import sys
 import threading
 
@@ -28,6 +27,7 @@ from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from transport_msgs.msg import CellPlan as CellPlanMsg, Ready
 
+from transport_common.kinematics import quaternion_xyzw_to_yaw
 from transport_common.parameters import ParameterError
 from transport_common.plan import PlanError, plan_problems
 from transport_common.resources import resolve_scenario
@@ -40,8 +40,8 @@ from transport_robot.controller import RobotController
 from transport_robot.ppc import OutsideFunnel
 
 
-def _yaw(q) -> float:
-    return 2.0 * math.atan2(q.z, q.w)
+def _xyzw(q) -> tuple[float, float, float, float]:
+    return q.x, q.y, q.z, q.w
 
 
 def _stamp_ns(stamp) -> int:
@@ -160,7 +160,7 @@ class RobotNode(Node):
         self.last_state_wall = self.wall.now()
         n = 3 + self.robot.n_joints
         pose = np.array([odom.pose.pose.position.x, odom.pose.pose.position.y,
-                         _yaw(odom.pose.pose.orientation)])
+                         quaternion_xyzw_to_yaw(*_xyzw(odom.pose.pose.orientation))])
         twist = np.array([odom.twist.twist.linear.x, odom.twist.twist.linear.y,
                           odom.twist.twist.angular.z])
         z, dz = np.array(joints.position, float), np.array(joints.velocity, float)

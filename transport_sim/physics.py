@@ -3,8 +3,8 @@ contacts and grasp diagnostics out. No ROS here.
 
 Frames and units: world frame (REP 103: z up, yaw counter-clockwise), m, rad,
 N, N m, s. MuJoCo quaternions are w-x-y-z; this module deals in planar poses
-[x, y, yaw] only, so no quaternion leaves it (the node converts yaw to an
-x-y-z-w quaternion in one place, ``yaw_to_quaternion_xyzw``).
+[x, y, yaw] only, so no quaternion leaves it (messages get x-y-z-w ones from
+``transport_common.kinematics.yaw_to_quaternion_xyzw``).
 """
 from __future__ import annotations
 
@@ -18,11 +18,6 @@ from transport_common.footprint import joined_pairs
 from transport_common.kinematics import base_pose, pose_of, se2
 from transport_common.scenario import Configuration, Scenario
 from transport_sim.mjcf import generate_mjcf, joint_names
-
-
-def yaw_to_quaternion_xyzw(yaw: float) -> tuple[float, float, float, float]:
-    """The ROS (x, y, z, w) quaternion of a rotation by ``yaw`` about z."""
-    return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
 
 
 @dataclass(frozen=True)

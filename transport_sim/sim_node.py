@@ -32,6 +32,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from transport_msgs.msg import CellPlan, Contact, Ready, SafetyStatus
 
+from transport_common.kinematics import yaw_to_quaternion_xyzw
 from transport_common.resources import resolve_scenario
 from transport_common.ros.node_params import declare_parameters
 from transport_common.ros.qos import PLAN_QOS, STATE_QOS, ready_sub_qos
@@ -39,8 +40,7 @@ from transport_common.ros.recorder import McapRecorder
 from transport_common.ros.runner import run_node
 from transport_common.scenario import load_scenario
 from transport_sim.mjcf import TIMESTEP
-from transport_sim.physics import (CommandBuffer, SafetyMonitor, Simulation,
-                                   yaw_to_quaternion_xyzw)
+from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
 
 
 def _stamp(t: float):

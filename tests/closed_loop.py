@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
 
 from transport_common.plan import CellPlan
 from transport_common.scenario import Scenario

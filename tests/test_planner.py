@@ -3,8 +3,6 @@ import json
 
 import pytest
 
-from scenario_fixtures import SCENARIOS
-from transport_common.scenario import load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 from transport_planner.validation import plan_violations
 

@@ -19,10 +19,9 @@ class NodeSpec:
     parameters: dict[str, Any] = field(default_factory=dict)
 
 
-def system_nodes(scenario_path: str, n_robots: int, planner_overrides=None) -> list[NodeSpec]:
+def system_nodes(scenario_path: str, n_robots: int) -> list[NodeSpec]:
     """The planner, the simulator and one robot per scenario robot."""
-    nodes = [NodeSpec('planner', 'planner', '',
-                      {'scenario': scenario_path, **(planner_overrides or {})}),
+    nodes = [NodeSpec('planner', 'planner', '', {'scenario': scenario_path}),
              NodeSpec('sim', 'sim', '', {'scenario': scenario_path})]
     nodes += [NodeSpec('robot', 'robot', f'robot_{k}', {'scenario': scenario_path,
                                                         'robot_id': k})

@@ -52,7 +52,7 @@ def main() -> None:
         for k, o in enumerate(outs):
             if o.announce is not None:
                 for c in ctrls:
-                    c.receive_ready(k, o.announce)
+                    c.receive_ready(k, o.announce, sim.time)
         sim.step([o.effort for o in outs], 1)
     ms = np.array(times) * 1e3
     print(f'machine: {platform.machine()}, {os.cpu_count()} cores, Python '

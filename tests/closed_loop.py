@@ -41,12 +41,13 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
         outs = []
         for k, c in enumerate(ctrls):
             rs = sim.robot_state(k)
-            outs.append(c.step(t + offsets[k], obj.pose, obj.twist, rs.position, rs.velocity))
+            outs.append(c.step(t + offsets[k], obj.pose, obj.twist, rs.position, rs.velocity,
+                               stamp=t))
         for k, o in enumerate(outs):
             if o.announce is not None:
                 trace.announcements.append((t, k, o.announce))
                 for c in ctrls:
-                    c.receive_ready(k, o.announce)
+                    c.receive_ready(k, o.announce, t)
         cells = [o.cell for o in outs]
         joints = tuple(tuple(sim.robot_state(k).position[3:]) for k in range(scenario.n_robots))
         if len(set(cells)) == 1 and not plan.cells[cells[0]].contains(*obj.pose, joints):

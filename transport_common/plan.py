@@ -97,6 +97,12 @@ class CellPlan:
         write_atomic(path, json.dumps(self.to_json(), indent=1) + '\n')
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_atomic(path: str | Path, data: str | bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file and a rename, so
     that a reader never sees a half-written file and a failure leaves none."""
@@ -104,6 +110,7 @@ def write_atomic(path: str | Path, data: str | bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
     try:
+        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp makes 0600; give what open() would
         with os.fdopen(fd, 'wb') as fh:
             fh.write(data.encode('utf-8') if isinstance(data, str) else data)
         os.replace(tmp, path)

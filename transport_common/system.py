@@ -1,7 +1,11 @@
 """Which nodes make up the running system, with which parameters.
 
-The one source of truth shared by ``launch/transport.launch.py`` and the
-``./transport`` command line, so that the two cannot drift apart."""
+The one source of truth shared by ``launch/transport.launch.py`` and
+``./transport run``, so that the two cannot drift apart: both start exactly
+the nodes of :func:`system_nodes`, and ``./transport run`` passes them the
+command-line ROS arguments of :meth:`NodeSpec.ros_arguments`, which are what
+``launch_ros`` passes for the same ``name``, ``namespace`` and parameters.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -11,18 +15,53 @@ from typing import Any
 @dataclass(frozen=True)
 class NodeSpec:
     """One node: the executable of coop_transport, its node name and
-    namespace, and its parameters (besides ``use_sim_time``)."""
+    namespace, its parameters, and whether it runs on the simulator clock
+    (every node but the simulator, which publishes that clock)."""
 
     executable: str
     name: str
     namespace: str = ''
     parameters: dict[str, Any] = field(default_factory=dict)
+    use_sim_time: bool = True
+
+    @property
+    def label(self) -> str:
+        """``planner``, ``sim``, ``robot_0``...: for logs and messages."""
+        return self.namespace or self.name
+
+    def all_parameters(self) -> dict[str, Any]:
+        return {**self.parameters, 'use_sim_time': self.use_sim_time}
+
+    def ros_arguments(self) -> list[str]:
+        """``--ros-args -r __node:=NAME [-r __ns:=/NS] -p KEY:=VALUE ...``"""
+        args = ['--ros-args', '-r', f'__node:={self.name}']
+        if self.namespace:
+            args += ['-r', f'__ns:=/{self.namespace}']
+        for key, value in self.all_parameters().items():
+            args += ['-p', f'{key}:={parameter_text(value)}']
+        return args
 
 
-def system_nodes(scenario_path: str, n_robots: int) -> list[NodeSpec]:
-    """The planner, the simulator and one robot per scenario robot."""
-    nodes = [NodeSpec('planner', 'planner', '', {'scenario': scenario_path}),
-             NodeSpec('sim', 'sim', '', {'scenario': scenario_path})]
+def parameter_text(value: Any) -> str:
+    """A parameter value as ``-p key:=value`` reads it (YAML)."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def system_nodes(scenario_path: str, n_robots: int, mode: str = 'lockstep',
+                 record: str = '', planner_parameters: dict | None = None) -> list[NodeSpec]:
+    """The planner (with ``planner_parameters`` besides the scenario), the
+    simulator (``mode``; recording to ``record`` if given) and one robot per
+    scenario robot, in namespace ``robot_<i>``."""
+    sim = {'scenario': scenario_path, 'mode': mode}
+    if record:
+        sim['record'] = record
+    planner = {'scenario': scenario_path, **(planner_parameters or {})}
+    nodes = [NodeSpec('planner', 'planner', '', planner),
+             NodeSpec('sim', 'sim', '', sim, use_sim_time=False)]
     nodes += [NodeSpec('robot', 'robot', f'robot_{k}', {'scenario': scenario_path,
                                                         'robot_id': k})
               for k in range(n_robots)]

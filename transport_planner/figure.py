@@ -4,34 +4,15 @@ For an infeasible scenario, the region reachable from the start by over
 cells is drawn, which is where the proof separates start from goal."""
 from __future__ import annotations
 
-import io
-
 import matplotlib
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import PathPatch  # noqa: E402
-from matplotlib.path import Path as MplPath  # noqa: E402
 
-from transport_common.footprint import placed_polygons  # noqa: E402
-from transport_common.plan import CellPlan, transition_point, write_atomic  # noqa: E402
+from transport_common.drawing import (draw_footprint, draw_workspace, polygon_patch,  # noqa: E402
+                                      save_figure)
+from transport_common.plan import CellPlan, transition_point  # noqa: E402
 from transport_common.scenario import Configuration, Scenario  # noqa: E402
-
-
-def _patch(poly, **kw) -> PathPatch:
-    verts, codes = [], []
-    for ring in [poly.exterior, *poly.interiors]:
-        pts = np.asarray(ring.coords)
-        verts.extend(pts)
-        codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(pts) - 2) + [MplPath.CLOSEPOLY])
-    return PathPatch(MplPath(verts, codes), **kw)
-
-
-def _draw_footprint(ax, scenario: Scenario, config: Configuration, color: str, label: str):
-    for k, poly in enumerate(placed_polygons(scenario, config).values()):
-        ax.add_patch(_patch(poly, facecolor=color, edgecolor='black', lw=0.5, alpha=0.8,
-                            label=label if k == 0 else None))
 
 
 def _goal_configuration(scenario: Scenario, plan: CellPlan) -> Configuration:
@@ -48,13 +29,13 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
     n = len(plan.cells)
     fig = plt.figure(figsize=(13, 8))
     ax = fig.add_axes([0.05, 0.08, 0.5, 0.84])
-    ws = scenario.workspace
-    ax.add_patch(_patch(ws.free, facecolor='#f4f4f4', edgecolor='black', lw=1.2))
+    draw_workspace(ax, scenario)
     cmap = plt.get_cmap('viridis')
     for i, cell in enumerate(plan.cells):
         color = cmap(i / max(1, n - 1))
         for poly in cell.region.geoms:
-            ax.add_patch(_patch(poly, facecolor=color, edgecolor=color, alpha=0.25, lw=0.8))
+            ax.add_patch(polygon_patch(poly, facecolor=color, edgecolor=color, alpha=0.25,
+                                       lw=0.8))
         c = cell.region.representative_point()
         ax.annotate(str(i + 1), (c.x, c.y), fontsize=7, ha='center', va='center')
     if plan.cells:
@@ -66,20 +47,13 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
         ax.plot(xs, ys, '-o', color='tab:blue', ms=3, lw=1.2, label='cell transitions')
     if blocked is not None and not blocked.is_empty:
         for poly in getattr(blocked, 'geoms', [blocked]):
-            ax.add_patch(_patch(poly, facecolor='tab:red', alpha=0.25, edgecolor='tab:red',
-                                hatch='//', label=None))
+            ax.add_patch(polygon_patch(poly, facecolor='tab:red', alpha=0.25,
+                                       edgecolor='tab:red', hatch='//', label=None))
         ax.plot([], [], color='tab:red', lw=6, alpha=0.3,
                 label='reachable from start (over cells)')
     start = Configuration(*scenario.start_object, joints=scenario.start_joints)
-    _draw_footprint(ax, scenario, start, 'tab:green', 'start')
-    _draw_footprint(ax, scenario, _goal_configuration(scenario, plan), 'tab:orange', 'goal')
-    minx, miny, maxx, maxy = ws.free.bounds
-    pad = 0.3
-    ax.set_xlim(minx - pad, maxx + pad)
-    ax.set_ylim(miny - pad, maxy + pad)
-    ax.set_aspect('equal')
-    ax.set_xlabel('x [m]')
-    ax.set_ylabel('y [m]')
+    draw_footprint(ax, scenario, start, 'tab:green', 'start')
+    draw_footprint(ax, scenario, _goal_configuration(scenario, plan), 'tab:orange', 'goal')
     ax.set_title(f'{scenario.name}: {plan.status}, {n} cells, {plan.stats.seconds:.1f} s, '
                  f'{plan.stats.slices} slices')
     ax.legend(loc='lower right', fontsize=7)
@@ -107,7 +81,4 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
         text = plan.reason or plan.status
         wrapped = '\n'.join(text[i:i + 70] for i in range(0, len(text), 70))
         tab.text(0.0, 0.95, wrapped, va='top', fontsize=9, family='monospace')
-    buf = io.BytesIO()
-    fig.savefig(buf, format='png', dpi=110)
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
+    save_figure(fig, path)

@@ -20,7 +20,8 @@ Per step:
 4. cell sequencing: announce "ready for cell i+1" once, when the object's
    position, orientation and this robot's joints are inside the transition's
    goal sets with margins and the energy margin of cell i+1 is positive
-   (§6.4); switch to cell i+1 when every robot has announced it.
+   (§6.4); switch to cell i+1 when every robot has announced it, ``ready_delay``
+   after the last announcement.
 
 Units: SI, world frame; efforts are N (base x, y), N m (base yaw, revolute
 joints) or N (prismatic joints).
@@ -61,6 +62,11 @@ class ControlGains:
     ready_margin_q: float = 0.01      # rad or m
     ready_speed: float = 0.05         # m/s, rad/s: transitions start near rest
     final_theta_half_width: float = 0.05  # rad: the last cell's orientation goal (§8.5)
+    # s: an announcement stamped s takes effect at the first state at or after
+    # s + ready_delay, on every robot alike (the announcer too). The robots thus
+    # switch cells at the same state whenever the announcement reaches them within
+    # this delay, which makes lock-step runs reproducible regardless of DDS timing.
+    ready_delay: float = 0.02
 
 
 @dataclass
@@ -158,23 +164,33 @@ class RobotController:
         self.tasks = build_tasks(self.scenario, self.plan, self.robot_id, self.gains)
         self.n_robots = self.scenario.n_robots
         self.cell = 0
-        self.ready_from: dict[int, int] = {}
+        self.ready_from: dict[int, tuple[int, float]] = {}   # robot -> (cell, stamp s)
         self.announced: set[int] = set()
         self.p_gov: np.ndarray | None = None
         self.t_switch: float | None = None
         self.t_last: float | None = None
+        self.stamp_last: float | None = None
         self.theta_prev: float | None = None
         self.grasp = np.array(self.robot.grasp[:2])
 
     # ------------------------------------------------------------ sequencing
 
-    def receive_ready(self, robot_id: int, cell_index: int) -> None:
-        """An announcement (idempotent: only the highest cell per robot counts)."""
-        if cell_index > self.ready_from.get(robot_id, -1):
-            self.ready_from[robot_id] = cell_index
+    def receive_ready(self, robot_id: int, cell_index: int, stamp: float) -> bool:
+        """An announcement "robot_id is ready for cell_index", made at time
+        ``stamp`` (s, the shared time base of ``step``). Idempotent: only the
+        highest cell per robot counts.
+        Returns False when it arrived after it should have taken effect (so
+        this robot switches later than the others would have)."""
+        if cell_index > self.ready_from.get(robot_id, (-1, 0.0))[0]:
+            self.ready_from[robot_id] = (cell_index, stamp)
+        return self.stamp_last is None or stamp + self.gains.ready_delay >= self.stamp_last - 1e-9
 
-    def _all_ready_for(self, index: int) -> bool:
-        return all(self.ready_from.get(k, -1) >= index for k in range(self.n_robots))
+    def _all_ready_for(self, index: int, now: float) -> bool:
+        for k in range(self.n_robots):
+            cell, stamp = self.ready_from.get(k, (-1, 0.0))
+            if cell < index or (cell == index and now < stamp + self.gains.ready_delay - 1e-9):
+                return False
+        return True
 
     def _start_cell(self, index: int, t: float, p_obj: np.ndarray) -> None:
         # Common initialisation policy (method-spec §4): p_G <- p_L, funnel time 0.
@@ -192,8 +208,13 @@ class RobotController:
         self.theta_prev = lifted
         return lifted
 
-    def step(self, t: float, obj_pose, obj_twist, z, dz) -> ControlOutput:
-        """One control step at this robot's clock time t (s)."""
+    def step(self, t: float, obj_pose, obj_twist, z, dz, stamp: float | None = None
+             ) -> ControlOutput:
+        """One control step at this robot's clock time t (s). ``stamp`` (s) is
+        the measurement's time in the time base all robots share (the state's
+        header stamp; default t): announcements are stamped with it and take
+        effect ``ready_delay`` after it, so the robots' own clocks need not agree."""
+        stamp = t if stamp is None else stamp
         obj_pose = np.asarray(obj_pose, float)
         obj_twist = np.asarray(obj_twist, float)
         z, dz = np.asarray(z, float), np.asarray(dz, float)
@@ -201,12 +222,12 @@ class RobotController:
         theta, omega = self._lift(float(obj_pose[2])), float(obj_twist[2])
         if self.p_gov is None:
             self._start_cell(0, t, p)
-        if self.cell + 1 < len(self.tasks) and self._all_ready_for(self.cell + 1):
+        if self.cell + 1 < len(self.tasks) and self._all_ready_for(self.cell + 1, stamp):
             self._start_cell(self.cell + 1, t, p)
         task = self.tasks[self.cell]
         tau = t - self.t_switch
         dt = 0.0 if self.t_last is None else max(0.0, t - self.t_last)
-        self.t_last = t
+        self.t_last, self.stamp_last = t, stamp
 
         # Governor (Eq. 14b), integrated with this robot's control step.
         self.p_gov = self.p_gov + dt * task.position.governor_rate(self.p_gov, p, v)
@@ -222,7 +243,7 @@ class RobotController:
                                                           self.gains.lambda_q), tau,
                                          *self.gains.k_q) for j in range(len(q))])
         effort = self._torque(z, dz, obj_pose, obj_twist, a_obj, ddq)
-        announce = self._ready_check(task, p, v, theta, omega, q, dq)
+        announce = self._ready_check(task, stamp, p, v, theta, omega, q, dq)
         return ControlOutput(effort, announce, self.cell, a_obj, self.p_gov.copy())
 
     def _torque(self, z, dz, obj_pose, obj_twist, a_obj, ddq) -> np.ndarray:
@@ -246,7 +267,7 @@ class RobotController:
         tau_e = share_of_wrench(self.scenario.object, a_obj, p_com, p_com + d, self.n_robots)
         return self.dyn.mass_matrix(z) @ ddz + self.dyn.bias(z, dz) + J.T @ tau_e
 
-    def _ready_check(self, task: CellTask, p, v, theta, omega, q, dq) -> int | None:
+    def _ready_check(self, task: CellTask, stamp, p, v, theta, omega, q, dq) -> int | None:
         nxt = task.index + 1
         if task.ready_region is None or nxt in self.announced:
             return None
@@ -262,5 +283,5 @@ class RobotController:
         if not ok:
             return None
         self.announced.add(nxt)
-        self.receive_ready(self.robot_id, nxt)
+        self.receive_ready(self.robot_id, nxt, stamp)
         return nxt

@@ -65,7 +65,7 @@ class RobotNode(Node):
         self.plan = None
         self.controller: RobotController | None = None
         self.hold_still = False
-        self.latest_ready: dict[int, int] = {}
+        self.latest_ready: dict[int, tuple[int, float]] = {}   # robot -> (cell, stamp s)
         self.odom: Odometry | None = None
         self.joints: JointState | None = None
         self.answered_ns = -1
@@ -116,8 +116,8 @@ class RobotNode(Node):
             self.get_logger().error(f'cannot prepare the plan: {exc}; not moving')
             return
         with self.lock:
-            for k, cell in self.latest_ready.items():
-                controller.receive_ready(k, cell)
+            for k, (cell, stamp) in self.latest_ready.items():
+                controller.receive_ready(k, cell, stamp)
             self.controller = controller
         self.get_logger().info(f'controller ready for {len(plan.cells)} cells')
         self._try_answer()
@@ -125,12 +125,18 @@ class RobotNode(Node):
     # ------------------------------------------------------------ inputs
 
     def _on_ready(self, msg: Ready) -> None:
+        stamp = _stamp_ns(msg.stamp) * 1e-9
         with self.lock:
-            if msg.cell_index > self.latest_ready.get(msg.robot_id, -1):
-                self.latest_ready[msg.robot_id] = msg.cell_index
-                self.get_logger().info(f'robot_{msg.robot_id} is ready for cell {msg.cell_index}')
-            if self.controller is not None:
-                self.controller.receive_ready(msg.robot_id, msg.cell_index)
+            if msg.cell_index > self.latest_ready.get(msg.robot_id, (-1, 0.0))[0]:
+                self.latest_ready[msg.robot_id] = (msg.cell_index, stamp)
+                self.get_logger().info(f'robot_{msg.robot_id} is ready for cell '
+                                       f'{msg.cell_index} (announced at t = {stamp:.3f} s)')
+            if self.controller is not None and \
+                    not self.controller.receive_ready(msg.robot_id, msg.cell_index, stamp):
+                self.get_logger().warning(
+                    f'the announcement of robot_{msg.robot_id} for cell {msg.cell_index} '
+                    'arrived after it should have taken effect: switching late '
+                    '(a lock-step run is then not exactly reproducible)')
 
     def _on_odom(self, msg: Odometry) -> None:
         self.odom = msg
@@ -153,11 +159,15 @@ class RobotNode(Node):
         if odom is None or joints is None:
             return
         stamp_ns = _stamp_ns(joints.header.stamp)
-        if _stamp_ns(odom.header.stamp) != stamp_ns or stamp_ns == self.answered_ns:
+        if _stamp_ns(odom.header.stamp) != stamp_ns:
             return
         if not (self.hold_still or self.controller is not None):
             return  # no usable plan yet: let a lock-step simulation wait
+        # A repeated state (a waiting lock-step simulation re-publishes it) shows
+        # the simulator is alive: no stop, but no second answer either.
         self.last_state_wall = self.wall.now()
+        if stamp_ns == self.answered_ns:
+            return
         n = 3 + self.robot.n_joints
         pose = np.array([odom.pose.pose.position.x, odom.pose.pose.position.y,
                          quaternion_xyzw_to_yaw(*_xyzw(odom.pose.pose.orientation))])

@@ -200,6 +200,10 @@ class CommandBuffer:
     def stale(self, now: float) -> list[int]:
         return [k for k in range(len(self._effort)) if now - self._arrival[k] > self.timeout]
 
+    def answered_by(self, k: int, stamp: float) -> bool:
+        """Whether robot k has already sent its command for the state at ``stamp``."""
+        return self._stamp[k] is not None and abs(self._stamp[k] - stamp) < 1e-9
+
     def answered(self, stamp: float) -> bool:
         """Whether every robot has sent its command for the state at ``stamp``."""
         return all(s is not None and abs(s - stamp) < 1e-9 for s in self._stamp)

@@ -23,6 +23,7 @@ import sys
 import time
 
 import numpy as np
+import rclpy.logging
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
@@ -104,8 +105,9 @@ class SimNode(Node):
     def destroy_node(self):
         if self.recorder is not None:
             self.recorder.close()
-            self.get_logger().info(f'recording written to {self.recorder.path} '
-                                   f'({self.recorder.count} messages)')
+            # Not the node's logger: at Ctrl-C the context (and /rosout) is already gone.
+            rclpy.logging.get_logger('sim').info(f'recording written to {self.recorder.path} '
+                                                 f'({self.recorder.count} messages)')
         return super().destroy_node()
 
     def _on_command(self, k: int, msg: JointState) -> None:
@@ -120,6 +122,9 @@ class SimNode(Node):
                 return
             effort = [effort[index[name]] for name in self.joint_labels[k]]
         stamp = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
+        if self.mode == 'lockstep' and self.commands.answered_by(k, stamp):
+            return  # the first answer to a state counts (a robot's later stop command must
+            # not change a step that another robot is still answering: reproducibility)
         now = self.wall.now().nanoseconds * 1e-9
         if not self.commands.put(k, np.array(effort, float), stamp, now):
             self.get_logger().error(f'robot_{k}: malformed effort command (size or NaN); '

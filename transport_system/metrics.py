@@ -1,0 +1,199 @@
+"""A run's metrics (``metrics.json``), from its recording and its plan.
+
+Pure functions of the recorded states, so a lock-step run and its repetition
+give equal metrics (except ``wall_time`` and ``planner_seconds``, which time
+the machine). The run is measured up to the first state at the goal, or to
+its end when it never got there.
+
+Which cell the robots were executing at a state follows the controller's
+rule (transport_robot.controller, ``ready_delay``): cell c starts at the
+first state at or after the last robot's announcement for c plus the delay.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import shapely
+
+from transport_common.plan import TWO_PI, CellPlan, write_atomic
+from transport_common.scenario import Scenario
+from transport_system.recording import ReadyRecord, RunRecording
+
+GOAL_POSITION_TOLERANCE = 0.01     # m: object centre of mass to the goal position
+GOAL_ORIENTATION_TOLERANCE = 0.01  # rad
+GOAL_SPEED_TOLERANCE = 0.01        # m/s and rad/s: "at the goal" means at rest there
+_EPS = 1e-9
+
+
+@dataclass
+class Metrics:
+    """The fields of ``metrics.json`` (README, "metrics.json"). SI units."""
+
+    reached_goal: bool
+    position_error: float          # m, at the end of the measured run
+    orientation_error: float       # rad, wrapped to [0, pi]
+    collisions: int                # the simulator's safety monitor (contact onsets)
+    invariance_violations: int     # states outside the executing cell
+    ready_messages: int            # /ready messages counted on the wire
+    robots: int
+    cells: int
+    sim_time: float                # s, simulated, to the goal (or the end)
+    wall_time: float               # s, of the whole run
+    planner_seconds: float         # s, the planner's search
+    max_grasp_violation: float     # m, largest weld violation
+    max_internal_force: float      # N, largest |f_k - F/N| over robots and time
+    scenario: str = ''
+    plan_status: str = ''
+    mode: str = ''
+    goal_tolerance: dict = field(default_factory=lambda: {
+        'position': GOAL_POSITION_TOLERANCE, 'orientation': GOAL_ORIENTATION_TOLERANCE,
+        'speed': GOAL_SPEED_TOLERANCE})
+    first_violations: list = field(default_factory=list)
+
+    def deterministic(self) -> dict:
+        """The fields a reproduced lock-step run must repeat exactly."""
+        out = asdict(self)
+        out.pop('wall_time')
+        out.pop('planner_seconds')
+        return out
+
+    def write(self, path) -> None:
+        write_atomic(path, json.dumps(asdict(self), indent=1) + '\n')
+
+
+# --------------------------------------------------------------------- cells
+
+
+def cell_starts(ready: list[ReadyRecord], n_robots: int, n_cells: int,
+                ready_delay: float) -> np.ndarray:
+    """(n_cells,) the time (s) each cell starts: cell 0 at -inf, cell c at the
+    last robot's first announcement for c (or a later cell) plus the delay;
+    inf for a cell never entered."""
+    starts = np.full(n_cells, math.inf)
+    if n_cells:
+        starts[0] = -math.inf
+    for c in range(1, n_cells):
+        per_robot = [min((r.stamp for r in ready if r.robot_id == k and r.cell_index >= c),
+                         default=math.inf) for k in range(n_robots)]
+        starts[c] = max(max(per_robot) + ready_delay, starts[c - 1])
+    return starts
+
+
+def executing_cell(t: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """(n,) index of the cell executed at each time of ``t``."""
+    return np.searchsorted(starts[1:] - _EPS, t, side='right')
+
+
+def outside_cell(plan: CellPlan, rec: RunRecording, cell: np.ndarray) -> np.ndarray:
+    """(n,) boolean: the state left the bounds of its executing cell
+    (object position outside the region, orientation or a joint outside its
+    interval; closed sets)."""
+    bad = np.zeros(len(rec.t), bool)
+    for c, pc in enumerate(plan.cells):
+        idx = np.flatnonzero(cell == c)
+        if idx.size == 0:
+            continue
+        x, y, th = rec.pose[idx, 0], rec.pose[idx, 1], rec.pose[idx, 2]
+        lo, hi = pc.theta
+        out = ~shapely.intersects_xy(pc.region, x, y)
+        if hi - lo < TWO_PI:
+            out |= np.mod(th - lo, TWO_PI) > hi - lo + _EPS
+        for k, box in enumerate(pc.joints):
+            q = rec.joints[k][idx, 3:]
+            for j, (jlo, jhi) in enumerate(box):
+                out |= (q[:, j] < jlo - _EPS) | (q[:, j] > jhi + _EPS)
+        bad[idx] = out
+    return bad
+
+
+# --------------------------------------------------------------------- goal
+
+
+def goal_errors(pose: np.ndarray, goal) -> tuple[np.ndarray, np.ndarray]:
+    """Position (m) and wrapped orientation (rad) errors of poses (n, 3)."""
+    pose = np.atleast_2d(pose)
+    pos = np.hypot(pose[:, 0] - goal[0], pose[:, 1] - goal[1])
+    ori = np.abs(np.remainder(pose[:, 2] - goal[2] + math.pi, TWO_PI) - math.pi)
+    return pos, ori
+
+
+def at_goal(pose: np.ndarray, twist: np.ndarray, goal) -> np.ndarray:
+    """(n,) boolean: at the goal pose within the tolerances, and at rest."""
+    pos, ori = goal_errors(pose, goal)
+    twist = np.atleast_2d(twist)
+    return ((pos <= GOAL_POSITION_TOLERANCE) & (ori <= GOAL_ORIENTATION_TOLERANCE)
+            & (np.hypot(twist[:, 0], twist[:, 1]) <= GOAL_SPEED_TOLERANCE)
+            & (np.abs(twist[:, 2]) <= GOAL_SPEED_TOLERANCE))
+
+
+def goal_index(rec: RunRecording, scenario: Scenario, cell: np.ndarray,
+               n_cells: int) -> int | None:
+    """The first state at the goal while executing the last cell, or None."""
+    hits = np.flatnonzero(at_goal(rec.pose, rec.twist, scenario.goal_object)
+                          & (cell == n_cells - 1)) if n_cells else []
+    return int(hits[0]) if len(hits) else None
+
+
+# --------------------------------------------------------------------- forces
+
+
+def object_wrench(rec: RunRecording) -> np.ndarray:
+    """(n, 3) total force (N, world) and torque about the centre of mass (N m)
+    the robots apply to the object."""
+    return np.sum(rec.wrench, axis=0)
+
+
+def internal_forces(rec: RunRecording) -> np.ndarray:
+    """(n, N) |f_k - F/N|: the part of each robot's grasp force beyond an
+    equal share of the total, which squeezes or stretches the object (N)."""
+    forces = np.array([w[:, :2] for w in rec.wrench])          # (N, n, 2)
+    share = forces.mean(axis=0, keepdims=True)
+    return np.linalg.norm(forces - share, axis=2).T
+
+
+# --------------------------------------------------------------------- all
+
+
+@dataclass(frozen=True)
+class Span:
+    """The measured part of a run: the executing cell of every recorded state,
+    and ``stop``, the number of states measured (to the first at the goal)."""
+
+    cell: np.ndarray
+    stop: int
+    reached_goal: bool
+
+
+def measured_span(rec: RunRecording, plan: CellPlan, scenario: Scenario,
+                  ready_delay: float) -> Span:
+    n_cells = len(plan.cells)
+    cell = executing_cell(rec.t, cell_starts(rec.ready, rec.n_robots, n_cells, ready_delay))
+    end = goal_index(rec, scenario, cell, n_cells)
+    return Span(cell, len(rec.t) if end is None else end + 1, end is not None)
+
+
+def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span: Span, *,
+                    ready_messages: int, wall_time: float, mode: str = '') -> Metrics:
+    """The metrics of a recorded run over its measured span."""
+    stop = span.stop
+    pos, ori = goal_errors(rec.pose[stop - 1], scenario.goal_object)
+    bad = outside_cell(plan, rec, span.cell)[:stop] if plan.cells else np.zeros(stop, bool)
+    first = [{'t': round(float(rec.t[i]), 6), 'cell': int(span.cell[i])}
+             for i in np.flatnonzero(bad)[:5]]
+    internal = internal_forces(rec)[:stop]
+    return Metrics(
+        reached_goal=span.reached_goal,
+        position_error=float(pos[0]), orientation_error=float(ori[0]),
+        collisions=int(rec.collisions[stop - 1]),
+        invariance_violations=int(bad.sum()),
+        ready_messages=int(ready_messages),
+        robots=rec.n_robots, cells=len(plan.cells),
+        sim_time=float(rec.t[stop - 1]), wall_time=round(float(wall_time), 3),
+        planner_seconds=float(plan.stats.seconds),
+        max_grasp_violation=float(rec.grasp_violation[:stop].max()),
+        max_internal_force=float(internal.max()) if internal.size else 0.0,
+        scenario=scenario.name, plan_status=plan.status, mode=mode,
+        first_violations=first)

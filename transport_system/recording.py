@@ -1,0 +1,124 @@
+"""Reading a run's MCAP recording (written by the ``sim`` node) into arrays.
+
+The recording is the run's ground truth: the simulator's own states, as it
+published them, stamped with simulation time. States are aligned by stamp (a
+waiting lock-step simulator re-publishes a state; the first copy counts).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from mcap.reader import make_reader
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+from transport_msgs.msg import CellPlan as CellPlanMsg, Ready, SafetyStatus
+
+from transport_common.kinematics import quaternion_xyzw_to_yaw
+
+
+class RecordingError(ValueError):
+    """A recording that is missing or lacks what a run must have recorded."""
+
+
+@dataclass(frozen=True)
+class ReadyRecord:
+    """One announcement as recorded: robot, cell it is ready for, its stamp (s)."""
+
+    robot_id: int
+    cell_index: int
+    stamp: float
+
+
+@dataclass
+class RunRecording:
+    """A run's states, one row per simulator state (world frame, SI units).
+
+    ``t`` (n,) s; ``pose`` (n, 3) object x, y (m), yaw (rad, in (-pi, pi]);
+    ``twist`` (n, 3) object vx, vy (m/s), omega (rad/s), world frame;
+    ``joints[k]`` (n, 3 + N_A - 1) robot k's base x, y, yaw then arm joints;
+    ``wrench[k]`` (n, 3) the force (N) and torque about the object's centre of
+    mass (N m) robot k's grasp applies to the object; ``collisions`` (n,) the
+    safety monitor's running count; ``grasp_violation`` (n,) m; ``ready``:
+    every announcement; ``plan_msg``: the plan as published (or None)."""
+
+    t: np.ndarray
+    pose: np.ndarray
+    twist: np.ndarray
+    joints: list[np.ndarray]
+    wrench: list[np.ndarray]
+    collisions: np.ndarray
+    grasp_violation: np.ndarray
+    contacts: list[tuple[float, str, str]] = field(default_factory=list)
+    ready: list[ReadyRecord] = field(default_factory=list)
+    plan_msg: CellPlanMsg | None = None
+
+    @property
+    def n_robots(self) -> int:
+        return len(self.joints)
+
+
+def _ns(stamp) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def _odom_row(msg: Odometry) -> tuple[float, ...]:
+    p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    return (p.x, p.y, quaternion_xyzw_to_yaw(q.x, q.y, q.z, q.w),
+            v.linear.x, v.linear.y, v.angular.z)
+
+
+def read_recording(path: str | Path, n_robots: int) -> RunRecording:
+    """The states of the run recorded at ``path``, for ``n_robots`` robots."""
+    path = Path(path)
+    if not path.is_file():
+        raise RecordingError(f'{path}: no recording (the simulator did not write it)')
+    topics = {'/object/odom': Odometry, '/safety': SafetyStatus, '/ready': Ready,
+              '/plan': CellPlanMsg}
+    for k in range(n_robots):
+        topics[f'/robot_{k}/joint_states'] = JointState
+        topics[f'/robot_{k}/grasp_wrench'] = WrenchStamped
+    odom: dict[int, tuple] = {}
+    safety: dict[int, tuple[int, float]] = {}
+    joints = [dict() for _ in range(n_robots)]
+    wrench = [dict() for _ in range(n_robots)]
+    ready, contacts, plan_msg = [], [], None
+    with open(path, 'rb') as stream:
+        for _, channel, message in make_reader(stream).iter_messages(topics=list(topics)):
+            topic = channel.topic
+            msg = deserialize_message(message.data, topics[topic])
+            if topic == '/object/odom':
+                odom.setdefault(_ns(msg.header.stamp), _odom_row(msg))
+            elif topic == '/safety':
+                ns = _ns(msg.header.stamp)
+                if ns not in safety:
+                    safety[ns] = (msg.collision_count, msg.max_grasp_violation)
+                    contacts += [(ns * 1e-9, c.body1, c.body2) for c in msg.contacts]
+            elif topic == '/ready':
+                ready.append(ReadyRecord(msg.robot_id, msg.cell_index, _ns(msg.stamp) * 1e-9))
+            elif topic == '/plan':
+                plan_msg = msg
+            else:
+                k = int(topic.split('/')[1].split('_')[1])
+                ns = _ns(msg.header.stamp)
+                if topic.endswith('joint_states'):
+                    joints[k].setdefault(ns, tuple(msg.position))
+                else:
+                    w = msg.wrench
+                    wrench[k].setdefault(ns, (w.force.x, w.force.y, w.torque.z))
+    stamps = sorted(s for s in odom if s in safety and all(s in j and s in w for j, w in
+                                                              zip(joints, wrench)))
+    if not stamps:
+        raise RecordingError(f'{path}: no complete simulator state recorded')
+    rows = np.array([odom[s] for s in stamps])
+    return RunRecording(
+        t=np.array(stamps, dtype=np.int64) * 1e-9, pose=rows[:, :3], twist=rows[:, 3:],
+        joints=[np.array([j[s] for s in stamps]) for j in joints],
+        wrench=[np.array([w[s] for s in stamps]) for w in wrench],
+        collisions=np.array([safety[s][0] for s in stamps]),
+        grasp_violation=np.array([safety[s][1] for s in stamps]),
+        contacts=contacts, ready=sorted(ready, key=lambda r: (r.stamp, r.robot_id)),
+        plan_msg=plan_msg)

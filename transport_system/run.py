@@ -1,0 +1,352 @@
+"""``./transport run SCENARIO.yaml --out DIR [--mode lockstep|realtime]``
+
+Starts the real nodes as separate processes (the planner, the simulator and
+one ``robot`` per scenario robot, exactly those of transport_common.system)
+in an isolated ROS domain, watches the object being transported, stops them
+all, and writes into DIR: ``metrics.json``, ``plan.json``, ``run.mcap`` (every
+topic), the plots ``path.png``, ``object.png``, ``joints.png``,
+``forces.png``, and each node's log in ``logs/``.
+
+Exit codes: 0 the object reached the goal with no collision and no
+invariance violation; 1 it did not (or a node failed, or the run stalled);
+2 invalid input (nothing written); 3 the plan is infeasible (no robot
+moved). Progress (cell i of N, simulated time) goes to stderr.
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from transport_common.parameters import ParameterError, load_schema
+from transport_common.plan import CellPlan
+from transport_common.resources import share_dir
+from transport_common.scenario import Scenario, ScenarioError, load_scenario
+from transport_common.system import NodeSpec, system_nodes
+from transport_robot.controller import ControlGains
+
+EXIT_REACHED, EXIT_FAILED, EXIT_INVALID_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
+OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
+           'forces.png')
+HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
+
+
+def _say(text: str) -> None:
+    print(f'run: {text}', file=sys.stderr, flush=True)
+
+
+@dataclass
+class Outcome:
+    """How the watched run ended: ``goal``, ``infeasible``, ``limit`` (the
+    planner's), ``time_limit``, ``stalled``, ``crashed``, ``bad_plan`` or
+    ``interrupted``; ``detail`` says more in words."""
+
+    kind: str
+    detail: str = ''
+
+
+# ------------------------------------------------------------------ processes
+
+
+class NodeProcess:
+    """One node started as ``ros2 run`` would start it, logging to a file."""
+
+    def __init__(self, spec: NodeSpec, env: dict[str, str], log_dir: Path):
+        from ament_index_python.packages import get_package_prefix
+        self.spec = spec
+        self.log_path = log_dir / f'{spec.label}.log'
+        exe = os.path.join(get_package_prefix('coop_transport'), 'lib', 'coop_transport',
+                           spec.executable)
+        self._log = open(self.log_path, 'w')
+        # Own session: a Ctrl-C on the terminal reaches only this command, which
+        # then stops the nodes in order (robots first, so nothing moves unattended).
+        self.popen = subprocess.Popen([exe, *spec.ros_arguments()], env=env, stdout=self._log,
+                                      stderr=subprocess.STDOUT, start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.popen.poll() is None
+
+    def last_line(self) -> str:
+        lines = self.log_path.read_text(errors='replace').strip().splitlines()
+        return lines[-1] if lines else '(no output)'
+
+    def interrupt(self) -> None:
+        if self.alive():
+            self.popen.send_signal(signal.SIGINT)
+
+    def wait(self, timeout: float) -> int:
+        try:
+            self.popen.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(self.popen.pid, signal.SIGKILL)
+            self.popen.wait()
+        self._log.close()
+        return self.popen.returncode
+
+
+def stop_all(procs: list[NodeProcess]) -> None:
+    """SIGINT the robots, then the simulator (which finishes its recording),
+    then the planner; SIGKILL what does not exit within 20 s."""
+    order = sorted(procs, key=lambda p: {'robot': 0, 'sim': 1}.get(p.spec.executable, 2))
+    for group in (0, 1, 2):
+        members = [p for p in order
+                   if {'robot': 0, 'sim': 1}.get(p.spec.executable, 2) == group]
+        for p in members:
+            p.interrupt()
+        for p in members:
+            p.wait(20.0)
+
+
+# ------------------------------------------------------------------ watching
+
+
+class Progress:
+    """One line every second on a terminal (rewritten), every 5 s otherwise."""
+
+    def __init__(self, quiet: bool):
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+        self.last = -1e9
+        self.t0 = time.monotonic()
+
+    def show(self, text: str, final: bool = False) -> None:
+        now = time.monotonic()
+        if self.quiet or (not final and now - self.last < (1.0 if self.tty else 5.0)):
+            return
+        self.last = now
+        end = '\n' if final or not self.tty else ''
+        print(f'\rrun: {text}\033[K' if self.tty else f'run: {text}', end=end,
+              file=sys.stderr, flush=True)
+
+
+def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float) -> str:
+    from transport_system.metrics import cell_starts, executing_cell, goal_errors
+    plan = monitor.plan
+    if plan is None or monitor.t is None:
+        return f'waiting for the plan ({wall:.0f} s)' if plan is None else \
+            f'plan {plan.status} with {len(plan.cells)} cells; waiting for the first state'
+    n = len(plan.cells)
+    cell = int(executing_cell(
+        [monitor.t], cell_starts(monitor.ready, scenario.n_robots, n, ready_delay))[0]) if n else 0
+    pos, ori = goal_errors(monitor.pose, scenario.goal_object)
+    return (f'cell {cell + 1}/{n}  sim t = {monitor.t:7.2f} s  to goal {pos[0]:.3f} m, '
+            f'{ori[0]:.3f} rad  ({wall:.0f} s wall)')
+
+
+def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outcome:
+    """Spin the observer until the run is over; say how it ended."""
+    from transport_system.metrics import at_goal, cell_starts, executing_cell
+    ready_delay = ControlGains().ready_delay
+    t0 = time.monotonic()
+    last_t, last_change = None, time.monotonic()
+    hold_from = None
+    while True:
+        monitor.spin_for(0.05)
+        wall = time.monotonic() - t0
+        progress.show(_progress_text(monitor, scenario, ready_delay, wall))
+        for p in procs:
+            if not p.alive():
+                return Outcome('crashed', f'{p.spec.label} exited with code '
+                                          f'{p.popen.returncode}: {p.last_line()}')
+        if monitor.plan_error:
+            return Outcome('bad_plan', monitor.plan_error)
+        plan = monitor.plan
+        if plan is None:
+            if wall > args.planner_time_limit + 60.0:
+                return Outcome('stalled', f'no plan after {wall:.0f} s')
+            continue
+        if monitor.t != last_t:
+            last_t, last_change = monitor.t, time.monotonic()
+        elif time.monotonic() - last_change > args.stall_timeout:
+            return Outcome('stalled', f'simulated time stuck at {last_t} s for '
+                                      f'{args.stall_timeout:.0f} s (see {procs[0].log_path.parent})')
+        if monitor.t is None:
+            continue
+        if plan.status != 'found':
+            hold_from = monitor.t if hold_from is None else hold_from
+            if monitor.t - hold_from >= HOLD_STILL_CHECK:
+                return Outcome('infeasible' if plan.status == 'infeasible' else 'limit',
+                               plan.reason)
+            continue
+        n = len(plan.cells)
+        cell = executing_cell([monitor.t], cell_starts(monitor.ready, scenario.n_robots, n,
+                                                       ready_delay))[0]
+        if cell == n - 1 and at_goal(monitor.pose, monitor.twist, scenario.goal_object)[0]:
+            return Outcome('goal')
+        if monitor.t >= args.time_limit:
+            return Outcome('time_limit', f'not at the goal after {args.time_limit} s '
+                                         'of simulated time')
+
+
+# ------------------------------------------------------------------ main
+
+
+def _parser() -> argparse.ArgumentParser:
+    specs = {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml',
+                                            'planner')}
+    parser = argparse.ArgumentParser(prog='./transport run', description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('scenario', help='scenario YAML file (or a shipped scenario name)')
+    parser.add_argument('--out', required=True, help='directory to write the results into')
+    parser.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep',
+                        help='simulator mode (default lockstep: exactly reproducible)')
+    parser.add_argument('--time-limit', type=float, default=120.0,
+                        help='simulated seconds before the run counts as failed (default 120)')
+    parser.add_argument('--planner-time-limit', type=float,
+                        default=specs['time_limit'].default,
+                        help=f'the planner\'s time_limit parameter, s (default '
+                             f'{specs["time_limit"].default})')
+    parser.add_argument('--stall-timeout', type=float, default=60.0,
+                        help='wall seconds without simulated time advancing before the '
+                             'run counts as stalled (default 60)')
+    parser.add_argument('--domain-id', type=int,
+                        help='ROS domain to run in (default: a free one, reserved)')
+    parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
+    return parser
+
+
+def _check_args(args, planner_spec) -> None:
+    if not 0.0 < args.time_limit <= 86400.0:
+        raise ParameterError(f'--time-limit: must be in (0, 86400] s, got {args.time_limit}')
+    if not 0.0 < args.stall_timeout <= 3600.0:
+        raise ParameterError(f'--stall-timeout: must be in (0, 3600] s, got '
+                             f'{args.stall_timeout}')
+    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+        raise ParameterError(f'--domain-id: must be in 0..232, got {args.domain_id}')
+    planner_spec.check(args.planner_time_limit)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f'--out: {out} exists and is not a directory')
+
+
+@contextlib.contextmanager
+def _domain(requested: int | None):
+    if requested is not None:
+        yield requested
+        return
+    from domain_coordinator import domain_id
+    with domain_id() as did:
+        yield did
+
+
+def main(argv=None) -> int:
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return EXIT_INVALID_INPUT if exc.code else 0
+    planner_spec = next(s for s in load_schema(share_dir() / 'config' / 'parameters.yaml',
+                                               'planner') if s.name == 'time_limit')
+    try:
+        _check_args(args, planner_spec)
+        from transport_common.resources import resolve_scenario
+        scenario_path = resolve_scenario(args.scenario).resolve()
+        scenario = load_scenario(scenario_path)
+    except (ScenarioError, ParameterError) as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return EXIT_INVALID_INPUT
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for name in OUTPUTS:  # never leave a previous run's results next to this one's
+        (out / name).unlink(missing_ok=True)
+    (out / 'logs').mkdir(exist_ok=True)
+    return _run(args, scenario, scenario_path, out)
+
+
+def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
+    import rclpy
+    from rclpy.context import Context
+
+    from transport_system.monitor import RunMonitor
+
+    specs = system_nodes(str(scenario_path), scenario.n_robots, mode=args.mode,
+                         record=str((out / 'run.mcap').resolve()),
+                         planner_parameters={'time_limit': float(args.planner_time_limit)})
+    progress = Progress(args.quiet)
+    t0 = time.monotonic()
+    with _domain(args.domain_id) as did:
+        env = dict(os.environ, ROS_DOMAIN_ID=str(did), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                   PYTHONUNBUFFERED='1')
+        env.pop('ROS_STATIC_PEERS', None)
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # the observer's too
+        context = Context()
+        rclpy.init(context=context, domain_id=did)
+        monitor = RunMonitor(context, scenario.n_robots)
+        _say(f'{scenario.name}: {scenario.n_robots} robots, {args.mode} mode, ROS domain {did} '
+             f'(to look: ROS_DOMAIN_ID={did} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ros2 topic '
+             f'list); logs in {out / "logs"}')
+        procs = []
+        outcome = Outcome('interrupted', 'stopped by Ctrl-C')
+        try:
+            procs = [NodeProcess(spec, env, out / 'logs') for spec in specs]
+            outcome = watch(monitor, procs, scenario, args, progress)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            progress.show(_progress_text(monitor, scenario, ControlGains().ready_delay,
+                                         time.monotonic() - t0), final=True)
+            _say(f'{outcome.kind}: stopping the nodes')
+            stop_all(procs)
+            ready_messages = len(monitor.ready)
+            plan = monitor.plan
+            monitor.destroy_node()
+            rclpy.try_shutdown(context=context)
+    wall = time.monotonic() - t0
+    return _report(scenario, plan, outcome, ready_messages, wall, args.mode, out)
+
+
+def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_messages: int,
+            wall: float, mode: str, out: Path) -> int:
+    from transport_system.metrics import compute_metrics, measured_span
+    from transport_system.plots import draw_all
+    from transport_system.recording import RecordingError, read_recording
+
+    if outcome.kind not in ('goal', 'time_limit', 'infeasible', 'limit'):
+        _say(f'failed: {outcome.kind}: {outcome.detail}')
+    if plan is None:
+        _say('no plan was received; nothing to measure')
+        return EXIT_FAILED
+    plan.write(out / 'plan.json')
+    try:
+        rec = read_recording(out / 'run.mcap', scenario.n_robots)
+    except RecordingError as exc:
+        _say(f'cannot measure the run: {exc}')
+        return EXIT_FAILED
+    span = measured_span(rec, plan, scenario, ControlGains().ready_delay)
+    metrics = compute_metrics(rec, plan, scenario, span, ready_messages=ready_messages,
+                              wall_time=wall, mode=mode)
+    metrics.write(out / 'metrics.json')
+    if plan.cells:
+        draw_all(scenario, plan, rec, span.cell, span.stop, out)
+    else:
+        from transport_planner.figure import draw_plan
+        draw_plan(scenario, plan, str(out / 'path.png'))
+    _say(summary(metrics, outcome, out))
+    if plan.status == 'infeasible':
+        return EXIT_INFEASIBLE
+    ok = metrics.reached_goal and metrics.collisions == 0 and metrics.invariance_violations == 0
+    return EXIT_REACHED if ok and outcome.kind == 'goal' else EXIT_FAILED
+
+
+def summary(m, outcome: Outcome, out: Path) -> str:
+    lines = [f'{m.scenario}: plan {m.plan_status} ({m.cells} cells, {m.planner_seconds:.1f} s); '
+             + ('reached the goal' if m.reached_goal else f'did not reach the goal '
+                                                         f'({outcome.kind}: {outcome.detail})'),
+             f'  sim time {m.sim_time:.2f} s, wall time {m.wall_time:.1f} s, position error '
+             f'{m.position_error:.4f} m, orientation error {m.orientation_error:.4f} rad',
+             f'  collisions {m.collisions}, invariance violations {m.invariance_violations}, '
+             f'ready messages {m.ready_messages}, max internal force {m.max_internal_force:.2f} N, '
+             f'max grasp violation {m.max_grasp_violation * 1000:.2f} mm',
+             f'  results in {out}/: metrics.json, plan.json, run.mcap, path.png, object.png, '
+             'joints.png, forces.png, logs/']
+    return '\n'.join(lines)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -197,6 +197,10 @@ class CommandBuffer:
             return np.zeros_like(self._effort[k])
         return self._effort[k].copy()
 
+    def answer(self, k: int) -> np.ndarray:
+        """Robot k's latest command, whatever its age (lock-step stepping)."""
+        return self._effort[k].copy()
+
     def stale(self, now: float) -> list[int]:
         return [k for k in range(len(self._effort)) if now - self._arrival[k] > self.timeout]
 

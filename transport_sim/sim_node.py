@@ -23,7 +23,6 @@ import sys
 import time
 
 import numpy as np
-import rclpy.logging
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
@@ -105,9 +104,9 @@ class SimNode(Node):
     def destroy_node(self):
         if self.recorder is not None:
             self.recorder.close()
-            # Not the node's logger: at Ctrl-C the context (and /rosout) is already gone.
-            rclpy.logging.get_logger('sim').info(f'recording written to {self.recorder.path} '
-                                                 f'({self.recorder.count} messages)')
+            # Not a ROS logger: at Ctrl-C the context (and /rosout) is already gone.
+            print(f'[sim] recording written to {self.recorder.path} '
+                  f'({self.recorder.count} messages)', flush=True)
         return super().destroy_node()
 
     def _on_command(self, k: int, msg: JointState) -> None:
@@ -131,7 +130,9 @@ class SimNode(Node):
                                     'ignored', throttle_duration_sec=2.0)
             return
         if self.mode == 'lockstep' and self.commands.answered(self.sim.time):
-            self._advance([self.commands.effort(i, now) for i in range(self.scenario.n_robots)])
+            # Every command answers this very state: no wall-clock timeout applies (a
+            # robot slower than command_timeout to answer must not zero another's effort).
+            self._advance([self.commands.answer(i) for i in range(self.scenario.n_robots)])
 
     # ------------------------------------------------------------ stepping
 

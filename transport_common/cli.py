@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from transport_common.resources import resolve_scenario
 from transport_common.scenario import ScenarioError, load_scenario
 
 EXIT_INVALID_INPUT = 2
@@ -31,7 +32,7 @@ def main(argv=None) -> int:
     check.add_argument('scenario')
     args = parser.parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = load_scenario(resolve_scenario(args.scenario))
     except ScenarioError as exc:
         print(f'error: {exc}', file=sys.stderr)
         return EXIT_INVALID_INPUT

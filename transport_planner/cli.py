@@ -13,7 +13,7 @@ import time
 
 from transport_common.parameters import ParameterError, defaults, load_schema
 from transport_common.plan import CellPlan
-from transport_common.resources import share_dir
+from transport_common.resources import resolve_scenario, share_dir
 from transport_common.scenario import ScenarioError, load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 
@@ -83,7 +83,7 @@ def main(argv=None) -> int:
     try:
         values = defaults(tuple(specs.values()))
         values.update({k: specs[k].check(getattr(args, k)) for k in FLAGS})
-        scenario = load_scenario(args.scenario)
+        scenario = load_scenario(resolve_scenario(args.scenario))
     except (ScenarioError, ParameterError) as exc:
         print(f'error: {exc}', file=sys.stderr)
         return EXIT_INVALID_INPUT

@@ -26,7 +26,7 @@ from pathlib import Path
 
 from transport_common.parameters import ParameterError, load_schema
 from transport_common.plan import CellPlan
-from transport_common.resources import share_dir
+from transport_common.resources import resolve_scenario, share_dir
 from transport_common.scenario import Scenario, ScenarioError, load_scenario
 from transport_common.system import NodeSpec, system_nodes
 from transport_robot.controller import ControlGains
@@ -245,7 +245,6 @@ def main(argv=None) -> int:
                                                'planner') if s.name == 'time_limit')
     try:
         _check_args(args, planner_spec)
-        from transport_common.resources import resolve_scenario
         scenario_path = resolve_scenario(args.scenario).resolve()
         scenario = load_scenario(scenario_path)
     except (ScenarioError, ParameterError) as exc:

@@ -1,0 +1,199 @@
+"""The whole system end to end, as real processes in isolated domains:
+``./transport run`` transports the object in lock-step mode and repeats
+exactly; nodes started in any order (a robot after the plan was published,
+the planner last) behave the same; robots listen only to their inputs and
+send robots x (cells - 1) ready messages; an infeasible scenario exits 3 with
+nothing moving; invalid input exits 2 with nothing written."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.context import Context
+
+from ros_harness import executable
+from scenario_fixtures import SCENARIOS
+from transport_common.plan import read_plan
+from transport_common.scenario import load_scenario
+from transport_common.system import system_nodes
+from transport_robot.controller import ControlGains
+from transport_system.metrics import compute_metrics, measured_span
+from transport_system.monitor import RunMonitor
+from transport_system.recording import read_recording
+
+SCENARIO = SCENARIOS / 'open_room.yaml'
+METRIC_FIELDS = {'reached_goal': bool, 'position_error': float, 'orientation_error': float,
+                 'collisions': int, 'invariance_violations': int, 'ready_messages': int,
+                 'robots': int, 'cells': int, 'sim_time': float, 'wall_time': float,
+                 'planner_seconds': float, 'max_grasp_violation': float,
+                 'max_internal_force': float}
+PLOTS = ('path.png', 'object.png', 'joints.png', 'forces.png')
+
+
+def _run(out, scenario=SCENARIO, *extra, timeout=600):
+    cmd = [sys.executable, '-m', 'transport_system.run', str(scenario), '--out', str(out),
+           *extra]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                          env=dict(os.environ, PYTHONUNBUFFERED='1'))
+
+
+def _deterministic(metrics: dict) -> dict:
+    return {k: v for k, v in metrics.items() if k not in ('wall_time', 'planner_seconds')}
+
+
+@pytest.fixture(scope='module')
+def first_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp('run') / 'a'
+    proc = _run(out)
+    return out, proc
+
+
+def test_run_transports_to_the_goal_safely(first_run):
+    out, proc = first_run
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    metrics = json.loads((out / 'metrics.json').read_text())
+    for name, kind in METRIC_FIELDS.items():
+        assert isinstance(metrics[name], kind), (name, metrics[name])
+    assert metrics['reached_goal'] and metrics['collisions'] == 0
+    assert metrics['invariance_violations'] == 0
+    assert metrics['position_error'] <= 0.01 and metrics['orientation_error'] <= 0.01
+    assert metrics['robots'] == 2 and metrics['cells'] >= 2
+    # Lean communication: one announcement per robot per transition, on the wire.
+    assert metrics['ready_messages'] == metrics['robots'] * (metrics['cells'] - 1)
+    plan = read_plan(out / 'plan.json')
+    assert plan.status == 'found' and len(plan.cells) == metrics['cells']
+    for name in PLOTS:
+        assert (out / name).stat().st_size > 10_000, name
+    assert (out / 'run.mcap').stat().st_size > 0 and not list(out.glob('*.part'))
+    assert 'cell 2/2' in proc.stderr  # progress was shown
+    assert 'reached the goal' in proc.stderr
+
+
+def test_run_repeats_exactly_in_lockstep(first_run, tmp_path):
+    out, _ = first_run
+    again = _run(tmp_path / 'b')
+    assert again.returncode == 0, again.stderr[-3000:]
+    a = json.loads((out / 'metrics.json').read_text())
+    b = json.loads((tmp_path / 'b' / 'metrics.json').read_text())
+    assert _deterministic(a) == _deterministic(b)
+
+
+def _start_in_order(ros_domain, tmp_path, record, order, monitor):
+    """Start the system's nodes in ``order`` (labels); 'wait_plan' in the order
+    waits until the plan is on /plan before starting the rest."""
+    specs = {s.label: s for s in system_nodes(str(SCENARIO), 2, record=str(record))}
+    procs = []
+    for label in order:
+        if label == 'wait_plan':
+            _spin_until(monitor, lambda: monitor.plan is not None, 120, 'the plan')
+            continue
+        spec = specs[label]
+        procs.append(ros_domain.start([executable(spec.executable), *spec.ros_arguments()],
+                                      label, tmp_path))
+    return procs
+
+
+def _spin_until(monitor, condition, timeout, what):
+    import time
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, f'timed out after {timeout} s waiting for {what}'
+        monitor.spin_for(0.05)
+
+
+def _monitor(ros_domain) -> RunMonitor:
+    context = Context()
+    rclpy.init(context=context, domain_id=ros_domain.domain_id)
+    ros_domain._contexts.append(context)
+    return RunMonitor(context, 2)
+
+
+@pytest.mark.parametrize('order', [
+    ('planner', 'wait_plan', 'sim', 'robot_0', 'robot_1'),   # robots join after the plan
+    ('robot_1', 'robot_0', 'sim', 'planner'),                # the planner last
+], ids=['robots-after-plan', 'planner-last'])
+def test_any_start_order_gives_the_same_run(first_run, ros_domain, tmp_path, order):
+    out, _ = first_run
+    expected = json.loads((out / 'metrics.json').read_text())
+    monitor = _monitor(ros_domain)
+    record = tmp_path / 'run.mcap'
+    procs = _start_in_order(ros_domain, tmp_path, record, order, monitor)
+    _spin_until(monitor, lambda: monitor.t is not None and
+                monitor.t >= expected['sim_time'] + 0.01, 300, 'the goal time of the first run')
+    # The graph, while it runs: each robot listens to the plan, the object's state,
+    # its own joint states and /ready, and says only its command and /ready.
+    # (Besides ROS's own: /parameter_events, and /clock, which use_sim_time
+    # subscribes; the controller reads no clock, only the states' stamps.)
+    for k in range(2):
+        subs = {name for name, _ in monitor.get_subscriber_names_and_types_by_node(
+            'robot', f'/robot_{k}')} - {'/parameter_events', '/clock'}
+        assert subs == {'/plan', '/object/odom', f'/robot_{k}/joint_states', '/ready'}, subs
+        pubs = {name for name, _ in monitor.get_publisher_names_and_types_by_node(
+            'robot', f'/robot_{k}')} - {'/parameter_events', '/rosout'}
+        assert pubs == {f'/robot_{k}/effort_command', '/ready'}, pubs
+    for proc in procs:
+        assert proc.stop() == 0, proc.output()
+    scenario = load_scenario(SCENARIO)
+    rec = read_recording(record, 2)
+    plan = monitor.plan
+    span = measured_span(rec, plan, scenario, ControlGains().ready_delay)
+    got = compute_metrics(rec, plan, scenario, span, ready_messages=len(monitor.ready),
+                          wall_time=0.0, mode='lockstep')
+    assert got.deterministic() == _deterministic(expected)
+
+
+def test_infeasible_scenario_exits_3_and_nothing_moves(tmp_path):
+    out = tmp_path / 'infeasible'
+    proc = _run(out, SCENARIOS / 'corridor_infeasible.yaml')
+    assert proc.returncode == 3, proc.stderr[-3000:]
+    metrics = json.loads((out / 'metrics.json').read_text())
+    assert metrics['plan_status'] == 'infeasible' and metrics['cells'] == 0
+    assert not metrics['reached_goal'] and metrics['ready_messages'] == 0
+    assert read_plan(out / 'plan.json').status == 'infeasible'
+    rec = read_recording(out / 'run.mcap', metrics['robots'])
+    assert rec.t[-1] >= 0.5  # the simulation ran while the robots held still
+    assert np.abs(rec.pose - rec.pose[0]).max() < 1e-6
+    for joints in rec.joints:
+        assert np.abs(joints - joints[0]).max() < 1e-6
+    for k in range(metrics['robots']):
+        assert 'holding still' in (out / 'logs' / f'robot_{k}.log').read_text()
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--mode', 'fast'], "invalid choice: 'fast'"),
+    (['--time-limit', '-1'], '--time-limit: must be in'),
+    (['--planner-time-limit', '0'], 'parameter time_limit'),
+])
+def test_bad_flags_exit_2_and_write_nothing(tmp_path, args, message):
+    out = tmp_path / 'never'
+    proc = _run(out, SCENARIO, *args)
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert 'Traceback' not in proc.stderr and not out.exists()
+
+
+def test_invalid_scenario_exits_2_naming_file_field_and_value(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(SCENARIO.read_text().replace('mass: 1.0', 'mass: -1.0', 1))
+    out = tmp_path / 'never'
+    proc = _run(out, bad)
+    assert proc.returncode == 2, proc.stderr
+    line, = proc.stderr.strip().splitlines()
+    assert str(bad) in line and 'object.mass' in line and '-1.0' in line, line
+    assert not out.exists()
+
+
+def test_ros_arguments_match_what_launch_passes():
+    """The run and the launch file share system_nodes; the run's command line
+    gives each node the name, namespace and parameters launch_ros would."""
+    specs = system_nodes('/s.yaml', 2, mode='realtime', record='/r.mcap')
+    assert [s.label for s in specs] == ['planner', 'sim', 'robot_0', 'robot_1']
+    robot = specs[2].ros_arguments()
+    assert robot[:5] == ['--ros-args', '-r', '__node:=robot', '-r', '__ns:=/robot_0']
+    assert {'scenario:=/s.yaml', 'robot_id:=0', 'use_sim_time:=true'} <= set(robot[6::2])
+    sim = specs[1].ros_arguments()
+    assert {'mode:=realtime', 'record:=/r.mcap', 'use_sim_time:=false'} <= set(sim[4::2])

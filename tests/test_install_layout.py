@@ -35,3 +35,16 @@ def test_package_versions_match():
     xml_version = re.search(r'<version>(.*)</version>', (repo / 'package.xml').read_text())[1]
     setup_version = re.search(r"version='(.*?)'", (repo / 'setup.py').read_text())[1]
     assert xml_version == setup_version
+
+
+def test_rviz_config_is_installed_and_shows_what_the_nodes_publish():
+    import yaml
+    path = os.path.join(get_package_share_directory('coop_transport'), 'config', 'transport.rviz')
+    config = yaml.safe_load(open(path))['Visualization Manager']
+    topics = {d['Topic']['Value']: d['Topic'] for d in config['Displays'] if 'Topic' in d}
+    # Published by the planner (cells, start, goal) and the simulator (walls,
+    # footprint, object); the latched ones must be read transient local.
+    assert set(topics) == {'/plan_markers', '/workspace_markers', '/footprint', '/object/odom'}
+    for latched in ('/plan_markers', '/workspace_markers'):
+        assert topics[latched]['Durability Policy'] == 'Transient Local'
+    assert config['Global Options']['Fixed Frame'] == 'map'  # the frame_id default

@@ -6,10 +6,11 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from transport_msgs.msg import SafetyStatus
+from visualization_msgs.msg import MarkerArray
 
 from ros_harness import executable
 from scenario_fixtures import SCENARIOS
-from transport_common.ros.qos import STATE_QOS
+from transport_common.ros.qos import PLAN_QOS, STATE_QOS
 
 
 class Driver:
@@ -103,9 +104,15 @@ def test_recording_holds_every_topic_and_replays(ros_domain, tmp_path):
                             f'record:={path}'], 'sim', tmp_path)
     probe = ros_domain.node()
     driver = Driver(probe, 2, [[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]])
-    probe.wait_for(lambda: driver.odom and _odom_time(driver.odom[-1]) >= 0.2, 60,
+    footprints, walls = [], []
+    probe.create_subscription(MarkerArray, '/footprint', footprints.append, STATE_QOS)
+    probe.create_subscription(MarkerArray, '/workspace_markers', walls.append, PLAN_QOS)
+    probe.wait_for(lambda: driver.odom and _odom_time(driver.odom[-1]) >= 0.2 and walls, 60,
                    'the simulation to reach 0.2 s')
     assert sim.stop() == 0, sim.output()
+    # RViz's view: open_room has one obstacle; 2 robots of a base and 2 links, and the object.
+    assert len(walls[0].markers) == 2 and {m.ns for m in walls[0].markers} == {'workspace'}
+    assert footprints and all(len(f.markers) == 7 for f in footprints)
     assert path.exists() and not path.with_name('run.mcap.part').exists()
     topics, odom = set(), []
     for m in read_ros2_messages(str(path)):

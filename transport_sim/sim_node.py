@@ -4,7 +4,9 @@ Every control period it publishes the step's state (the object's odometry,
 each robot's joint states and grasp wrench, the safety report) and then
 ``/clock`` from simulation time; it takes each robot's effort command on
 ``/robot_<i>/effort_command`` (sensor_msgs/JointState, ``effort`` field, the
-header stamp echoing the state it answers).
+header stamp echoing the state it answers). For RViz it also publishes the
+walls (``/workspace_markers``, latched) and the system's footprint
+(``/footprint``, every 0.05 s of simulated time).
 
 * lockstep mode: after publishing the state of time t it waits until every
   robot's command stamped t has arrived, then steps. Runs are exactly
@@ -31,16 +33,21 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from transport_msgs.msg import CellPlan, Contact, Ready, SafetyStatus
+from visualization_msgs.msg import MarkerArray
 
 from transport_common.kinematics import yaw_to_quaternion_xyzw
+from transport_common.ros.footprint_markers import footprint_markers, workspace_markers
 from transport_common.resources import resolve_scenario
 from transport_common.ros.node_params import declare_parameters
 from transport_common.ros.qos import PLAN_QOS, STATE_QOS, ready_sub_qos
 from transport_common.ros.recorder import McapRecorder
 from transport_common.ros.runner import run_node
-from transport_common.scenario import load_scenario
+from transport_common.scenario import Configuration, load_scenario
 from transport_sim.mjcf import TIMESTEP
 from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
+
+
+FOOTPRINT_PERIOD = 0.05  # s of simulated time between /footprint marker arrays
 
 
 def _stamp(t: float):
@@ -76,6 +83,11 @@ class SimNode(Node):
                 WrenchStamped, f'/robot_{k}/grasp_wrench', STATE_QOS))
             self.create_subscription(JointState, f'/robot_{k}/effort_command',
                                      lambda msg, k=k: self._on_command(k, msg), STATE_QOS)
+        # For RViz: the walls once (latched), the footprint at 20 Hz of simulated time.
+        self.footprint_pub = self.create_publisher(MarkerArray, '/footprint', STATE_QOS)
+        self.create_publisher(MarkerArray, '/workspace_markers', PLAN_QOS).publish(
+            workspace_markers(self.scenario, self.frame_id))
+        self._next_footprint = 0.0
         self.recorder = McapRecorder(p['record']) if p['record'] else None
         if self.recorder is not None:
             # Everything else the system says, for the recording.
@@ -192,6 +204,12 @@ class SimNode(Node):
             self.wrench_pubs[k].publish(ws)
             self._record(f'/robot_{k}/grasp_wrench', ws)
         self._publish_safety(stamp)
+        if t >= self._next_footprint - 1e-9:
+            self._next_footprint = t + FOOTPRINT_PERIOD
+            joints = tuple(tuple(self.sim.robot_state(k).position[3:])
+                           for k in range(self.scenario.n_robots))
+            self.footprint_pub.publish(footprint_markers(
+                self.scenario, Configuration(*obj.pose, joints=joints), self.frame_id, stamp))
         clock = ClockMsg(clock=stamp)
         self.clock_pub.publish(clock)  # state first, then the clock tick
         self._record('/clock', clock)

@@ -26,8 +26,11 @@ class Trace:
 
 
 def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.005,
-        clock_offsets=None, start=None) -> tuple[Trace, list[RobotController], Simulation]:
-    """Simulate ``duration`` s; each robot sees only the object's state and its own."""
+        clock_offsets=None, start=None, restart=None
+        ) -> tuple[Trace, list[RobotController], Simulation]:
+    """Simulate ``duration`` s; each robot sees only the object's state and its own.
+    ``restart=(t, k)``: at time t robot k's controller is replaced by a fresh one
+    that knows only the plan and the others' latest announcements (a rebooted node)."""
     sim = Simulation(scenario)
     if start is not None:
         sim.reset(start)
@@ -37,6 +40,13 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
     trace = Trace()
     while sim.time < duration:
         t = sim.time
+        if restart is not None and t >= restart[0]:
+            k = restart[1]
+            ctrls[k] = RobotController(scenario, plan, k)
+            for _, j, cell in trace.announcements:
+                if j != k:
+                    ctrls[k].receive_ready(j, cell, t - 1.0)  # long since in effect
+            restart = None
         obj = sim.object_state()
         outs = []
         for k, c in enumerate(ctrls):

@@ -37,12 +37,23 @@ class RosDomain:
     env: dict[str, str]
     _contexts: list = field(default_factory=list)
     _procs: list = field(default_factory=list)
+    _nodes: list = field(default_factory=list)
 
-    def node(self, name: str = 'test_probe') -> 'ProbeNode':
+    def context(self) -> Context:
+        """A fresh rclpy context in this domain, shut down by ``close()``."""
         context = Context()
         rclpy.init(context=context, domain_id=self.domain_id)
         self._contexts.append(context)
-        return ProbeNode(name, context)
+        return context
+
+    def node(self, name: str = 'test_probe') -> 'ProbeNode':
+        return self.keep(ProbeNode(name, self.context()))
+
+    def keep(self, node: Node) -> Node:
+        """Destroy ``node`` in ``close()``: a node left alive keeps its DDS
+        participant, and its latched messages, in the domain for the next test."""
+        self._nodes.append(node)
+        return node
 
     def start(self, cmd: list[str], log_name: str, tmp_path: Path) -> 'NodeProcess':
         proc = NodeProcess.start(cmd, self.env, tmp_path / f'{log_name}.log')
@@ -52,6 +63,8 @@ class RosDomain:
     def close(self) -> None:
         for proc in self._procs:
             proc.stop()
+        for node in self._nodes:
+            node.destroy_node()
         for context in self._contexts:
             rclpy.try_shutdown(context=context)
 

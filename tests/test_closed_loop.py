@@ -13,6 +13,7 @@ from scenario_fixtures import SCENARIOS
 from transport_common.footprint import is_free
 from transport_common.scenario import Configuration, load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
+from transport_robot.controller import RobotController
 
 DURATION = 14.0      # s of simulated time
 PERIOD = 0.001       # s, control period (1 kHz)
@@ -69,6 +70,36 @@ def test_clock_offsets_change_nothing(pillar, nominal):
     assert shifted.violations == []
     assert np.allclose(shifted.pose[-1], trace.pose[-1], atol=1e-6)
     assert [a[2] for a in shifted.announcements] == [a[2] for a in trace.announcements]
+
+
+@pytest.mark.parametrize('when', ['waiting', 'executing'])
+def test_a_restarted_controller_works_out_the_current_cell(pillar, nominal, when):
+    """A robot's controller rebuilt mid-transport from the plan and the other's
+    latest announcement only: between the announcements and the switch they
+    cause, and after both switched."""
+    scenario, plan = pillar
+    trace, ctrls, _ = nominal
+    last = max(t for t, k, cell in trace.announcements if cell == 1)
+    at = {'waiting': last + 0.5 * ctrls[0].gains.ready_delay, 'executing': last + 0.5}[when]
+    restarted, _, _ = closed_loop.run(scenario, plan, DURATION, PERIOD, restart=(at, 1))
+    assert restarted.violations == []
+    assert restarted.cells[-1] == [len(plan.cells) - 1] * scenario.n_robots
+    pos_err, ang_err = _final_errors(scenario, restarted)
+    assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL
+
+
+def test_resume_cell_from_the_others_announcements(pillar):
+    scenario, plan = pillar
+    ctrl = RobotController(scenario, plan, 1)
+    start_q = scenario.start_joints[1]
+    assert ctrl.resume_cell(scenario.start_object, start_q) == (0, False)   # a fresh start
+    ctrl.receive_ready(0, 1, 0.0)
+    # The other is ready for cell 1; this robot's state is only in cell 0: join it there.
+    assert not plan.cells[1].contains(*scenario.start_object, scenario.start_joints)
+    assert ctrl.resume_cell(scenario.start_object, start_q) == (0, False)
+    # In cell 1 (the goal pose, joints mid-box): start there and announce it.
+    mid = [0.5 * (lo + hi) for lo, hi in plan.cells[1].joints[1]]
+    assert ctrl.resume_cell(scenario.goal_object, mid) == (1, True)
 
 
 def test_start_near_the_boundary_of_the_first_cell(pillar):

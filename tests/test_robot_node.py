@@ -6,7 +6,7 @@ import math
 from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
-from transport_msgs.msg import Cell, CellPlan, Interval
+from transport_msgs.msg import Cell, CellPlan, Interval, PolygonWithHoles, Ring
 
 from ros_harness import executable
 from scenario_fixtures import SCENARIOS
@@ -28,19 +28,39 @@ def _start_system(ros_domain, tmp_path, with_planner=True):
     return procs
 
 
-def test_malformed_plan_is_rejected_and_nothing_moves(ros_domain, tmp_path):
+def _cell(theta=(-0.05, 0.9), joints=((-1.0, 0.1), (-1.0, 0.1)), square=(2.0, 3.5, 6.0, 5.5)):
+    x0, y0, x1, y1 = square
+    cell = Cell(theta=Interval(lo=theta[0], hi=theta[1]),
+                joints=[Interval(lo=lo, hi=hi) for lo, hi in joints])
+    cell.region.append(PolygonWithHoles(outer=Ring(x=[x0, x1, x1, x0], y=[y0, y0, y1, y1])))
+    return cell
+
+
+MALFORMED = {
+    'NaN': [_cell(theta=(float('nan'), 1.0))],
+    'empty region': [_cell(square=(2.0, 3.5, 2.0, 3.5))],
+    'joint counts': [_cell(joints=((-1.0, 0.1),))],
+    'cells that do not overlap': [_cell(), _cell(square=(7.0, 3.5, 9.0, 5.5))],
+}
+
+
+def test_malformed_plans_are_rejected_and_nothing_moves(ros_domain, tmp_path):
     procs = _start_system(ros_domain, tmp_path, with_planner=False)
     probe = ros_domain.node()
-    plan = CellPlan(status=CellPlan.STATUS_FOUND, scenario='open_room', joint_counts=[1, 1],
-                    start=Pose2D(x=3.0, y=4.5), goal=Pose2D(x=7.0, y=4.5, theta=1.0))
-    plan.cells.append(Cell(theta=Interval(lo=float('nan'), hi=1.0),
-                           joints=[Interval(lo=-1.0, hi=0.1), Interval(lo=-1.0, hi=0.1)]))
     pub = probe.create_publisher(CellPlan, '/plan', PLAN_QOS)
-    pub.publish(plan)
     efforts = []
-    probe.create_subscription(JointState, '/robot_0/effort_command', efforts.append, STATE_QOS)
-    for k in (1, 2):
-        procs[k].wait_for_output('rejected malformed plan', timeout=60)
+    for k in range(2):
+        probe.create_subscription(JointState, f'/robot_{k}/effort_command', efforts.append,
+                                  STATE_QOS)
+    probe.wait_for(lambda: probe.count_subscribers('/plan') >= 2, 60, 'the robots to subscribe')
+    for n, (kind, cells) in enumerate(MALFORMED.items(), start=1):
+        plan = CellPlan(status=CellPlan.STATUS_FOUND, scenario='open_room', joint_counts=[1, 1],
+                        start=Pose2D(x=3.0, y=4.5), goal=Pose2D(x=7.0, y=4.5, theta=1.0),
+                        cells=cells)
+        pub.publish(plan)
+        for proc in procs[1:]:
+            probe.wait_for(lambda: proc.output().count('rejected') >= n, 60,
+                           f'{proc.log_path.stem} to reject the plan with {kind}')
     # No effort was ever sent, so the lock-step simulation never stepped.
     probe.wait_for(lambda: 'waiting at t = 0.000 s' in procs[0].output(), 30,
                    'the simulator to wait for commands')

@@ -13,8 +13,6 @@ import sys
 
 import numpy as np
 import pytest
-import rclpy
-from rclpy.context import Context
 
 from ros_harness import executable
 from scenario_fixtures import SCENARIOS
@@ -107,10 +105,7 @@ def _spin_until(monitor, condition, timeout, what):
 
 
 def _monitor(ros_domain) -> RunMonitor:
-    context = Context()
-    rclpy.init(context=context, domain_id=ros_domain.domain_id)
-    ros_domain._contexts.append(context)
-    return RunMonitor(context, 2)
+    return ros_domain.keep(RunMonitor(ros_domain.context(), 2))
 
 
 @pytest.mark.parametrize('order', [

@@ -92,6 +92,12 @@ class CellPlan:
             out['reason'] = self.reason
         return out
 
+    def same_route(self, other: 'CellPlan') -> bool:
+        """Whether ``other`` has the same status and cells (its statistics,
+        such as the search time, may differ): a replanned identical plan."""
+        mine, theirs = self.to_json(), other.to_json()
+        return all(mine.get(k) == theirs.get(k) for k in ('scenario', 'status', 'cells'))
+
     def write(self, path: str | Path) -> None:
         """Write the JSON atomically: a reader never sees a half-written plan."""
         write_atomic(path, json.dumps(self.to_json(), indent=1) + '\n')

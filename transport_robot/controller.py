@@ -38,8 +38,8 @@ from shapely.geometry import Point, Polygon
 
 from transport_common.dynamics import robot_dynamics
 from transport_common.kinematics import rotation
-from transport_common.plan import (TWO_PI, CellPlan, largest_polygon, lift_angle,
-                                   transition_point)
+from transport_common.plan import (TWO_PI, CellPlan, angle_in_interval, largest_polygon,
+                                   lift_angle, transition_point)
 from transport_common.scenario import Scenario
 from transport_robot.governor import GovernorGains, PositionLaw
 from transport_robot.ppc import Funnel, ppc_acceleration
@@ -200,9 +200,37 @@ class RobotController:
 
     # ------------------------------------------------------------ the law
 
+    def _inside_own(self, index: int, pose, q) -> bool:
+        """Whether the object's pose and this robot's joints lie in cell ``index``
+        (the part of the cell this robot can check alone)."""
+        cell = self.plan.cells[index]
+        own = cell.joints[self.robot_id]
+        return (angle_in_interval(pose[2], cell.theta)
+                and all(lo <= v <= hi for v, (lo, hi) in zip(q, own))
+                and cell.region.covers(Point(pose[0], pose[1])))
+
+    def resume_cell(self, pose, q) -> tuple[int, bool]:
+        """The cell to start executing in, and whether to announce it.
+
+        A fresh start is cell 0. A robot (re)started while the others execute
+        works it out from their latest announcements (kept for late joiners):
+        with c the highest cell another robot is ready for, the others execute
+        c - 1 (waiting for this robot's announcement) or c (everybody had
+        announced it). If the state lies in cell c, starting in c and
+        announcing it is right in both cases; otherwise they wait in c - 1,
+        where this robot joins them and announces c once its own goal set is
+        reached."""
+        others = [cell for k, (cell, _) in self.ready_from.items() if k != self.robot_id]
+        c = min(max(others, default=0), len(self.tasks) - 1)
+        if c == 0:
+            return 0, False
+        if self._inside_own(c, pose, q):
+            return c, True
+        return c - 1, False
+
     def _lift(self, theta: float) -> float:
         if self.theta_prev is None:
-            lifted = lift_angle(theta, self.tasks[0].theta)
+            lifted = lift_angle(theta, self.tasks[self.cell].theta)
         else:
             lifted = self.theta_prev + math.remainder(theta - self.theta_prev, TWO_PI)
         self.theta_prev = lifted
@@ -219,9 +247,15 @@ class RobotController:
         obj_twist = np.asarray(obj_twist, float)
         z, dz = np.asarray(z, float), np.asarray(dz, float)
         p, v = obj_pose[:2], obj_twist[:2]
-        theta, omega = self._lift(float(obj_pose[2])), float(obj_twist[2])
+        resumed = None
         if self.p_gov is None:
-            self._start_cell(0, t, p)
+            start, announce_start = self.resume_cell(obj_pose, z[3:])
+            self._start_cell(start, t, p)
+            if announce_start:
+                resumed = start
+                self.announced.add(start)
+                self.receive_ready(self.robot_id, start, stamp)
+        theta, omega = self._lift(float(obj_pose[2])), float(obj_twist[2])
         if self.cell + 1 < len(self.tasks) and self._all_ready_for(self.cell + 1, stamp):
             self._start_cell(self.cell + 1, t, p)
         task = self.tasks[self.cell]
@@ -244,6 +278,8 @@ class RobotController:
                                          *self.gains.k_q) for j in range(len(q))])
         effort = self._torque(z, dz, obj_pose, obj_twist, a_obj, ddq)
         announce = self._ready_check(task, stamp, p, v, theta, omega, q, dq)
+        if resumed is not None:
+            announce = resumed
         return ControlOutput(effort, announce, self.cell, a_obj, self.p_gov.copy())
 
     def _torque(self, z, dz, obj_pose, obj_twist, a_obj, ddq) -> np.ndarray:

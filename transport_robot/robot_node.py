@@ -94,6 +94,15 @@ class RobotNode(Node):
         except PlanError as exc:
             self.get_logger().error(f'rejected malformed plan: {exc}; not moving')
             return
+        if self.plan is not None and self.plan.status == 'found':
+            # A restarted planner publishes again; the execution must not restart.
+            if plan.same_route(self.plan):
+                self.get_logger().info('the same plan again (planner restarted?): '
+                                       'continuing the current execution')
+            else:
+                self.get_logger().warning('a different plan arrived while executing one: '
+                                          'ignored (restart the robots to adopt it)')
+            return
         if plan.status != 'found':
             self.plan, self.hold_still = plan, True
             self.get_logger().warning(f'plan status {plan.status}: holding still'

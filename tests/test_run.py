@@ -14,14 +14,10 @@ import sys
 import numpy as np
 import pytest
 
-from ros_harness import executable
 from scenario_fixtures import SCENARIOS
+from system_harness import System
 from transport_common.plan import read_plan
-from transport_common.scenario import load_scenario
 from transport_common.system import system_nodes
-from transport_robot.controller import ControlGains
-from transport_system.metrics import compute_metrics, measured_span
-from transport_system.monitor import RunMonitor
 from transport_system.recording import read_recording
 
 SCENARIO = SCENARIOS / 'open_room.yaml'
@@ -81,33 +77,6 @@ def test_run_repeats_exactly_in_lockstep(first_run, tmp_path):
     assert _deterministic(a) == _deterministic(b)
 
 
-def _start_in_order(ros_domain, tmp_path, record, order, monitor):
-    """Start the system's nodes in ``order`` (labels); 'wait_plan' in the order
-    waits until the plan is on /plan before starting the rest."""
-    specs = {s.label: s for s in system_nodes(str(SCENARIO), 2, record=str(record))}
-    procs = []
-    for label in order:
-        if label == 'wait_plan':
-            _spin_until(monitor, lambda: monitor.plan is not None, 120, 'the plan')
-            continue
-        spec = specs[label]
-        procs.append(ros_domain.start([executable(spec.executable), *spec.ros_arguments()],
-                                      label, tmp_path))
-    return procs
-
-
-def _spin_until(monitor, condition, timeout, what):
-    import time
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, f'timed out after {timeout} s waiting for {what}'
-        monitor.spin_for(0.05)
-
-
-def _monitor(ros_domain) -> RunMonitor:
-    return ros_domain.keep(RunMonitor(ros_domain.context(), 2))
-
-
 @pytest.mark.parametrize('order', [
     ('planner', 'wait_plan', 'sim', 'robot_0', 'robot_1'),   # robots join after the plan
     ('robot_1', 'robot_0', 'sim', 'planner'),                # the planner last
@@ -115,15 +84,14 @@ def _monitor(ros_domain) -> RunMonitor:
 def test_any_start_order_gives_the_same_run(first_run, ros_domain, tmp_path, order):
     out, _ = first_run
     expected = json.loads((out / 'metrics.json').read_text())
-    monitor = _monitor(ros_domain)
-    record = tmp_path / 'run.mcap'
-    procs = _start_in_order(ros_domain, tmp_path, record, order, monitor)
-    _spin_until(monitor, lambda: monitor.t is not None and
-                monitor.t >= expected['sim_time'] + 0.01, 300, 'the goal time of the first run')
+    system = System(ros_domain, tmp_path, SCENARIO)
+    system.start_in_order(order)
+    system.sim_time_at_least(expected['sim_time'] + 0.01)
     # The graph, while it runs: each robot listens to the plan, the object's state,
     # its own joint states and /ready, and says only its command and /ready.
     # (Besides ROS's own: /parameter_events, and /clock, which use_sim_time
     # subscribes; the controller reads no clock, only the states' stamps.)
+    monitor = system.monitor
     for k in range(2):
         subs = {name for name, _ in monitor.get_subscriber_names_and_types_by_node(
             'robot', f'/robot_{k}')} - {'/parameter_events', '/clock'}
@@ -131,15 +99,8 @@ def test_any_start_order_gives_the_same_run(first_run, ros_domain, tmp_path, ord
         pubs = {name for name, _ in monitor.get_publisher_names_and_types_by_node(
             'robot', f'/robot_{k}')} - {'/parameter_events', '/rosout'}
         assert pubs == {f'/robot_{k}/effort_command', '/ready'}, pubs
-    for proc in procs:
-        assert proc.stop() == 0, proc.output()
-    scenario = load_scenario(SCENARIO)
-    rec = read_recording(record, 2)
-    plan = monitor.plan
-    span = measured_span(rec, plan, scenario, ControlGains().ready_delay)
-    got = compute_metrics(rec, plan, scenario, span, ready_messages=len(monitor.ready),
-                          wall_time=0.0, mode='lockstep')
-    assert got.deterministic() == _deterministic(expected)
+    system.stop_all()
+    assert system.metrics().deterministic() == _deterministic(expected)
 
 
 def test_infeasible_scenario_exits_3_and_nothing_moves(tmp_path):

@@ -40,6 +40,9 @@ from transport_robot.controller import RobotController
 from transport_robot.ppc import OutsideFunnel
 
 
+ANNOUNCEMENT_SETTLE = 0.5  # s of wall time for latched announcements to arrive after matching
+
+
 def _xyzw(q) -> tuple[float, float, float, float]:
     return q.x, q.y, q.z, q.w
 
@@ -75,8 +78,9 @@ class RobotNode(Node):
         self.lock = threading.Lock()
 
         self.create_subscription(CellPlanMsg, '/plan', self._on_plan, PLAN_QOS)
-        self.create_subscription(Ready, '/ready', self._on_ready,
-                                 ready_sub_qos(self.scenario.n_robots))
+        self.ready_sub = self.create_subscription(Ready, '/ready', self._on_ready,
+                                                  ready_sub_qos(self.scenario.n_robots))
+        self._ready_publishers = (-1, None)   # (count, wall time it last changed)
         self.create_subscription(Odometry, '/object/odom', self._on_odom, STATE_QOS)
         self.create_subscription(JointState, 'joint_states', self._on_joints, STATE_QOS)
         self.effort_pub = self.create_publisher(JointState, 'effort_command', STATE_QOS)
@@ -149,10 +153,18 @@ class RobotNode(Node):
 
     def _on_odom(self, msg: Odometry) -> None:
         self.odom = msg
-        self._try_answer()
+        self._state_arrived()
 
     def _on_joints(self, msg: JointState) -> None:
         self.joints = msg
+        self._state_arrived()
+
+    def _state_arrived(self) -> None:
+        # A complete state, even a repeated one (a waiting lock-step simulator
+        # re-publishes it), shows the simulator is alive: the watchdog holds off.
+        if self.odom is not None and self.joints is not None and \
+                _stamp_ns(self.odom.header.stamp) == _stamp_ns(self.joints.header.stamp):
+            self.last_state_wall = self.wall.now()
         self._try_answer()
 
     # ------------------------------------------------------------ control
@@ -172,9 +184,9 @@ class RobotNode(Node):
             return
         if not (self.hold_still or self.controller is not None):
             return  # no usable plan yet: let a lock-step simulation wait
-        # A repeated state (a waiting lock-step simulation re-publishes it) shows
-        # the simulator is alive: no stop, but no second answer either.
-        self.last_state_wall = self.wall.now()
+        if self.controller is not None and self.controller.p_gov is None \
+                and not self._announcements_settled():
+            return  # the first step decides the cell: it needs the others' announcements
         if stamp_ns == self.answered_ns:
             return
         n = 3 + self.robot.n_joints
@@ -206,15 +218,36 @@ class RobotNode(Node):
             self.ready_pub.publish(msg)
             self.get_logger().info(f'ready for cell {out.announce} at t = {stamp_ns * 1e-9:.3f} s')
         if out.cell != self.cell:
+            if self.cell == -1 and out.cell > 0:
+                self.get_logger().warning(
+                    f'resuming in cell {out.cell + 1} of {len(self.plan.cells)} (from the '
+                    'others\' announcements and this robot\'s state)')
             self.cell = out.cell
             self.get_logger().info(f'executing cell {out.cell + 1} of {len(self.plan.cells)}')
         self._publish_effort(out.effort, joints.header.stamp)
 
+    def _announcements_settled(self) -> bool:
+        """Whether the others' latest announcements (transient local) are in:
+        one from every other robot, or no new /ready publisher matched for
+        ANNOUNCEMENT_SETTLE s (those matched had none to send, or have sent it:
+        latched samples follow a match within milliseconds). A restarted robot
+        must know them to work out the current cell."""
+        count = self.ready_sub.get_publisher_count()
+        now = self.wall.now()
+        if count != self._ready_publishers[0]:
+            self._ready_publishers = (count, now)
+        heard = sum(1 for k in self.latest_ready if k != self.robot_id)
+        stable = (now - self._ready_publishers[1]).nanoseconds * 1e-9
+        return heard >= self.scenario.n_robots - 1 or stable >= ANNOUNCEMENT_SETTLE
+
     def _watchdog(self) -> None:
-        if self.last_state_wall is None:
+        self._try_answer()  # a state held back while the announcements settled
+        if self.last_state_wall is None or self.joints is None:
             return
+        if _stamp_ns(self.joints.header.stamp) != self.answered_ns:
+            return  # the latest state is not answered yet: a stop now would be its answer
         age = (self.wall.now() - self.last_state_wall).nanoseconds * 1e-9
-        if age > self.state_timeout and self.joints is not None:
+        if age > self.state_timeout:
             self.get_logger().warning(f'no state for {age:.1f} s: stopping (zero effort)',
                                       throttle_duration_sec=5.0)
             self._publish_effort(np.zeros(3 + self.robot.n_joints), self.joints.header.stamp)

@@ -7,7 +7,7 @@ from typing import Callable
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from transport_common.parameters import ParameterError
@@ -18,6 +18,27 @@ EXIT_OK = 0
 EXIT_INVALID_INPUT = 2
 
 
+def _spin(node: Node) -> None:
+    """Spin until shutdown. A message the middleware fails to hand over (rclpy
+    raises RuntimeError from the take, seen when a killed peer's participant
+    is replaced) is dropped with an error: one lost sample must not bring a
+    robot down."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    while rclpy.ok():
+        try:
+            executor.spin_once()
+        except RCLError:
+            raise
+        except RuntimeError as exc:
+            if not rclpy.ok():
+                return
+            if 'Unable to convert call argument' not in str(exc):
+                raise
+            node.get_logger().error(f'dropped a message that could not be taken: {exc}',
+                                    throttle_duration_sec=1.0)
+
+
 def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
     """Run the node built by ``make_node`` until shutdown; return the exit code."""
     rclpy.init(args=args)
@@ -25,7 +46,7 @@ def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
     code = EXIT_OK
     try:
         node = make_node()
-        rclpy.spin(node)
+        _spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RCLError:

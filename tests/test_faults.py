@@ -1,0 +1,67 @@
+"""Faults survived, with the real nodes over DDS in lock-step mode: a robot
+killed (SIGKILL) mid-transport and restarted; the planner restarted after
+publishing. Each run must still reach the goal with no collision and no
+state outside its cell."""
+from __future__ import annotations
+
+import os
+import re
+import signal
+
+import pytest
+
+from scenario_fixtures import SCENARIOS
+from system_harness import System
+
+SCENARIO = SCENARIOS / 'open_room.yaml'   # 2 cells; the transition is at about 2.04 s
+
+
+def _assert_safe_and_at_goal(system: System) -> None:
+    system.spin_until(system.at_goal, 300, 'the object at the goal')
+    system.stop_all()
+    m = system.metrics()
+    assert m.reached_goal and m.collisions == 0, m
+    assert m.invariance_violations == 0, m.first_violations
+
+
+def _waiting_for(sim_output: str, robot: str) -> bool:
+    # The simulator's warning while it waits, at a time after the start.
+    return any(float(t) > 0.0 for t in re.findall(
+        r'waiting at t = ([0-9.]+) s for the effort command of ' + robot, sim_output))
+
+
+@pytest.mark.parametrize('kill_at', [1.0, 3.0], ids=['in-the-first-cell', 'after-the-transition'])
+def test_robot_killed_and_restarted_resumes_the_transport(ros_domain, tmp_path, kill_at):
+    system = System(ros_domain, tmp_path, SCENARIO)
+    system.start_in_order(['planner', 'sim', 'robot_0', 'robot_1'])
+    system.sim_time_at_least(kill_at)
+    victim = system.procs['robot_1']
+    os.killpg(victim.popen.pid, signal.SIGKILL)
+    victim.popen.wait()
+    # While it is down the lock-step simulator waits for it: nothing moves, and no
+    # other robot can start a transition (no new state reaches them).
+    sim = system.procs['sim']
+    system.spin_until(lambda: _waiting_for(sim.output(), 'robot_1'), 60,
+                      'the simulator to wait for robot_1')
+    frozen = system.monitor.t
+    restarted = system.start('robot_1')
+    restarted.wait_for_output('controller ready', timeout=120)
+    assert system.monitor.t - frozen < 0.002  # (at most the step in flight)
+    if kill_at > 2.1:
+        # The other's latest announcement (transient local) told it the current cell.
+        assert 'robot_0 is ready for cell 1' in restarted.output()
+        restarted.wait_for_output('executing cell 2 of 2', timeout=60)
+    _assert_safe_and_at_goal(system)
+
+
+def test_planner_restarted_after_publishing_changes_nothing(ros_domain, tmp_path):
+    system = System(ros_domain, tmp_path, SCENARIO)
+    system.start_in_order(['planner', 'sim', 'robot_0', 'robot_1'])
+    system.sim_time_at_least(1.0)
+    assert system.procs['planner'].stop() == 0
+    system.start('planner')
+    for k in range(2):
+        robot = system.procs[f'robot_{k}']
+        system.spin_until(lambda: 'the same plan again' in robot.output(), 120,
+                          f'robot_{k} to receive the replanned plan')
+    _assert_safe_and_at_goal(system)

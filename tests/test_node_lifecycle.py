@@ -24,6 +24,12 @@ def test_node_exits_0_on_sigint(ros_domain, tmp_path, exe, args, ready_text):
      'robot_id: -1 is outside the range'),
     ('robot', ['-p', 'scenario:=/no/such/file.yaml'], 'cannot read file'),
     ('sim', [], 'parameter scenario is required'),
+    ('sim', ['-p', 'scenario:=warehouse', '-p', 'control_period:=0.0001'],
+     'control_period: 0.0001 is outside the range'),
+    ('sim', ['-p', 'scenario:=warehouse', '-p', 'mode:=fast'], 'mode'),
+    ('planner', ['-p', 'scenario:=warehouse', '-p', 'time_limit:=-1.0'],
+     'time_limit: -1.0 is outside the range'),
+    ('robot', ['-p', 'scenario:=warehouse', '-p', 'state_timeout:=nan'], 'state_timeout'),
 ])
 def test_node_refuses_bad_input_with_exit_2(ros_domain, tmp_path, exe, args, error_text):
     proc = ros_domain.start([executable(exe), '--ros-args', *args], exe, tmp_path)

@@ -1,70 +1,12 @@
 """Every invalid scenario is refused with one line naming file, field and value."""
-import math
 import subprocess
 import sys
 
 import pytest
 
-from scenario_fixtures import REPO, SCENARIOS, variant, warehouse_dict, write
+from scenario_fixtures import BAD_CASES, REPO, SCENARIOS, set_field as _set, variant, \
+    warehouse_dict, write
 from transport_common.scenario import ScenarioError, load_scenario
-
-
-def _set(path, value):
-    def mutate(data):
-        node = data
-        for key in path[:-1]:
-            node = node[key]
-        node[path[-1]] = value
-    return mutate
-
-
-BOWTIE = [[0, 0], [1, 1], [1, 0], [0, 1]]
-
-# (case id, mutation, expected field in the message, expected words in the message)
-BAD_CASES = [
-    ('missing-field', lambda d: d['object'].pop('mass'), 'object.mass', 'missing'),
-    ('mistyped-field', _set(['object', 'mass'], 'heavy'), 'object.mass', 'expected a number'),
-    ('nan', _set(['start', 'object'], [math.nan, 2.0, 1.57]), 'start.object[0]', 'finite'),
-    ('infinite', _set(['object', 'inertia'], math.inf), 'object.inertia', 'finite'),
-    ('negative-mass', _set(['robots', 0, 'base', 'mass'], -1.0), 'robots[0].base.mass',
-     'positive'),
-    ('self-intersecting', _set(['object', 'shape'], BOWTIE), 'object.shape',
-     'self-intersecting'),
-    ('degenerate-collinear', _set(['robots', 1, 'base', 'shape'], [[0, 0], [1, 0], [2, 0]]),
-     'robots[1].base.shape', 'degenerate'),
-    ('degenerate-two-vertices', _set(['object', 'shape'], [[0, 0], [1, 0]]), 'object.shape',
-     'at least 3'),
-    ('closed-polygon', _set(['workspace', 'boundary'], [[0, 0], [7, 0], [7, 9.6], [0, 0]]),
-     'workspace.boundary', 'closed'),
-    ('one-robot', lambda d: (d['robots'].pop(), d['start']['joints'].pop()), 'robots',
-     'at least 2 robots'),
-    ('start-joint-count', _set(['start', 'joints'], [[0.0, 0.0], [0.0]]), 'start.joints[0]',
-     '1 joints'),
-    ('start-joint-lists', _set(['start', 'joints'], [[0.0]]), 'start.joints', 'one list per'),
-    ('arm-joint-count', lambda d: d['robots'][0]['arm']['joints'].append(
-        {'type': 'revolute', 'limits': [-1, 1]}), 'robots[0].arm.joints', 'need 1 joints'),
-    ('one-link', lambda d: (d['robots'][0]['arm']['links'].pop(),
-                            d['robots'][0]['arm']['joints'].pop()),
-     'robots[0].arm.links', 'at least 2 links'),
-    ('start-outside-limits', _set(['start', 'joints'], [[0.0], [2.5]]), 'start.joints[1][0]',
-     'outside the joint limits'),
-    ('unknown-joint-type', _set(['robots', 1, 'arm', 'joints', 0, 'type'], 'ball'),
-     'robots[1].arm.joints[0].type', 'unknown joint type'),
-    ('inverted-limits', _set(['robots', 0, 'arm', 'joints', 0, 'limits'], [1.0, -1.0]),
-     'robots[0].arm.joints[0].limits', 'lower < upper'),
-    ('start-in-obstacle', _set(['start', 'object'], [3.4, 3.0, 1.57]), 'start',
-     'meets workspace.obstacles[0]'),
-    ('start-outside-boundary', _set(['start', 'object'], [0.9, 1.0, 1.57]), 'start',
-     'workspace'),
-    ('goal-in-obstacle', _set(['goal', 'object'], [3.0, 3.0, 0.0]), 'goal.object',
-     'meets workspace.obstacles[0]'),
-    ('goal-outside-boundary', _set(['goal', 'object'], [8.0, 8.0, 0.0]), 'goal.object',
-     'workspace.boundary'),
-    ('start-self-collision', _set(['start', 'object'], [1.2, 2.0, 0.0]), 'start', 'workspace'),
-    ('unknown-field', _set(['object', 'colour'], 'red'), 'object.colour', 'unknown field'),
-    ('not-a-list', _set(['workspace', 'obstacles'], 'none'), 'workspace.obstacles',
-     'expected a list'),
-]
 
 
 @pytest.mark.parametrize('case,mutate,field,words', BAD_CASES, ids=[c[0] for c in BAD_CASES])

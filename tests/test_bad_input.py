@@ -1,0 +1,40 @@
+"""Every invalid scenario is refused alike by ``./transport plan``,
+``./transport run`` and each node: one line naming file, field and value,
+exit code 2, no traceback, nothing written."""
+from __future__ import annotations
+
+import pytest
+
+from ros_harness import executable
+from scenario_fixtures import BAD_CASES, variant, write
+from transport_planner import cli as plan_cli
+from transport_system import run as run_cli
+
+
+def _one_line(text: str) -> str:
+    lines = [ln for ln in text.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1, text
+    assert 'Traceback' not in text
+    return lines[0]
+
+
+@pytest.mark.parametrize('case,mutate,field,words', BAD_CASES, ids=[c[0] for c in BAD_CASES])
+def test_plan_and_run_refuse_it(tmp_path, capsys, case, mutate, field, words):
+    path = write(tmp_path, variant(mutate))
+    for main, out in ((plan_cli.main, tmp_path / 'plan.json'), (run_cli.main, tmp_path / 'run')):
+        assert main([str(path), '--out', str(out), '--quiet']) == 2
+        line = _one_line(capsys.readouterr().err)
+        assert f'{path}: {field}:' in line and words in line, line
+        assert not out.exists()
+
+
+@pytest.mark.parametrize('case,mutate,field,words', BAD_CASES, ids=[c[0] for c in BAD_CASES])
+def test_every_node_refuses_it(ros_domain, tmp_path, case, mutate, field, words):
+    path = write(tmp_path, variant(mutate))
+    procs = {exe: ros_domain.start([executable(exe), '--ros-args', '-p', f'scenario:={path}'],
+                                   exe, tmp_path)
+             for exe in ('planner', 'robot', 'sim')}
+    for exe, proc in procs.items():
+        assert proc.wait(timeout=60) == 2, proc.output()
+        line = _one_line(proc.output())
+        assert '[ERROR]' in line and f'{path}: {field}:' in line and words in line, line

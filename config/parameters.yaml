@@ -89,3 +89,12 @@ sim:
     type: string
     default: ''
     description: MCAP file to record every topic of the run to (plan, ready, states, commands, wrenches, safety, clock); empty for none.
+  checkpoint:
+    type: string
+    default: ''
+    description: File the simulator saves its complete physical state to every checkpoint_period of simulated time, and resumes from at start when it exists (a restarted simulator continues the run instead of resetting the world); empty for none.
+  checkpoint_period:
+    type: double
+    default: 0.05
+    range: [0.001, 10.0]
+    description: Simulated time between checkpoints, s.

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from shapely.geometry import Point
 
-import closed_loop
+from transport_system import closed_loop
+from transport_system.closed_loop import MeasurementFaults
 from scenario_fixtures import SCENARIOS
 from transport_common.footprint import is_free
 from transport_common.scenario import Configuration, load_scenario
@@ -100,6 +101,21 @@ def test_resume_cell_from_the_others_announcements(pillar):
     # In cell 1 (the goal pose, joints mid-box): start there and announce it.
     mid = [0.5 * (lo + hi) for lo, hi in plan.cells[1].joints[1]]
     assert ctrl.resume_cell(scenario.goal_object, mid) == (1, True)
+
+
+@pytest.mark.parametrize('faults', [MeasurementFaults(drop=0.2, seed=3),
+                                    MeasurementFaults(delay=0.001)],
+                         ids=['a-fifth-of-measurements-lost', 'measurements-1-ms-late'])
+def test_lost_or_late_measurements_still_complete(pillar, faults):
+    """Each robot independently misses measurements (holding its last command)
+    or sees them one control step late. (Beyond 1 ms of delay the loop
+    diverges: bench/robustness.py, docs/robustness.md.)"""
+    scenario, plan = pillar
+    trace, _, _ = closed_loop.run(scenario, plan, 20.0, PERIOD, faults=faults,
+                                  stop_at_goal=True)
+    assert trace.goal_time is not None and trace.violations == []
+    assert trace.collisions == 0 and not trace.diverged
+    assert trace.max_internal_force < 100.0  # N; 7 N without faults
 
 
 def test_start_near_the_boundary_of_the_first_cell(pillar):

@@ -1,12 +1,14 @@
 """Faults survived, with the real nodes over DDS in lock-step mode: a robot
-killed (SIGKILL) mid-transport and restarted; the planner restarted after
-publishing. Each run must still reach the goal with no collision and no
-state outside its cell."""
+killed (SIGKILL) mid-transport and restarted; the simulator killed and
+restarted from its checkpoint; the planner restarted after publishing. Each
+run must still reach the goal with no collision and no state outside its
+cell."""
 from __future__ import annotations
 
 import os
 import re
 import signal
+from dataclasses import replace
 
 import pytest
 
@@ -65,3 +67,32 @@ def test_planner_restarted_after_publishing_changes_nothing(ros_domain, tmp_path
         system.spin_until(lambda: 'the same plan again' in robot.output(), 120,
                           f'robot_{k} to receive the replanned plan')
     _assert_safe_and_at_goal(system)
+
+
+def test_simulator_restarted_robots_stop_then_resume(ros_domain, tmp_path):
+    checkpoint = tmp_path / 'sim.checkpoint'
+    system = System(ros_domain, tmp_path, SCENARIO, sim_parameters={
+        'checkpoint': str(checkpoint)})
+    system.start_in_order(['planner', 'sim', 'robot_0', 'robot_1'])
+    system.sim_time_at_least(1.5)
+    sim = system.procs['sim']
+    os.killpg(sim.popen.pid, signal.SIGKILL)
+    sim.popen.wait()
+    # The robots notice the stale state and stop (zero effort), saying so.
+    for k in range(2):
+        system.procs[f'robot_{k}'].wait_for_output('no state for', timeout=30)
+    killed_at = system.monitor.t
+    system.record = tmp_path / 'after_restart.mcap'   # the first recording died with it
+    system.specs['sim'] = replace(system.specs['sim'], parameters={
+        **system.specs['sim'].parameters, 'record': str(system.record)})
+    restarted = system.start('sim')
+    restarted.wait_for_output('resumed from checkpoint', timeout=60)
+    resumed_at = float(re.search(r'resumed from checkpoint .* at t = ([0-9.]+) s',
+                                 restarted.output())[1])
+    # At most one checkpoint period back (the observer may have missed the last states).
+    assert killed_at - 0.06 <= resumed_at <= killed_at + 0.02
+    system.spin_until(system.at_goal, 300, 'the object at the goal')
+    system.stop_all()
+    m = system.metrics()   # of the resumed part
+    assert m.reached_goal and m.collisions == 0, m
+    assert m.invariance_violations == 0, m.first_violations

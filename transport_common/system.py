@@ -52,11 +52,12 @@ def parameter_text(value: Any) -> str:
 
 
 def system_nodes(scenario_path: str, n_robots: int, mode: str = 'lockstep',
-                 record: str = '', planner_parameters: dict | None = None) -> list[NodeSpec]:
+                 record: str = '', planner_parameters: dict | None = None,
+                 sim_parameters: dict | None = None) -> list[NodeSpec]:
     """The planner (with ``planner_parameters`` besides the scenario), the
-    simulator (``mode``; recording to ``record`` if given) and one robot per
-    scenario robot, in namespace ``robot_<i>``."""
-    sim = {'scenario': scenario_path, 'mode': mode}
+    simulator (``mode``; recording to ``record`` if given; ``sim_parameters``)
+    and one robot per scenario robot, in namespace ``robot_<i>``."""
+    sim = {'scenario': scenario_path, 'mode': mode, **(sim_parameters or {})}
     if record:
         sim['record'] = record
     planner = {'scenario': scenario_path, **(planner_parameters or {})}

@@ -94,6 +94,24 @@ class Simulation:
             q[self._robot_q[k]] = np.concatenate([[bx, by, byaw], qk])
         mujoco.mj_forward(self.model, self.data)
 
+    _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+    def snapshot(self) -> np.ndarray:
+        """The complete physical state (time, positions, velocities, controls,
+        solver warm start): restoring it continues the run exactly."""
+        state = np.empty(mujoco.mj_stateSize(self.model, self._STATE))
+        mujoco.mj_getState(self.model, self.data, state, self._STATE)
+        return state
+
+    def restore(self, state: np.ndarray) -> None:
+        """Continue from a ``snapshot()`` of this scenario's simulation."""
+        state = np.asarray(state, float)
+        if state.shape != (mujoco.mj_stateSize(self.model, self._STATE),):
+            raise ValueError(f'a state of {state.size} values, this model needs '
+                             f'{mujoco.mj_stateSize(self.model, self._STATE)}')
+        mujoco.mj_setState(self.model, self.data, state, self._STATE)
+        mujoco.mj_forward(self.model, self.data)
+
     def step(self, efforts: list[np.ndarray], n_steps: int = 1) -> None:
         """Apply each robot's joint efforts (N, N m; base x, y, yaw, then arm
         joints) for ``n_steps`` physics steps."""

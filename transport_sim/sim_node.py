@@ -6,7 +6,9 @@ each robot's joint states and grasp wrench, the safety report) and then
 ``/robot_<i>/effort_command`` (sensor_msgs/JointState, ``effort`` field, the
 header stamp echoing the state it answers). For RViz it also publishes the
 walls (``/workspace_markers``, latched) and the system's footprint
-(``/footprint``, every 0.05 s of simulated time).
+(``/footprint``, every 0.05 s of simulated time). With ``checkpoint`` set it
+saves its complete physical state there every ``checkpoint_period`` and, when
+restarted, resumes from it: the robots see a pause, then the run goes on.
 
 * lockstep mode: after publishing the state of time t it waits until every
   robot's command stamped t has arrived, then steps. Runs are exactly
@@ -21,8 +23,10 @@ like its pose.
 """
 from __future__ import annotations
 
+import io
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
@@ -36,6 +40,8 @@ from transport_msgs.msg import CellPlan, Contact, Ready, SafetyStatus
 from visualization_msgs.msg import MarkerArray
 
 from transport_common.kinematics import yaw_to_quaternion_xyzw
+from transport_common.parameters import ParameterError
+from transport_common.plan import write_atomic
 from transport_common.ros.footprint_markers import footprint_markers, workspace_markers
 from transport_common.resources import resolve_scenario
 from transport_common.ros.node_params import declare_parameters
@@ -70,6 +76,11 @@ class SimNode(Node):
                              for k in range(n)]
         self.commands = CommandBuffer([len(x) for x in self.joint_labels], p['command_timeout'])
         self.monitor = SafetyMonitor()
+        self.checkpoint = Path(p['checkpoint']) if p['checkpoint'] else None
+        self.checkpoint_period = p['checkpoint_period']
+        self._next_checkpoint = 0.0
+        if self.checkpoint is not None and self.checkpoint.exists():
+            self._resume(self.checkpoint)
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
         self.odom_pub = self.create_publisher(Odometry, '/object/odom', STATE_QOS)
@@ -106,6 +117,30 @@ class SimNode(Node):
             f'{self.sim.model.neq} grasp welds; {self.mode} mode, physics step {TIMESTEP} s, '
             f'state every {self.steps_per_period * TIMESTEP:.3f} s')
         self._publish_state()
+
+    # ------------------------------------------------------------ checkpoints
+
+    def _resume(self, path: Path) -> None:
+        """Continue the run saved in ``path`` (a restarted simulator must not
+        reset the world the robots are in the middle of)."""
+        try:
+            with np.load(path) as saved:
+                scenario, state, count = str(saved['scenario']), saved['state'], saved['collisions']
+            if scenario != self.scenario.name:
+                raise ValueError(f'it is of scenario {scenario!r}')
+            self.sim.restore(state)
+        except (OSError, KeyError, ValueError) as exc:
+            raise ParameterError(f'parameter checkpoint: cannot resume from {path}: {exc}') \
+                from None
+        self.monitor.count = int(count)
+        self._next_checkpoint = self.sim.time + self.checkpoint_period
+        self.get_logger().warning(f'resumed from checkpoint {path} at t = {self.sim.time:.3f} s')
+
+    def _save_checkpoint(self) -> None:
+        buf = io.BytesIO()
+        np.savez(buf, scenario=self.scenario.name, state=self.sim.snapshot(),
+                 collisions=self.monitor.count)
+        write_atomic(self.checkpoint, buf.getvalue())
 
     # ------------------------------------------------------------ commands
 
@@ -210,6 +245,9 @@ class SimNode(Node):
                            for k in range(self.scenario.n_robots))
             self.footprint_pub.publish(footprint_markers(
                 self.scenario, Configuration(*obj.pose, joints=joints), self.frame_id, stamp))
+        if self.checkpoint is not None and t >= self._next_checkpoint - 1e-9:
+            self._next_checkpoint = t + self.checkpoint_period
+            self._save_checkpoint()
         clock = ClockMsg(clock=stamp)
         self.clock_pub.publish(clock)  # state first, then the clock tick
         self._record('/clock', clock)

@@ -173,6 +173,11 @@ class RobotController:
         self.theta_prev: float | None = None
         self.grasp = np.array(self.robot.grasp[:2])
 
+    @property
+    def started(self) -> bool:
+        """Whether the first step (which decides the starting cell) was taken."""
+        return self.p_gov is not None
+
     # ------------------------------------------------------------ sequencing
 
     def receive_ready(self, robot_id: int, cell_index: int, stamp: float) -> bool:

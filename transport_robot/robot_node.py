@@ -12,7 +12,11 @@ stamp) have arrived, and only once the plan has been accepted and prepared
 limit means: hold still (zero effort). Stale inputs (no state for
 ``state_timeout`` of wall time) or NaN in them mean zero effort and a
 throttled warning; a malformed plan is rejected with an error and nothing
-moves.
+moves. The same plan published again (a restarted planner) changes nothing.
+
+A robot (re)started while the others execute waits for their latest
+announcements (transient local) before its first step, and starts in the
+cell they show (RobotController.resume_cell).
 """
 from __future__ import annotations
 
@@ -184,7 +188,7 @@ class RobotNode(Node):
             return
         if not (self.hold_still or self.controller is not None):
             return  # no usable plan yet: let a lock-step simulation wait
-        if self.controller is not None and self.controller.p_gov is None \
+        if self.controller is not None and not self.controller.started \
                 and not self._announcements_settled():
             return  # the first step decides the cell: it needs the others' announcements
         if stamp_ns == self.answered_ns:

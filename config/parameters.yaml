@@ -60,6 +60,11 @@ robot:
     default: 0.5
     range: [0.01, 60.0]
     description: Wall time without a new state (object odometry and own joint states) after which the robot stops (zero effort, throttled warning), s.
+  max_state_age:
+    type: double
+    default: 0.002
+    range: [0.0005, 10.0]
+    description: Under use_sim_time, a state older than this on the node's clock (/clock) is not acted on (zero effort, throttled warning), s; the control laws diverge from about 2 ms of measurement delay (docs/robustness.md).
 sim:
   scenario:
     type: string

@@ -118,3 +118,37 @@ def test_stale_or_nan_state_means_zero_effort(ros_domain, tmp_path):
     assert all(e == 0.0 for e in answer.effort)
     robot.wait_for_output('NaN', timeout=10)
     assert robot.stop() == 0 and planner.stop() == 0
+
+
+def test_a_late_state_is_not_acted_on(ros_domain, tmp_path):
+    """Under use_sim_time, a state older than max_state_age on /clock gets zero effort."""
+    from rosgraph_msgs.msg import Clock
+    planner = ros_domain.start([executable('planner'), '--ros-args', '-p',
+                                f'scenario:={SCENARIO}'], 'planner', tmp_path)
+    robot = ros_domain.start([executable('robot'), '--ros-args', '-p', 'robot_id:=0', '-p',
+                              f'scenario:={SCENARIO}', '-p', 'use_sim_time:=true'], 'robot',
+                             tmp_path)
+    robot.wait_for_output('controller ready', timeout=120)
+    probe = ros_domain.node()
+    clock_pub = probe.create_publisher(Clock, '/clock', 10)
+    odom_pub = probe.create_publisher(Odometry, '/object/odom', STATE_QOS)
+    js_pub = probe.create_publisher(JointState, '/robot_0/joint_states', STATE_QOS)
+    efforts = []
+    probe.create_subscription(JointState, '/robot_0/effort_command', efforts.append, STATE_QOS)
+    probe.wait_for(lambda: probe.count_subscribers('/clock') > 0 and
+                   probe.count_subscribers('/robot_0/joint_states') > 0, 30,
+                   'the robot to subscribe')
+    clock = Clock()
+    clock.clock.sec = 5
+    clock_pub.publish(clock)   # the simulator's time is 5 s ...
+    odom, js = _state(1)       # ... and this state is of 1 s
+
+    def send_and_check():  # resent until heard: the first may precede discovery
+        clock_pub.publish(clock)
+        odom_pub.publish(odom)
+        js_pub.publish(js)
+        return 'state 4000.0 ms old' in robot.output()
+    probe.wait_for(send_and_check, 30, 'the robot to refuse the late state')
+    probe.wait_for(lambda: efforts, 30, 'its answer')
+    assert all(e == 0.0 for e in efforts[-1].effort)
+    assert robot.stop() == 0 and planner.stop() == 0

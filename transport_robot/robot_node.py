@@ -13,6 +13,8 @@ limit means: hold still (zero effort). Stale inputs (no state for
 ``state_timeout`` of wall time) or NaN in them mean zero effort and a
 throttled warning; a malformed plan is rejected with an error and nothing
 moves. The same plan published again (a restarted planner) changes nothing.
+Under use_sim_time a state older than ``max_state_age`` on the simulator's
+clock is not acted on either (zero effort): the laws cannot take delay.
 
 A robot (re)started while the others execute waits for their latest
 announcements (transient local) before its first step, and starts in the
@@ -63,6 +65,7 @@ class RobotNode(Node):
         params = declare_parameters(self, 'robot')
         self.robot_id = params['robot_id']
         self.state_timeout = params['state_timeout']
+        self.max_state_age = params['max_state_age']
         self.scenario = load_scenario(resolve_scenario(params['scenario']))
         if self.robot_id >= self.scenario.n_robots:
             raise ParameterError(f'parameter robot_id: {self.robot_id} but scenario '
@@ -203,6 +206,13 @@ class RobotNode(Node):
         if self.hold_still:
             self._publish_effort(np.zeros(n), joints.header.stamp)
             return
+        age = self._state_age(stamp_ns)
+        if age > self.max_state_age:
+            self.get_logger().warning(
+                f'state {age * 1000:.1f} ms old (more than max_state_age '
+                f'{self.max_state_age * 1000:.1f} ms): zero effort', throttle_duration_sec=2.0)
+            self._publish_effort(np.zeros(n), joints.header.stamp)
+            return
         values = np.concatenate([pose, twist, z, dz])
         if len(z) != n or len(dz) != n or not np.all(np.isfinite(values)):
             self.get_logger().warning('state with NaN or wrong size: zero effort',
@@ -229,6 +239,15 @@ class RobotNode(Node):
             self.cell = out.cell
             self.get_logger().info(f'executing cell {out.cell + 1} of {len(self.plan.cells)}')
         self._publish_effort(out.effort, joints.header.stamp)
+
+    def _state_age(self, stamp_ns: int) -> float:
+        """How old a state stamped ``stamp_ns`` is on the simulator's clock, s
+        (0 without use_sim_time or before the first /clock: wall time and
+        simulated time cannot be compared)."""
+        if not self.get_parameter('use_sim_time').value:
+            return 0.0
+        now = self.get_clock().now().nanoseconds
+        return 0.0 if now == 0 else max(0.0, (now - stamp_ns) * 1e-9)
 
     def _announcements_settled(self) -> bool:
         """Whether the others' latest announcements (transient local) are in:

@@ -94,7 +94,9 @@ class Observer:
         self.proc = proc
 
     def last(self) -> dict:
-        lines = [ln for ln in self.proc.output().splitlines() if ln.startswith('{')]
+        text = self.proc.output()
+        complete = text[:text.rfind('\n') + 1]   # not a line the observer is still writing
+        lines = [ln for ln in complete.splitlines() if ln.startswith('{')]
         return json.loads(lines[-1]) if lines else {'t': None, 'goal': False}
 
     def wait(self, condition, timeout: float, what: str) -> dict:

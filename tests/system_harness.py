@@ -55,6 +55,12 @@ class System:
             assert time.monotonic() < deadline, f'timed out after {timeout} s waiting for {what}'
             self.monitor.spin_for(0.05)
 
+    def observe(self, seconds: float) -> None:
+        """Keep watching for ``seconds`` (to check that something does not happen)."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.monitor.spin_for(0.05)
+
     def sim_time_at_least(self, t: float, timeout: float = 300) -> None:
         self.spin_until(lambda: self.monitor.t is not None and self.monitor.t >= t, timeout,
                         f'simulated time {t} s')

@@ -46,9 +46,10 @@ def test_robot_killed_and_restarted_resumes_the_transport(ros_domain, tmp_path, 
     system.spin_until(lambda: _waiting_for(sim.output(), 'robot_1'), 60,
                       'the simulator to wait for robot_1')
     frozen = system.monitor.t
+    system.observe(1.0)
+    assert system.monitor.t - frozen < 0.002  # (at most the step in flight)
     restarted = system.start('robot_1')
     restarted.wait_for_output('controller ready', timeout=120)
-    assert system.monitor.t - frozen < 0.002  # (at most the step in flight)
     if kill_at > 2.1:
         # The other's latest announcement (transient local) told it the current cell.
         assert 'robot_0 is ready for cell 1' in restarted.output()

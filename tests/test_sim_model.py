@@ -145,3 +145,27 @@ def test_quaternion_conversion_is_xyzw_and_round_trips():
     w, x, y, z = sim.data.xquat[sim.model.body('object').id]
     assert math.isclose(quaternion_xyzw_to_yaw(x, y, z, w), sim.object_state().pose[2],
                         abs_tol=1e-12)
+
+
+def test_a_restored_snapshot_continues_exactly():
+    """What the sim node's checkpoint relies on: restoring a snapshot into a
+    fresh simulation and stepping gives bit-identical states."""
+    s = load_scenario(SCENARIOS / 'open_room.yaml')
+    rng = np.random.default_rng(4)
+    efforts = [[rng.normal(0, 5, 4) for _ in range(2)] for _ in range(60)]
+    a = Simulation(s)
+    for u in efforts[:30]:
+        a.step(u, 1)
+    saved = a.snapshot()
+    for u in efforts[30:]:
+        a.step(u, 1)
+    b = Simulation(s)
+    b.restore(saved)
+    assert b.time == pytest.approx(0.03)
+    for u in efforts[30:]:
+        b.step(u, 1)
+    assert b.time == a.time
+    assert np.array_equal(b.object_state().pose, a.object_state().pose)
+    assert np.array_equal(b.robot_state(1).velocity, a.robot_state(1).velocity)
+    with pytest.raises(ValueError, match='this model needs'):
+        b.restore(saved[:-1])

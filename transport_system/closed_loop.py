@@ -21,7 +21,7 @@ from transport_robot.controller import RobotController
 from transport_robot.ppc import OutsideFunnel
 from transport_sim.mjcf import TIMESTEP
 from transport_sim.physics import SafetyMonitor, Simulation
-from transport_system.metrics import at_goal
+from transport_system.metrics import at_goal, internal_force
 
 
 DIVERGED = 1e4  # N of internal force: the run has blown up, stop it
@@ -78,8 +78,7 @@ def _measure(sim: Simulation, n: int) -> _Measurement:
 
 
 def _internal_force(sim: Simulation, n: int) -> float:
-    forces = np.array([sim.grasp_wrench(k)[:2] for k in range(n)])
-    return float(np.linalg.norm(forces - forces.mean(axis=0), axis=1).max())
+    return float(internal_force([sim.grasp_wrench(k)[:2] for k in range(n)]).max())
 
 
 def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.001,

@@ -146,12 +146,17 @@ def object_wrench(rec: RunRecording) -> np.ndarray:
     return np.sum(rec.wrench, axis=0)
 
 
+def internal_force(forces: np.ndarray) -> np.ndarray:
+    """|f_k - F/N| for grasp forces ``forces`` (N robots, ..., 2), N: the part
+    of each robot's force beyond an equal share of the total, which squeezes
+    or stretches the object. Shape (N, ...)."""
+    forces = np.asarray(forces, float)
+    return np.linalg.norm(forces - forces.mean(axis=0, keepdims=True), axis=-1)
+
+
 def internal_forces(rec: RunRecording) -> np.ndarray:
-    """(n, N) |f_k - F/N|: the part of each robot's grasp force beyond an
-    equal share of the total, which squeezes or stretches the object (N)."""
-    forces = np.array([w[:, :2] for w in rec.wrench])          # (N, n, 2)
-    share = forces.mean(axis=0, keepdims=True)
-    return np.linalg.norm(forces - share, axis=2).T
+    """(n, N) the internal force of each robot at every recorded state, N."""
+    return internal_force(np.array([w[:, :2] for w in rec.wrench])).T
 
 
 # --------------------------------------------------------------------- all

@@ -187,9 +187,12 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
 # ------------------------------------------------------------------ main
 
 
-def _parser() -> argparse.ArgumentParser:
-    specs = {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml',
-                                            'planner')}
+def _planner_specs() -> dict:
+    return {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml',
+                                           'planner')}
+
+
+def _parser(specs: dict) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='./transport run', description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('scenario', help='scenario YAML file (or a shipped scenario name)')
@@ -236,15 +239,13 @@ def _domain(requested: int | None):
 
 
 def main(argv=None) -> int:
-    parser = _parser()
+    specs = _planner_specs()
     try:
-        args = parser.parse_args(argv)
+        args = _parser(specs).parse_args(argv)
     except SystemExit as exc:
         return EXIT_INVALID_INPUT if exc.code else 0
-    planner_spec = next(s for s in load_schema(share_dir() / 'config' / 'parameters.yaml',
-                                               'planner') if s.name == 'time_limit')
     try:
-        _check_args(args, planner_spec)
+        _check_args(args, specs['time_limit'])
         scenario_path = resolve_scenario(args.scenario).resolve()
         scenario = load_scenario(scenario_path)
     except (ScenarioError, ParameterError) as exc:

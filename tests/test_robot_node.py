@@ -82,12 +82,14 @@ def _state(stamp_sec, nan=False):
     return odom, js
 
 
-def test_stale_or_nan_state_means_zero_effort(ros_domain, tmp_path):
+def _lone_robot(ros_domain, tmp_path, *params):
+    """The planner and robot_0 with ``params``, and a probe standing in for the
+    simulator: (planner, robot, probe, odom publisher, joint-state publisher,
+    the effort commands received)."""
     planner = ros_domain.start([executable('planner'), '--ros-args', '-p',
                                 f'scenario:={SCENARIO}'], 'planner', tmp_path)
     robot = ros_domain.start([executable('robot'), '--ros-args', '-p', 'robot_id:=0', '-p',
-                              f'scenario:={SCENARIO}', '-p', 'state_timeout:=0.3'], 'robot',
-                             tmp_path)
+                              f'scenario:={SCENARIO}', *params], 'robot', tmp_path)
     robot.wait_for_output('controller ready', timeout=120)
     probe = ros_domain.node()
     odom_pub = probe.create_publisher(Odometry, '/object/odom', STATE_QOS)
@@ -96,6 +98,12 @@ def test_stale_or_nan_state_means_zero_effort(ros_domain, tmp_path):
     probe.create_subscription(JointState, '/robot_0/effort_command', efforts.append, STATE_QOS)
     probe.wait_for(lambda: probe.count_subscribers('/robot_0/joint_states') > 0, 30,
                    'the robot to subscribe')
+    return planner, robot, probe, odom_pub, js_pub, efforts
+
+
+def test_stale_or_nan_state_means_zero_effort(ros_domain, tmp_path):
+    planner, robot, probe, odom_pub, js_pub, efforts = _lone_robot(
+        ros_domain, tmp_path, '-p', 'state_timeout:=0.3')
 
     def send(stamp, nan=False):
         odom, js = _state(stamp, nan)
@@ -123,21 +131,10 @@ def test_stale_or_nan_state_means_zero_effort(ros_domain, tmp_path):
 def test_a_late_state_is_not_acted_on(ros_domain, tmp_path):
     """Under use_sim_time, a state older than max_state_age on /clock gets zero effort."""
     from rosgraph_msgs.msg import Clock
-    planner = ros_domain.start([executable('planner'), '--ros-args', '-p',
-                                f'scenario:={SCENARIO}'], 'planner', tmp_path)
-    robot = ros_domain.start([executable('robot'), '--ros-args', '-p', 'robot_id:=0', '-p',
-                              f'scenario:={SCENARIO}', '-p', 'use_sim_time:=true'], 'robot',
-                             tmp_path)
-    robot.wait_for_output('controller ready', timeout=120)
-    probe = ros_domain.node()
+    planner, robot, probe, odom_pub, js_pub, efforts = _lone_robot(
+        ros_domain, tmp_path, '-p', 'use_sim_time:=true')
     clock_pub = probe.create_publisher(Clock, '/clock', 10)
-    odom_pub = probe.create_publisher(Odometry, '/object/odom', STATE_QOS)
-    js_pub = probe.create_publisher(JointState, '/robot_0/joint_states', STATE_QOS)
-    efforts = []
-    probe.create_subscription(JointState, '/robot_0/effort_command', efforts.append, STATE_QOS)
-    probe.wait_for(lambda: probe.count_subscribers('/clock') > 0 and
-                   probe.count_subscribers('/robot_0/joint_states') > 0, 30,
-                   'the robot to subscribe')
+    probe.wait_for(lambda: probe.count_subscribers('/clock') > 0, 30, 'the robot on /clock')
     clock = Clock()
     clock.clock.sec = 5
     clock_pub.publish(clock)   # the simulator's time is 5 s ...

@@ -298,39 +298,53 @@ def over_part_union(vr: VirtualRobot, part: Part, lo, hi, with_theta: bool = Fal
     return _mitre_grow(shapely.union_all(polys), smp.beta)
 
 
+def _clip_halfplane(poly: np.ndarray, n: np.ndarray, c: float) -> np.ndarray:
+    """Convex polygon ``poly`` (k, 2) cut by the half-plane n·x <= c."""
+    d = poly @ n - c
+    inside = d <= 0.0
+    if inside.all():
+        return poly
+    if not inside.any():
+        return np.zeros((0, 2))
+    out = []
+    k = len(poly)
+    for i in range(k):
+        a, b = poly[i], poly[(i + 1) % k]
+        da, db = d[i], d[(i + 1) % k]
+        if da <= 0.0:
+            out.append(a)
+        if (da <= 0.0) != (db <= 0.0):
+            t = da / (da - db)
+            out.append(a + t * (b - a))
+    return np.array(out) if out else np.zeros((0, 2))
+
+
 def clip_convex(poly: np.ndarray, normals: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """Intersect convex polygon ``poly`` (k, 2) with half-planes n·x <= c."""
-    for n, c in zip(normals, offsets):
-        if len(poly) == 0:
+    """Intersect convex polygon ``poly`` (k, 2) with half-planes n·x <= c.
+
+    Only half-planes that cut the current polygon matter (the others contain
+    it), so it is cut by the most violated one until none is violated: the
+    same intersection as cutting by all of them in turn, with as many cuts
+    as the result has edges, not as many as there are half-planes. A cut
+    point may lie round-off outside its own line, so violations below 1e-12 m
+    (far below any geometry here) end the cutting."""
+    while len(poly):
+        violation = (poly @ normals.T - offsets).max(axis=0)   # per half-plane
+        worst = int(np.argmax(violation))
+        if violation[worst] <= 1e-12:
             break
-        d = poly @ n - c
-        inside = d <= 0.0
-        if inside.all():
-            continue
-        if not inside.any():
-            return np.zeros((0, 2))
-        out = []
-        k = len(poly)
-        for i in range(k):
-            a, b = poly[i], poly[(i + 1) % k]
-            da, db = d[i], d[(i + 1) % k]
-            if da <= 0.0:
-                out.append(a)
-            if (da <= 0.0) != (db <= 0.0):
-                t = da / (da - db)
-                out.append(a + t * (b - a))
-        poly = np.array(out) if out else np.zeros((0, 2))
+        poly = _clip_halfplane(poly, normals[worst], offsets[worst])
     return poly
 
 
 def _halfplanes(vertices: np.ndarray, inset: float) -> tuple[np.ndarray, np.ndarray]:
-    """Half-planes n·x <= c of a counter-clockwise convex polygon moved inward by ``inset``."""
-    a = vertices
-    b = np.roll(vertices, -1, axis=0)
-    e = b - a
-    length = np.linalg.norm(e, axis=1)
+    """Half-planes n·x <= c of counter-clockwise convex polygons (..., k, 2),
+    each edge moved inward by ``inset``: normals (m, 2) and offsets (m,)."""
+    a = vertices.reshape(-1, *vertices.shape[-2:])
+    e = np.roll(a, -1, axis=1) - a
+    length = np.linalg.norm(e, axis=2)
     keep = length > 1e-15
-    n = np.stack([e[:, 1], -e[:, 0]], axis=1)[keep] / length[keep, None]  # outward normals
+    n = np.stack([e[..., 1], -e[..., 0]], axis=-1)[keep] / length[keep][:, None]  # outward
     c = np.einsum('ij,ij->i', n, a[keep]) - inset
     return n, c
 
@@ -342,12 +356,8 @@ def under_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
     smp = sample_part(vr, part, lo, hi, 1e-3, UNDER_MAX_PER_PARAM ** 3, UNDER_MAX_PER_PARAM,
                       with_theta)
     samples = smp.vertices.reshape(-1, *smp.vertices.shape[-2:])  # (n, k, 2)
-    normals, offsets = [], []
-    for v in samples:
-        n, c = _halfplanes(v, smp.beta)
-        normals.append(n)
-        offsets.append(c)
-    poly = clip_convex(samples[0], np.concatenate(normals), np.concatenate(offsets))
+    normals, offsets = _halfplanes(samples, smp.beta)
+    poly = clip_convex(samples[0], normals, offsets)
     if len(poly) < 3:
         return None
     out = Polygon(poly)

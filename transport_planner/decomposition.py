@@ -130,8 +130,16 @@ class Decomposition:
         self._self_over_cache: dict = {}
         self._self_under_cache: dict = {}
         self._adjacent_cache: dict = {}
+        self._adjacent_keys: dict[int, list] = {}   # leaf id -> its adjacency cache keys
         self._neighbour_cache: dict = {}
         self._point_cache: dict = {}
+        self._heuristic_cache: dict = {}
+        # Leaves whose ideal theta interval holds the goal orientation, and
+        # their goal cells (a leaf's cells never change once classified).
+        self._goal_theta = float(scenario.goal_object[2]) % TWO_PI
+        self._goal_point = Point(scenario.goal_object[0], scenario.goal_object[1])
+        self._goal_leaves: set[int] = set()
+        self._goal_cell_cache: dict = {}
         self._build_initial_cover()
 
     # ------------------------------------------------------------------ slices
@@ -149,6 +157,8 @@ class Decomposition:
         self._next_id += 1
         self._classify(leaf)
         self.leaves[leaf.id] = leaf
+        if self._theta_touch(lo[0], hi[0], self._goal_theta, self._goal_theta, False):
+            self._goal_leaves.add(leaf.id)
         return leaf
 
     def _build_initial_cover(self) -> None:
@@ -186,6 +196,10 @@ class Decomposition:
         lo_b, hi_b = leaf.lo.copy(), leaf.hi.copy()
         lo_b[dim] = mid
         del self.leaves[leaf.id]
+        self._forget_leaf(leaf)
+        self._goal_leaves.discard(leaf.id)
+        self._goal_cell_cache.pop((leaf.id, UNDER), None)
+        self._goal_cell_cache.pop((leaf.id, OVER), None)
         for nid in leaf.neighbours:
             self.leaves[nid].neighbours.discard(leaf.id)
             self._forget_neighbours(self.leaves[nid])
@@ -204,8 +218,9 @@ class Decomposition:
                     other.neighbours.add(child.id)
         return True
 
-    def split_longest(self, a: Leaf, b: Leaf) -> bool:
-        """SUBDIVIDELONGEST: bisect the longest simple slice of the two leaves."""
+    def longest_slice(self, a: Leaf, b: Leaf) -> tuple[Leaf, int] | None:
+        """SUBDIVIDELONGEST's choice: the leaf of the two and the dimension of
+        their longest splittable simple slice, or None when neither splits."""
         best = None
         for leaf in (a, b):
             ok = self.splittable(leaf)
@@ -214,9 +229,7 @@ class Decomposition:
                 d = int(np.argmax(w))
                 if best is None or w[d] > best[0]:
                     best = (w[d], leaf, d)
-        if best is None:
-            return False
-        return self.split(best[1], best[2])
+        return None if best is None else (best[1], best[2])
 
     @staticmethod
     def _theta_touch(a_lo, a_hi, b_lo, b_hi, strict: bool) -> bool:
@@ -379,15 +392,31 @@ class Decomposition:
             else:
                 hit = self._ideal_boxes_touch(la, lb) and self.region(a).intersects(self.region(b))
             self._adjacent_cache[key] = hit
+            self._adjacent_keys.setdefault(a[0], []).append(key)
+            self._adjacent_keys.setdefault(b[0], []).append(key)
         return hit
 
     def neighbour_cells(self, cell: CellId) -> list[CellId]:
         """Cells adjacent to ``cell`` (cached until a neighbouring leaf is split)."""
+        return [c for c, _ in self.neighbour_edges(cell)]
+
+    def neighbour_edges(self, cell: CellId) -> list[tuple[CellId, float]]:
+        """Adjacent cells with the search's cost of entering each from ``cell``:
+        1 + depth_weight * its bisection depth + distance_weight * the distance
+        between the cells' points. Cached until a neighbouring leaf is split."""
         hit = self._neighbour_cache.get(cell)
         if hit is None:
+            cfg = self.config
             leaf = self.leaves[cell[0]]
-            hit = [c for nid in sorted(leaf.neighbours)
-                   for c in self.cells_of(self.leaves[nid], cell[1]) if self.adjacent(cell, c)]
+            x, y = self.point(cell)
+            hit = []
+            for nid in sorted(leaf.neighbours):
+                other = self.leaves[nid]
+                step = 1.0 + cfg.depth_weight * other.depth
+                for c in self.cells_of(other, cell[1]):
+                    if self.adjacent(cell, c):
+                        cx, cy = self.point(c)
+                        hit.append((c, step + cfg.distance_weight * math.hypot(cx - x, cy - y)))
             self._neighbour_cache[cell] = hit
         return hit
 
@@ -396,12 +425,34 @@ class Decomposition:
             for c in self.cells_of(leaf, kind):
                 self._neighbour_cache.pop(c, None)
 
+    def _forget_leaf(self, leaf: Leaf) -> None:
+        """Drop every cache entry of a leaf that has been split (its cells are
+        gone), so that the caches hold only the live cover."""
+        self._forget_neighbours(leaf)
+        for kind in (UNDER, OVER):
+            for c in self.cells_of(leaf, kind):
+                self._point_cache.pop(c, None)
+                self._heuristic_cache.pop(c, None)
+        for key in self._adjacent_keys.pop(leaf.id, ()):
+            self._adjacent_cache.pop(key, None)
+
     def point(self, cell: CellId) -> tuple[float, float]:
         """A point inside the cell's region (for distances in the search)."""
         hit = self._point_cache.get(cell)
         if hit is None:
             rp = self.region(cell).representative_point()
             hit = self._point_cache[cell] = (rp.x, rp.y)
+        return hit
+
+    def heuristic(self, cell: CellId) -> float:
+        """The search's heuristic: distance_weight * the distance from the cell's
+        point to the goal position (admissible: every step costs at least the
+        distance it covers times distance_weight)."""
+        hit = self._heuristic_cache.get(cell)
+        if hit is None:
+            x, y = self.point(cell)
+            hit = self._heuristic_cache[cell] = self.config.distance_weight * math.hypot(
+                x - self.scenario.goal_object[0], y - self.scenario.goal_object[1])
         return hit
 
     def leaf_containing(self, theta: float, joints: np.ndarray) -> Leaf | None:
@@ -413,36 +464,34 @@ class Decomposition:
         return None
 
     def goal_cells(self, kind: str) -> list[CellId]:
-        """Cells that hold the goal object pose (any joint values)."""
-        gx, gy, gt = self.scenario.goal_object
-        pt = Point(gx, gy)
+        """Cells that hold the goal object pose (any joint values).
+
+        The goal orientation must lie in the leaf's own (ideal) interval: the
+        over cells cover it, and an under cell then holds it at least
+        slice_overlap inside its plan interval, room for the controller's
+        final orientation funnel. Only the leaves holding the goal orientation
+        are looked at, each once (its cells never change)."""
         out = []
-        for leaf in self.leaves.values():
-            # The goal orientation in the leaf's own (ideal) interval: the over cells
-            # cover it, and an under cell then holds it at least slice_overlap inside
-            # its plan interval, room for the controller's final orientation funnel.
-            if not self._theta_touch(leaf.lo[0], leaf.hi[0], gt % TWO_PI, gt % TWO_PI, False):
-                continue
-            for c in self.cells_of(leaf, kind):
-                if self.region(c).covers(pt):
-                    out.append(c)
+        for lid in sorted(self._goal_leaves):
+            key = (lid, kind)
+            hit = self._goal_cell_cache.get(key)
+            if hit is None:
+                hit = [c for c in self.cells_of(self.leaves[lid], kind)
+                       if self.region(c).covers(self._goal_point)]
+                self._goal_cell_cache[key] = hit
+            out.extend(hit)
         return out
 
     def search(self, sources: list[CellId], targets: set[CellId]) -> list[CellId] | None:
         """A* over the cell graph, preferring larger slices (paper: "a heuristic
-        that penalises cells with smaller slices"): entering a cell costs
-        1 + depth_weight * its bisection depth + distance_weight * the distance
-        travelled; the heuristic is distance_weight * the distance to the goal."""
-        cfg = self.config
-        gx, gy = self.scenario.goal_object[0], self.scenario.goal_object[1]
-
-        def h(c):
-            x, y = self.point(c)
-            return cfg.distance_weight * math.hypot(x - gx, y - gy)
-
+        that penalises cells with smaller slices"): the costs of
+        :meth:`neighbour_edges`, the heuristic of :meth:`heuristic`."""
+        h = self.heuristic
+        edges = self.neighbour_edges
         dist = {s: 0.0 for s in sources}
         parent: dict = {s: None for s in sources}
         heap = [(h(s), i, s) for i, s in enumerate(sources)]
+        heapq.heapify(heap)
         counter = len(heap)
         done = set()
         while heap:
@@ -455,14 +504,10 @@ class Decomposition:
                 while parent[path[-1]] is not None:
                     path.append(parent[path[-1]])
                 return path[::-1]
-            hx, hy = self.point(cell)
-            for nxt in self.neighbour_cells(cell):
-                if nxt in done:
-                    continue
-                nx, ny = self.point(nxt)
-                nd = dist[cell] + 1.0 + cfg.depth_weight * self.leaves[nxt[0]].depth + \
-                    cfg.distance_weight * math.hypot(nx - hx, ny - hy)
-                if nd < dist.get(nxt, math.inf):
+            base = dist[cell]
+            for nxt, cost in edges(cell):
+                nd = base + cost
+                if nd < dist.get(nxt, math.inf) and nxt not in done:
                     dist[nxt] = nd
                     parent[nxt] = cell
                     counter += 1
@@ -526,24 +571,37 @@ def find_start_cell(dec: Decomposition) -> CellId:
 def refine(dec: Decomposition, over_path: list[CellId], src: list[CellId],
            dst: list[CellId]) -> bool:
     """Algorithm 2 (REFINE): follow the chain of over cells with the under cells
-    reachable so far; subdivide where the under cells lose the connection.
+    reachable so far, and subdivide where the under cells lose the connection.
+
+    The paper stops at the first break; here the walk carries on past it as if
+    it were repaired (from every under cell of the next over cell) and
+    subdivides at every break of the chain in one iteration, each leaf once.
+    The first break is the paper's, so this refines at least what Algorithm 2
+    does; subdividing more never makes an answer wrong (under cells stay safe,
+    over cells keep covering), it only saves the two searches per break.
     Returns False when nothing can be subdivided any more."""
+    if len(over_path) == 1:
+        return dec.split(dec.leaves[over_path[0][0]])
     dst = set(dst)
-    while True:
-        if len(over_path) == 1:
-            return dec.split(dec.leaves[over_path[0][0]])
-        o0, o1 = over_path[0], over_path[1]
+    chosen: dict[int, int] = {}   # leaf id -> dimension to bisect
+    for k in range(len(over_path) - 1):
+        o0, o1 = over_path[k], over_path[k + 1]
         leaf1 = dec.leaves[o1[0]]
-        if len(over_path) == 2:
-            candidates = [u for u in dst if u[0] == leaf1.id and leaf1.under_over[u[2]] == o1[2]]
+        if k == len(over_path) - 2:
+            candidates = [u for u in sorted(dst)
+                          if u[0] == leaf1.id and leaf1.under_over[u[2]] == o1[2]]
         else:
             candidates = [c for c in dec.cells_of(leaf1, UNDER)
                           if leaf1.under_over[c[2]] == o1[2]]
         reached = [u for u in candidates if any(dec.adjacent(v, u) for v in src)]
-        if reached:
-            over_path, src = over_path[1:], reached
-            continue
-        return dec.split_longest(dec.leaves[o0[0]], leaf1)
+        if not reached:
+            pick = dec.longest_slice(dec.leaves[o0[0]], leaf1)
+            if pick is not None:
+                chosen.setdefault(pick[0].id, pick[1])
+        src = reached or candidates
+    for leaf_id, dim in chosen.items():
+        dec.split(dec.leaves[leaf_id], dim)
+    return bool(chosen)
 
 
 def connect_configs(dec: Decomposition,
@@ -587,9 +645,11 @@ def connect_configs(dec: Decomposition,
                 path = dec.search([u_init], set(u_goal))
                 if path is not None:
                     best = plan_cells(dec, path)
-                    narrow = narrowest_cell(dec, path)
-                    if narrow is None or not dec.split(dec.leaves[narrow[0]]):
+                    narrow = {c[0] for c in narrow_cells(dec, path)}
+                    if not narrow:
                         return result('found', '', path=path, cells=best)
+                    for leaf_id in sorted(narrow):  # every narrow cell's slice at once
+                        dec.split(dec.leaves[leaf_id])
                     iteration += 1
                     continue
             over_path = dec.search([o_init], set(o_goal))
@@ -614,12 +674,12 @@ def region_width(region: Polygon) -> float:
     return 2.0 * region.area / max(region.length, 1e-12)
 
 
-def narrowest_cell(dec: Decomposition, path: list[CellId]) -> CellId | None:
-    """The narrowest cell of the path below ``min_region_width`` whose slice can
-    still be split, or None. Narrow regions make the controller's governor
-    creep (its speed is capped by the squared clearance), so a found path is
-    refined until its cells are wide enough or the limits stop it (method-spec
-    §4, "observed behaviour"; beyond the paper)."""
+def narrow_cells(dec: Decomposition, path: list[CellId]) -> list[CellId]:
+    """The cells of the path narrower than ``min_region_width`` whose slice can
+    still be split, narrowest first. Narrow regions make the controller's
+    governor creep (its speed is capped by the squared clearance), so a found
+    path is refined until its cells are wide enough or the limits stop it
+    (docs/method.md, "wide enough for the controller"; beyond the paper)."""
     goal = Point(dec.scenario.goal_object[0], dec.scenario.goal_object[1])
 
     def width(c):
@@ -628,8 +688,7 @@ def narrowest_cell(dec: Decomposition, path: list[CellId]) -> CellId | None:
             w = min(w, 2.0 * dec.region(c).exterior.distance(goal))
         return w
     narrow = [(width(c), c) for c in path if dec.splittable(dec.leaves[c[0]]).any()]
-    narrow = [(w, c) for w, c in narrow if w < dec.config.min_region_width]
-    return min(narrow)[1] if narrow else None
+    return [c for w, c in sorted(narrow) if w < dec.config.min_region_width]
 
 
 def lifted_theta(leaf: Leaf, reference: float) -> tuple[float, float]:

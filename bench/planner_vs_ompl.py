@@ -31,20 +31,27 @@ SCENARIOS = ['open_room', 'three_robots', 'warehouse', 'doorway_infeasible',
              'corridor_infeasible']
 
 
-def run_ours(name: str) -> dict:
+def scenario_path(name: str) -> Path:
+    """A shipped scenario's name, or a scenario file."""
+    path = Path(name)
+    return path if path.suffix in ('.yaml', '.yml') else REPO / 'config' / 'scenarios' / f'{name}.yaml'
+
+
+def run_ours(name: str, time_limit: float = 600.0) -> dict:
     from transport_common.scenario import load_scenario
     from transport_planner.decomposition import PlannerConfig, plan_scenario
     from transport_planner.validation import plan_violations
-    scenario = load_scenario(REPO / 'config' / 'scenarios' / f'{name}.yaml')
+    scenario = load_scenario(scenario_path(name))
     t0 = time.perf_counter()
-    plan = plan_scenario(scenario, PlannerConfig(time_limit=600.0))[0]
+    plan = plan_scenario(scenario, PlannerConfig(time_limit=time_limit))[0]
     seconds = time.perf_counter() - t0
     if plan.status == 'found':
         valid = not plan_violations(scenario, plan, n_random=20)
     else:
         valid = plan.status == 'infeasible'  # a proof; the test suite checks which ones
     return {'status': plan.status, 'seconds': seconds, 'valid': valid,
-            'cells': len(plan.cells)}
+            'cells': len(plan.cells), 'iterations': plan.stats.iterations,
+            'slices': plan.stats.slices, 'reason': plan.reason[:200]}
 
 
 def run_ompl(name: str, time_limit: float, seed: int) -> dict:
@@ -55,7 +62,7 @@ def run_ompl(name: str, time_limit: float, seed: int) -> dict:
     from transport_common.scenario import Configuration, load_scenario
     ou.setLogLevel(ou.LOG_NONE)
     ou.RNG.setSeed(seed + 1)
-    s = load_scenario(REPO / 'config' / 'scenarios' / f'{name}.yaml')
+    s = load_scenario(scenario_path(name))
     n_joints = sum(s.joint_counts)
     space = ob.CompoundStateSpace()
     se2 = ob.SE2StateSpace()
@@ -117,7 +124,7 @@ def run_ompl(name: str, time_limit: float, seed: int) -> dict:
 
 
 def one(args) -> None:
-    result = run_ours(args.scenario) if args.planner == 'ours' else \
+    result = run_ours(args.scenario, args.ours_time) if args.planner == 'ours' else \
         run_ompl(args.scenario, args.ompl_time, args.seed)
     result['max_rss_mb'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(json.dumps(result), flush=True)
@@ -133,6 +140,7 @@ def main() -> None:
     parser.add_argument('--scenarios', nargs='*', default=SCENARIOS)
     parser.add_argument('--one', nargs=2, metavar=('PLANNER', 'SCENARIO'), help=argparse.SUPPRESS)
     parser.add_argument('--seed', type=int, default=0, help=argparse.SUPPRESS)
+    parser.add_argument('--ours-time', type=float, default=600.0, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
         args.planner, args.scenario = args.one

@@ -12,14 +12,19 @@ planner:
     description: Scenario YAML file, or the name of a shipped scenario (e.g. warehouse).
   time_limit:
     type: double
-    default: 120.0
-    range: [0.1, 86400.0]
-    description: Wall-time limit of the search, s; reaching it gives status limit.
+    default: 0.0
+    range: [0.0, 86400.0]
+    description: Wall-time limit of the search, s; reaching it gives status limit. 0 (the default) is none, so that the answer depends only on the input, never on the machine's speed or load; the work limits max_iterations and max_slices bound the search instead.
   max_iterations:
     type: integer
-    default: 100000
+    default: 10000
     range: [1, 100000000]
-    description: Limit on CONNECTCONFIGS iterations (Algorithm 1); reaching it gives status limit.
+    description: Work limit on CONNECTCONFIGS iterations (Algorithm 1); reaching it gives status limit.
+  max_slices:
+    type: integer
+    default: 15000
+    range: [10, 100000000]
+    description: Work limit on the number of leaf slices of the cover (which bounds the planner's memory, about 50 kB a slice); reaching it gives status limit.
   safety_margin:
     type: double
     default: 0.03

@@ -364,3 +364,42 @@ def under_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
     if out.area <= 1e-12:
         return None
     return _round_grow_inside(out, margin)
+
+
+# ---------------------------------------------------------------------------
+# Where a part's inscribed disk can be
+
+
+@dataclass(frozen=True)
+class InscribedDisk:
+    """A disk inside a part, whatever the configuration: its centre as a
+    one-point :class:`Part` (same chain and radius bounds as the part, so the
+    sampling bounds hold for it) and its radius (m)."""
+
+    centre: Part
+    radius: float
+
+
+def inscribed_disk(part: Part) -> InscribedDisk:
+    """The part's largest inscribed disk (GEOS's maximum inscribed circle: the
+    radius is the centre's distance to the boundary, so the disk is inside)."""
+    line = shapely.maximum_inscribed_circle(Polygon(part.vertices))
+    centre = np.asarray(line.coords[0])
+    radius = float(Polygon(part.vertices).exterior.distance(shapely.Point(centre)))
+    point = Part(part.name, part.component, part.robot, part.link, centre[None, :],
+                 part.joint_params, part.radius_theta, part.joint_radii, part.joint_prismatic)
+    return InscribedDisk(point, radius)
+
+
+def disk_centre_hull(vr: VirtualRobot, disk: InscribedDisk, lo, hi) -> Polygon:
+    """Convex polygon containing every position of the disk's centre over the
+    box (object at the origin, world orientation): the hull of the sampled
+    centres grown (mitre) by the sampling bound β."""
+    smp = sample_part(vr, disk.centre, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096)
+    points = smp.vertices.reshape(-1, 2)
+    hull = shapely.convex_hull(shapely.multipoints(points))
+    if not isinstance(hull, Polygon):   # a point or a segment: give it area
+        hull = hull.buffer(max(smp.beta, 1e-9), join_style='mitre', quad_segs=1)
+        return hull
+    return _mitre_grow(hull, smp.beta)
+

@@ -22,6 +22,7 @@ EXIT_INVALID_INPUT = 2
 
 # command-line flag -> planner parameter (config/parameters.yaml, node "planner")
 FLAGS = {'time_limit': '--time-limit', 'max_iterations': '--max-iterations',
+         'max_slices': '--max-slices',
          'safety_margin': '--safety-margin', 'slice_overlap': '--slice-overlap',
          'min_slice_fraction': '--min-slice-fraction', 'min_region_width': '--min-region-width'}
 
@@ -29,6 +30,13 @@ FLAGS = {'time_limit': '--time-limit', 'max_iterations': '--max-iterations',
 def planner_config(values: dict) -> PlannerConfig:
     """The planner configuration from checked parameter values."""
     return PlannerConfig(**{k: values[k] for k in FLAGS})
+
+
+def limits_text(values: dict) -> str:
+    """The search's limits in words."""
+    wall = f'{values["time_limit"]} s' if values['time_limit'] > 0 else 'none'
+    return (f'{values["max_iterations"]} iterations, {values["max_slices"]} slices, '
+            f'wall time {wall}')
 
 
 def plan_summary(plan: CellPlan) -> str:
@@ -45,6 +53,16 @@ def plan_summary(plan: CellPlan) -> str:
     return '\n'.join(lines)
 
 
+def progress_text(iteration, dec, elapsed) -> str:
+    """One line of the search's progress (the CLI's and the planner node's)."""
+    text = (f'{elapsed:6.1f} s  iteration {iteration}  slices {len(dec.leaves)}  '
+            f'cells {dec.n_cells()}  unclassified {dec.unclassified_volume():.4f}')
+    closest = dec.closest_to_goal()
+    if closest is not None:
+        text += f'  start reaches within {closest:.2f} m of the goal'
+    return text
+
+
 class Progress:
     """Progress on stderr about once a second: iterations, slices, cells, and
     the volume not yet classified."""
@@ -57,9 +75,7 @@ class Progress:
         if self.quiet or elapsed - self.last < 1.0:
             return
         self.last = elapsed
-        print(f'plan: {elapsed:6.1f} s  iteration {iteration}  slices {len(dec.leaves)}  '
-              f'cells {dec.n_cells()}  unclassified {dec.unclassified_volume():.4f}',
-              file=sys.stderr, flush=True)
+        print(f'plan: {progress_text(iteration, dec, elapsed)}', file=sys.stderr, flush=True)
 
 
 def main(argv=None) -> int:
@@ -90,7 +106,7 @@ def main(argv=None) -> int:
 
     t0 = time.monotonic()
     print(f'plan: {scenario.name}: {scenario.n_robots} robots, joints '
-          f'{list(scenario.joint_counts)}, time limit {values["time_limit"]} s',
+          f'{list(scenario.joint_counts)}, limits: {limits_text(values)}',
           file=sys.stderr, flush=True)
     plan, _, _, blocked = plan_scenario(scenario, planner_config(values),
                                         Progress(args.quiet))

@@ -46,29 +46,45 @@ from shapely.geometry import MultiPolygon, Point, Polygon
 from transport_common.footprint import collision_pairs
 from transport_common.plan import TWO_PI, CellPlan, PlanCell, PlanStats
 from transport_common.scenario import Scenario
-from transport_planner.approximation import (VirtualRobot, build_virtual_robot, over_part,
+from transport_planner.approximation import (InscribedDisk, VirtualRobot, build_virtual_robot,
+                                             disk_centre_hull, inscribed_disk, over_part,
                                              over_part_union, under_part)
-from transport_planner.freespace import boundary_edges, erode_by_convex, polygons_of
+from transport_planner.freespace import (boundary_edges, dilate_by_convex, erode_by_convex,
+                                         polygons_of)
 
 ADMISSIBLE, OBSCURE, EXCLUDED = 'admissible', 'obscure', 'excluded'
 UNDER, OVER = 'under', 'over'
 
 
+def _schema_defaults() -> dict:
+    """The planner node's parameter defaults: config/parameters.yaml is their
+    one source (the node, ``./transport plan`` and ``./transport run`` too)."""
+    from transport_common.parameters import defaults, load_schema
+    from transport_common.resources import share_dir
+    return defaults(load_schema(share_dir() / 'config' / 'parameters.yaml', 'planner'))
+
+
+_DEFAULTS = _schema_defaults()
+
+
 @dataclass(frozen=True)
 class PlannerConfig:
-    """Planner parameters (units: s, m, rad; see config/parameters.yaml)."""
+    """Planner parameters (units: s, m, rad). Those of the planner node default
+    to config/parameters.yaml; the rest are the search's internal constants.
+    ``time_limit`` 0 means none: the work limits decide, the same everywhere."""
 
-    time_limit: float = 120.0
-    max_iterations: int = 100000
-    safety_margin: float = 0.03
-    slice_overlap: float = 0.05
-    min_slice_fraction: float = 0.002
+    time_limit: float = _DEFAULTS['time_limit']
+    max_iterations: int = _DEFAULTS['max_iterations']
+    max_slices: int = _DEFAULTS['max_slices']
+    safety_margin: float = _DEFAULTS['safety_margin']
+    slice_overlap: float = _DEFAULTS['slice_overlap']
+    min_slice_fraction: float = _DEFAULTS['min_slice_fraction']
+    min_region_width: float = _DEFAULTS['min_region_width']
     initial_theta_levels: int = 3        # theta pre-split into 2**levels slices
     depth_weight: float = 0.5            # graph-search penalty per bisection level
     distance_weight: float = 0.2         # graph-search cost per metre between cells
     min_cell_area: float = 1e-4          # m^2; smaller under cells are not used
     min_region_overlap: float = 1e-4     # m^2; under cells must share this much area
-    min_region_width: float = 0.15       # m; once found, refine path cells narrower than this
 
 
 @dataclass(eq=False)
@@ -127,6 +143,8 @@ class Decomposition:
         self._pairs = self._part_pairs()
         self._safe_cache: dict = {}
         self._possible_cache: dict = {}
+        self._disk_cache: dict = {}
+        self._disks = self._inscribed_disks()
         self._self_over_cache: dict = {}
         self._self_under_cache: dict = {}
         self._adjacent_cache: dict = {}
@@ -140,6 +158,8 @@ class Decomposition:
         self._goal_point = Point(scenario.goal_object[0], scenario.goal_object[1])
         self._goal_leaves: set[int] = set()
         self._goal_cell_cache: dict = {}
+        self.deadline = math.inf          # set by connect_configs from time_limit
+        self.start_cell: CellId | None = None
         self._build_initial_cover()
 
     # ------------------------------------------------------------------ slices
@@ -175,6 +195,15 @@ class Decomposition:
                     a.neighbours.add(b.id)
                     b.neighbours.add(a.id)
 
+    def check_limits(self) -> None:
+        """Raise LimitReached at the slice (memory) limit or past the deadline.
+        Checked before every split, so no limit is overrun by more than one
+        leaf's classification."""
+        if len(self.leaves) >= self.config.max_slices:
+            raise LimitReached(f'slice limit of {self.config.max_slices} reached')
+        if time.monotonic() > self.deadline:
+            raise LimitReached(f'time limit of {self.config.time_limit} s reached')
+
     def normalised_widths(self, leaf: Leaf) -> np.ndarray:
         return (leaf.hi - leaf.lo) / self.vr.widths
 
@@ -187,6 +216,7 @@ class Decomposition:
         ok = self.splittable(leaf)
         if not ok.any():
             return False
+        self.check_limits()
         if dim is None:
             widths = np.where(ok, self.normalised_widths(leaf), -1.0)
             dim = int(np.argmax(widths))
@@ -287,6 +317,42 @@ class Decomposition:
                 erode_by_convex(self.free, self.edges, under)
         return self._possible_cache[key]
 
+    def _inscribed_disks(self) -> dict[int, tuple[InscribedDisk, object]]:
+        """Per component, the part with the largest inscribed disk, if that disk
+        is at least half the largest of all (a thin link's disk bounds little):
+        part index -> (disk, W ⊖ disk grown by the margin). Round joins with
+        chords on the arcs: the chords cut into the excluded disks, so the
+        eroded region is a superset, as an over-approximation needs."""
+        best: dict[int, tuple[float, int, InscribedDisk]] = {}
+        for i, part in enumerate(self.vr.parts):
+            disk = inscribed_disk(part)
+            if part.component not in best or disk.radius > best[part.component][0]:
+                best[part.component] = (disk.radius, i, disk)
+        largest = max(r for r, _, _ in best.values())
+        out = {}
+        for radius, i, disk in sorted(best.values(), key=lambda b: b[1]):
+            if radius >= 0.5 * largest:
+                out[i] = (disk, self.free.buffer(-(radius + self.margin), quad_segs=2))
+        return out
+
+    def _disk_region(self, part_index: int, leaf: Leaf):
+        """Positions of the object at which the part's inscribed disk, grown by
+        the margin, can be free for some configuration of the *ideal* box:
+        ``(W ⊖ D) ⊕ (-C)`` with C ⊇ the disk centre's positions relative to
+        the object. A superset of the part's own possible positions (the disk
+        is inside the part whatever the configuration), and a tight one where
+        the part turns about a distant pivot, whose under-approximation
+        (the intersection of its footprints) is nearly empty: a doorway
+        narrower than a base is closed for every slice, not only for thin ones."""
+        key = self._key(part_index, leaf.lo, leaf.hi, self._dims(part_index, True))
+        hit = self._disk_cache.get(key)
+        if hit is None:
+            disk, eroded = self._disks[part_index]
+            centres = disk_centre_hull(self.vr, disk, leaf.lo, leaf.hi)
+            hit = self._disk_cache[key] = dilate_by_convex(
+                eroded, shapely.affinity.scale(centres, -1.0, -1.0, origin=(0.0, 0.0)))
+        return hit
+
     def _part_pairs(self) -> list[tuple[int, int]]:
         """Part index pairs from components that must not overlap."""
         by_component: dict[int, list[int]] = {}
@@ -338,7 +404,13 @@ class Decomposition:
             leaf.status = EXCLUDED
             return
         over_region = self.position_bound
+        for i in self._disks:
+            if over_region.is_empty:
+                break
+            over_region = over_region.intersection(self._disk_region(i, leaf))
         for i in range(len(self.vr.parts)):
+            if over_region.is_empty:
+                break
             possible = self._possible_region(i, leaf)
             if possible is not None:
                 over_region = over_region.intersection(possible)
@@ -535,6 +607,15 @@ class Decomposition:
                 total += vol * max(0.0, leaf.over_area - leaf.under_area)
         return min(1.0, total / self.free.area)
 
+    def closest_to_goal(self) -> float | None:
+        """Distance (m) from the goal position to the nearest under cell
+        reachable from the start, or None before the start has a cell: the
+        search's best partial progress."""
+        if self.start_cell is None or self.start_cell[0] not in self.leaves:
+            return None
+        return min(self.region(c).distance(self._goal_point)
+                   for c in self.reachable([self.start_cell]))
+
     def n_cells(self) -> int:
         return sum(len(l.under) + len(l.over) for l in self.leaves.values())
 
@@ -610,6 +691,7 @@ def connect_configs(dec: Decomposition,
     """Algorithm 1 (CONNECTCONFIGS) with the time and iteration limits."""
     cfg = dec.config
     t0 = time.monotonic()
+    dec.deadline = t0 + cfg.time_limit if cfg.time_limit > 0 else math.inf
     iteration = 0
 
     best = None  # the cells of the last solution found, before widening them
@@ -621,8 +703,7 @@ def connect_configs(dec: Decomposition,
     try:
         while True:
             elapsed = time.monotonic() - t0
-            if elapsed > cfg.time_limit:
-                raise LimitReached(f'time limit of {cfg.time_limit} s reached')
+            dec.check_limits()
             if iteration >= cfg.max_iterations:
                 raise LimitReached(f'iteration limit of {cfg.max_iterations} reached')
             if progress is not None:
@@ -631,6 +712,7 @@ def connect_configs(dec: Decomposition,
                 u_init = find_start_cell(dec)
             except ValueError as exc:
                 return result('infeasible', str(exc))
+            dec.start_cell = u_init
             leaf = dec.leaves[u_init[0]]
             o_init = (leaf.id, OVER, leaf.under_over[u_init[2]])
             o_goal = dec.goal_cells(OVER)
@@ -662,7 +744,10 @@ def connect_configs(dec: Decomposition,
     except LimitReached as exc:
         if best is not None:  # a solution exists; the limit only stopped widening it
             return result('found', '', cells=best)
-        return result('limit', str(exc))
+        # How far the search got: the under cells proved reachable from the start.
+        start = dec.start_cell if dec.start_cell is not None and \
+            dec.start_cell[0] in dec.leaves else None
+        return result('limit', str(exc), reachable=dec.reachable([start]) if start else ())
 
 
 # ---------------------------------------------------------------------------
@@ -717,9 +802,11 @@ def plan_cells(dec: Decomposition, path: list[CellId]) -> tuple[PlanCell, ...]:
     return tuple(cells)
 
 
-def explain_infeasible(dec: Decomposition, reachable: list[CellId]) -> tuple[str, object]:
-    """Words, and the planar region, for where the over-approximation separates
-    the start from the goal."""
+def explain_reach(dec: Decomposition, reachable: list[CellId], kind: str
+                  ) -> tuple[str, object]:
+    """Words, and the planar region, for the cells of ``kind`` reachable from
+    the start: which positions, orientations and slices, and how far the goal
+    is from them."""
     region = shapely.union_all([dec.region(c) for c in reachable])
     leaves = sorted({c[0] for c in reachable})
     thetas = [(float(dec.leaves[i].lo[0]), float(dec.leaves[i].hi[0])) for i in leaves]
@@ -729,14 +816,20 @@ def explain_infeasible(dec: Decomposition, reachable: list[CellId]) -> tuple[str
     nl = dec.leaves[nearest[0]]
     box = ', '.join(f'[{a:.3f}, {b:.3f}]' for a, b in zip(nl.lo, nl.hi))
     minx, miny, maxx, maxy = region.bounds
-    text = (f'no chain of over-approximation cells joins the start to the goal: the '
-            f'{len(reachable)} over cells reachable from the start ({len(leaves)} slices, '
-            f'theta from {min(t[0] for t in thetas):.3f} to {max(t[1] for t in thetas):.3f} '
-            f'rad) cover object positions in x [{minx:.2f}, {maxx:.2f}] m, y [{miny:.2f}, '
-            f'{maxy:.2f}] m ({region.area:.2f} m^2); the goal position ({gx}, {gy}) is '
-            f'{region.distance(goal):.2f} m from them; the closest is in the slice '
-            f'(theta, joints) = {box}')
+    text = (f'the {len(reachable)} {kind} cells reachable from the start ({len(leaves)} '
+            f'slices, theta from {min(t[0] for t in thetas):.3f} to '
+            f'{max(t[1] for t in thetas):.3f} rad) cover object positions in x [{minx:.2f}, '
+            f'{maxx:.2f}] m, y [{miny:.2f}, {maxy:.2f}] m ({region.area:.2f} m^2); the goal '
+            f'position ({gx}, {gy}) is {region.distance(goal):.2f} m from them; the closest '
+            f'is in the slice (theta, joints) = {box}')
     return text, region
+
+
+def explain_infeasible(dec: Decomposition, reachable: list[CellId]) -> tuple[str, object]:
+    """Words, and the planar region, for where the over-approximation separates
+    the start from the goal."""
+    text, region = explain_reach(dec, reachable, 'over')
+    return 'no chain of over-approximation cells joins the start to the goal: ' + text, region
 
 
 def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
@@ -753,6 +846,12 @@ def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
         cells = res.cells
     elif res.status == 'infeasible' and res.reachable:
         reason, blocked = explain_infeasible(dec, res.reachable)
+    elif res.status == 'limit' and res.reachable:
+        text, blocked = explain_reach(dec, res.reachable, 'under-approximation')
+        reason = f'{res.reason}; so far {text}'
+    elif res.status == 'limit':
+        reason = f'{res.reason}; no under-approximation cell holds the start yet' \
+            if dec.start_cell is None else res.reason
     stats = PlanStats(seconds=round(seconds, 3), iterations=res.iterations,
                       slices=len(dec.leaves), cells=len(cells),
                       unclassified_volume=round(dec.unclassified_volume(), 6))

@@ -49,8 +49,9 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
         for poly in getattr(blocked, 'geoms', [blocked]):
             ax.add_patch(polygon_patch(poly, facecolor='tab:red', alpha=0.25,
                                        edgecolor='tab:red', hatch='//', label=None))
+        kind = 'over' if plan.status == 'infeasible' else 'under'
         ax.plot([], [], color='tab:red', lw=6, alpha=0.3,
-                label='reachable from start (over cells)')
+                label=f'reachable from start ({kind} cells)')
     start = Configuration(*scenario.start_object, joints=scenario.start_joints)
     draw_footprint(ax, scenario, start, 'tab:green', 'start')
     draw_footprint(ax, scenario, _goal_configuration(scenario, plan), 'tab:orange', 'goal')

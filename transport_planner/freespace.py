@@ -47,6 +47,21 @@ def erode_by_convex(free: shapely.Geometry, edges: np.ndarray, part: Polygon):
     return shifted.difference(swept)
 
 
+def dilate_by_convex(region: shapely.Geometry, part: Polygon):
+    """``region ⊕ part`` for a convex polygon ``part``: exact, by
+    ``A ⊕ K = (A + k0) ∪ (∂A ⊕ K)`` (a point x with x - K meeting A either has
+    x - K inside A, so x - k0 in A, or x - K crosses the boundary), and
+    ``∂A ⊕ K`` is the union over boundary edges of the hull of both ends + K."""
+    if region.is_empty:
+        return region
+    verts = np.asarray(part.exterior.coords)[:-1]
+    edges = boundary_edges(region)
+    pts = (edges[:, :, None, :] + verts[None, None, :, :]).reshape(len(edges), -1, 2)
+    hulls = shapely.convex_hull(shapely.multipoints(pts))
+    shifted = shapely.affinity.translate(region, verts[0][0], verts[0][1])
+    return shapely.union_all([shifted, *hulls])
+
+
 def polygons_of(geom) -> list[Polygon]:
     """The connected components (polygons with positive area) of ``geom``."""
     if geom is None or geom.is_empty:

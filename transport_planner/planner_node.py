@@ -22,7 +22,7 @@ from transport_common.ros.plan_msgs import plan_to_msg
 from transport_common.ros.qos import PLAN_QOS
 from transport_common.ros.runner import run_node
 from transport_common.scenario import load_scenario
-from transport_planner.cli import planner_config
+from transport_planner.cli import limits_text, planner_config, progress_text
 from transport_planner.decomposition import plan_scenario
 
 
@@ -38,16 +38,15 @@ class PlannerNode(Node):
         self._last_log = 0.0
         self.get_logger().info(
             f'planning scenario {self.scenario.name!r}: {self.scenario.n_robots} robots, '
-            f'joints {list(self.scenario.joint_counts)}, time limit '
-            f'{self.params["time_limit"]} s, safety margin {self.params["safety_margin"]} m')
+            f'joints {list(self.scenario.joint_counts)}, limits: {limits_text(self.params)}, '
+            f'safety margin {self.params["safety_margin"]} m')
         self._worker = threading.Thread(target=self._plan, daemon=True)
         self._worker.start()
 
     def _progress(self, iteration, dec, elapsed) -> None:
-        if elapsed - self._last_log >= 5.0:
+        if elapsed - self._last_log >= 2.0:
             self._last_log = elapsed
-            self.get_logger().info(f'planning: {elapsed:.0f} s, iteration {iteration}, '
-                                   f'{len(dec.leaves)} slices, {dec.n_cells()} cells')
+            self.get_logger().info(f'planning: {progress_text(iteration, dec, elapsed)}')
 
     def _plan(self) -> None:
         t0 = time.monotonic()

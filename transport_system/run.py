@@ -29,12 +29,16 @@ from transport_common.plan import CellPlan
 from transport_common.resources import resolve_scenario, share_dir
 from transport_common.scenario import Scenario, ScenarioError, load_scenario
 from transport_common.system import NodeSpec, system_nodes
+from transport_planner.cli import FLAGS as PLANNER_CLI_FLAGS
 from transport_robot.controller import ControlGains
 
 EXIT_REACHED, EXIT_FAILED, EXIT_INVALID_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
            'forces.png')
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
+# The planner's flags passed through (the planner's time_limit is --planner-time-limit,
+# since --time-limit is the run's limit of simulated time).
+PLANNER_FLAGS = {name: flag for name, flag in PLANNER_CLI_FLAGS.items() if name != 'time_limit'}
 
 
 def _say(text: str) -> None:
@@ -125,11 +129,23 @@ class Progress:
               file=sys.stderr, flush=True)
 
 
-def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float) -> str:
+def _planner_progress(procs: list[NodeProcess]) -> str:
+    """The planner's latest progress line from its log (iterations, slices,
+    unclassified volume, how close to the goal the start reaches so far)."""
+    for p in procs:
+        if p.spec.executable == 'planner':
+            line = p.last_line()
+            if 'planning: ' in line:
+                return 'planning: ' + ' '.join(line.split('planning: ', 1)[1].split())
+    return 'planning'
+
+
+def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float,
+                   procs: list[NodeProcess] = ()) -> str:
     from transport_system.metrics import cell_starts, executing_cell, goal_errors
     plan = monitor.plan
     if plan is None or monitor.t is None:
-        return f'waiting for the plan ({wall:.0f} s)' if plan is None else \
+        return f'{_planner_progress(procs)} ({wall:.0f} s wall)' if plan is None else \
             f'plan {plan.status} with {len(plan.cells)} cells; waiting for the first state'
     n = len(plan.cells)
     cell = int(executing_cell(
@@ -149,7 +165,7 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
     while True:
         monitor.spin_for(0.05)
         wall = time.monotonic() - t0
-        progress.show(_progress_text(monitor, scenario, ready_delay, wall))
+        progress.show(_progress_text(monitor, scenario, ready_delay, wall, procs))
         for p in procs:
             if not p.alive():
                 return Outcome('crashed', f'{p.spec.label} exited with code '
@@ -158,7 +174,9 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
             return Outcome('bad_plan', monitor.plan_error)
         plan = monitor.plan
         if plan is None:
-            if wall > args.planner_time_limit + 60.0:
+            # The planner's own limits end its search (work limits by default;
+            # a crashed planner is caught above): wait for its answer.
+            if 0.0 < args.planner_time_limit and wall > args.planner_time_limit + 60.0:
                 return Outcome('stalled', f'no plan after {wall:.0f} s')
             continue
         if monitor.t != last_t:
@@ -203,8 +221,14 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
                         help='simulated seconds before the run counts as failed (default 120)')
     parser.add_argument('--planner-time-limit', type=float,
                         default=specs['time_limit'].default,
-                        help=f'the planner\'s time_limit parameter, s (default '
-                             f'{specs["time_limit"].default})')
+                        help=f'the planner\'s time_limit parameter, s; 0 is none (default '
+                             f'{specs["time_limit"].default}: the work limits decide)')
+    kinds = {'double': float, 'integer': int}
+    for name, flag in PLANNER_FLAGS.items():
+        spec = specs[name]
+        parser.add_argument(flag, dest=f'planner_{name}', type=kinds[spec.type],
+                            default=spec.default,
+                            help=f'the planner\'s {name} parameter (default {spec.default})')
     parser.add_argument('--stall-timeout', type=float, default=60.0,
                         help='wall seconds without simulated time advancing before the '
                              'run counts as stalled (default 60)')
@@ -212,6 +236,14 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
                         help='ROS domain to run in (default: a free one, reserved)')
     parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
     return parser
+
+
+def planner_parameters(args, specs: dict) -> dict:
+    """The planner node's parameters from the command line, checked."""
+    values = {'time_limit': specs['time_limit'].check(float(args.planner_time_limit))}
+    for name in PLANNER_FLAGS:
+        values[name] = specs[name].check(getattr(args, f'planner_{name}'))
+    return values
 
 
 def _check_args(args, planner_spec) -> None:
@@ -246,6 +278,7 @@ def main(argv=None) -> int:
         return EXIT_INVALID_INPUT if exc.code else 0
     try:
         _check_args(args, specs['time_limit'])
+        args.planner_parameters = planner_parameters(args, specs)
         scenario_path = resolve_scenario(args.scenario).resolve()
         scenario = load_scenario(scenario_path)
     except (ScenarioError, ParameterError) as exc:
@@ -267,7 +300,7 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
 
     specs = system_nodes(str(scenario_path), scenario.n_robots, mode=args.mode,
                          record=str((out / 'run.mcap').resolve()),
-                         planner_parameters={'time_limit': float(args.planner_time_limit)})
+                         planner_parameters=args.planner_parameters)
     progress = Progress(args.quiet)
     t0 = time.monotonic()
     with _domain(args.domain_id) as did:
@@ -290,7 +323,7 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
             pass
         finally:
             progress.show(_progress_text(monitor, scenario, ControlGains().ready_delay,
-                                         time.monotonic() - t0), final=True)
+                                         time.monotonic() - t0, procs), final=True)
             _say(f'{outcome.kind}: stopping the nodes')
             stop_all(procs)
             ready_messages = len(monitor.ready)

@@ -10,9 +10,10 @@ from shapely.geometry import Polygon
 from scenario_fixtures import SCENARIOS
 from transport_common.footprint import placed_polygons
 from transport_common.scenario import Configuration, load_scenario
-from transport_planner.approximation import (build_virtual_robot, over_part, over_part_union,
-                                             under_part)
-from transport_planner.freespace import boundary_edges, erode_by_convex
+from transport_planner.approximation import (build_virtual_robot, disk_centre_hull,
+                                             inscribed_disk, over_part, over_part_union,
+                                             sample_part, under_part)
+from transport_planner.freespace import boundary_edges, dilate_by_convex, erode_by_convex
 
 
 @pytest.fixture(scope='module', params=['warehouse', 'three_robots', 'corridor_infeasible'])
@@ -100,5 +101,49 @@ def test_minkowski_difference_is_exact():
             inside += 1
         elif not region.boundary.distance(pt) < 1e-9:
             assert not free.contains_properly(placed)
+            outside += 1
+    assert inside > 100 and outside > 100
+
+
+def test_inscribed_disk_stays_inside_the_part_and_its_centre_inside_the_hull(vr):
+    # The two facts the disk bound on over cells rests on: whatever the
+    # configuration of the box, the part contains the disk about its centre,
+    # and the centre lies in disk_centre_hull.
+    rng = np.random.default_rng(13)
+    for trial in range(5):
+        lo, hi = _random_box(vr, rng)
+        for part in vr.parts:
+            disk = inscribed_disk(part)
+            assert disk.radius > 0.0
+            hull = disk_centre_hull(vr, disk, lo, hi).buffer(1e-9)
+            for _ in range(60):
+                q = rng.uniform(lo, hi)
+                centre = sample_part(vr, disk.centre, q, q, 1.0, 1, 1).vertices.reshape(2)
+                footprint = Polygon(sample_part(vr, part, q, q, 1.0, 1, 1).vertices[0, 0])
+                c = shapely.Point(centre)
+                assert hull.covers(c), (part.name, lo, hi, q)
+                assert footprint.covers(c.buffer(disk.radius * (1 - 1e-9), quad_segs=16))
+
+
+def test_minkowski_sum_with_a_convex_polygon_is_exact():
+    free = load_scenario(SCENARIOS / 'warehouse.yaml').workspace.free
+    region = free.buffer(-0.4, quad_segs=2)          # several components, with corners
+    part = Polygon([(-0.3, -0.2), (0.5, -0.1), (0.4, 0.3), (-0.2, 0.25)])
+    grown = dilate_by_convex(region, part)
+    rng = np.random.default_rng(9)
+    minx, miny, maxx, maxy = free.bounds
+    inside = outside = 0
+    for _ in range(3000):
+        p = np.array([rng.uniform(minx, maxx), rng.uniform(miny, maxy)])
+        # p is in region + part exactly when p - part meets region.
+        reflected = Polygon(p - np.asarray(part.exterior.coords))
+        pt = shapely.Point(p)
+        if grown.boundary.distance(pt) < 1e-9:
+            continue
+        if grown.contains(pt):
+            assert reflected.intersects(region)
+            inside += 1
+        else:
+            assert not reflected.intersects(region)
             outside += 1
     assert inside > 100 and outside > 100

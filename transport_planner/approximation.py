@@ -54,7 +54,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from scipy.spatial import ConvexHull, QhullError
 from shapely.geometry import Polygon
 
 from transport_common.footprint import components
@@ -63,9 +62,10 @@ from transport_common.scenario import Scenario
 
 # Samples per parameter are chosen so that β stays below this (m), within the
 # caps below; a finer grid only tightens the over-approximation.
-OVER_BETA_TARGET = 0.004
+OVER_BETA_TARGET = 0.01
 OVER_MAX_SAMPLES = 6000
 UNDER_MAX_PER_PARAM = 9
+CIRCUMSCRIBED_SIDES = 32   # sides of the over-approximations' polygons
 
 
 @dataclass(frozen=True, eq=False)
@@ -270,22 +270,33 @@ def _round_grow_inside(poly: Polygon, distance: float) -> Polygon:
     return poly.buffer(distance, quad_segs=8, join_style='round')
 
 
-def convex_hull(points: np.ndarray) -> Polygon:
-    """Convex hull of a point cloud (qhull), as a counter-clockwise polygon."""
-    try:
-        hull = ConvexHull(points)
-    except QhullError:  # degenerate (all points on a line): fall back to GEOS
-        return shapely.convex_hull(shapely.multipoints(points)).buffer(1e-9)
-    return Polygon(points[hull.vertices])
+def circumscribed(points: np.ndarray, grow: float, n_directions: int = CIRCUMSCRIBED_SIDES
+                  ) -> Polygon:
+    """A convex polygon of at most ``n_directions`` sides containing the
+    points' hull grown by ``grow``: the intersection of the supporting
+    half-planes u·x <= max(u·p) + grow at evenly spaced directions u. Every
+    point within ``grow`` of the hull satisfies each of them, so it contains
+    the round dilation; its sides touch it, so it stays tight (for a sweep of
+    radius R the gap is at most R (1 / cos(pi / n) - 1), 4.8 mm for R = 1 m
+    at n = 32). Few vertices keep the Minkowski differences cheap."""
+    angles = 2.0 * math.pi * np.arange(n_directions) / n_directions
+    u = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    h = (points @ u.T).max(axis=0) + grow
+    # Vertex between consecutive supporting lines u_i·x = h_i and u_j·x = h_j.
+    j = np.roll(np.arange(n_directions), -1)
+    det = u[:, 0] * u[j, 1] - u[:, 1] * u[j, 0]
+    vx = (h * u[j, 1] - h[j] * u[:, 1]) / det
+    vy = (u[:, 0] * h[j] - u[j, 0] * h) / det
+    return Polygon(np.stack([vx, vy], axis=1))
 
 
 def over_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
               with_theta: bool = True) -> Polygon:
     """Convex polygon containing the part's footprint at every configuration
-    of the box (object at the origin), grown by ``margin``."""
+    of the box (object at the origin), grown by ``margin``: the sampled
+    vertices' hull, grown by the sampling bound and the margin, circumscribed."""
     smp = sample_part(vr, part, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096, with_theta)
-    hull = convex_hull(smp.vertices.reshape(-1, 2))
-    return _mitre_grow(hull, smp.beta + margin)
+    return circumscribed(smp.vertices.reshape(-1, 2), smp.beta + margin)
 
 
 def over_part_union(vr: VirtualRobot, part: Part, lo, hi, with_theta: bool = False) -> Polygon:
@@ -396,10 +407,5 @@ def disk_centre_hull(vr: VirtualRobot, disk: InscribedDisk, lo, hi) -> Polygon:
     box (object at the origin, world orientation): the hull of the sampled
     centres grown (mitre) by the sampling bound β."""
     smp = sample_part(vr, disk.centre, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096)
-    points = smp.vertices.reshape(-1, 2)
-    hull = shapely.convex_hull(shapely.multipoints(points))
-    if not isinstance(hull, Polygon):   # a point or a segment: give it area
-        hull = hull.buffer(max(smp.beta, 1e-9), join_style='mitre', quad_segs=1)
-        return hull
-    return _mitre_grow(hull, smp.beta)
+    return circumscribed(smp.vertices.reshape(-1, 2), smp.beta + 1e-9, 16)
 

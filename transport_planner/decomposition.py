@@ -49,9 +49,16 @@ from transport_common.scenario import Scenario
 from transport_planner.approximation import (InscribedDisk, VirtualRobot, build_virtual_robot,
                                              disk_centre_hull, inscribed_disk, over_part,
                                              over_part_union, under_part)
+from transport_planner.guide import CollisionChecker, Guide, GuideConfig
 from transport_planner.freespace import (boundary_edges, dilate_by_convex, erode_by_convex,
                                          polygons_of)
 
+GUIDE_SPACING = 0.1       # m of footprint motion between the guide's waypoints
+GUIDE_MAX_SPLITS = 24     # splits spent on enclosing one waypoint at most
+GUIDE_MAX_REPAIRS = 6     # splits spent on joining two consecutive waypoints' cells
+# The guide is called in once the plain search has spent this many iterations
+# without a plan (work, not time: the same everywhere); easy scenarios never use it.
+GUIDE_AFTER_ITERATIONS = 100
 ADMISSIBLE, OBSCURE, EXCLUDED = 'admissible', 'obscure', 'excluded'
 UNDER, OVER = 'under', 'over'
 
@@ -80,7 +87,7 @@ class PlannerConfig:
     slice_overlap: float = _DEFAULTS['slice_overlap']
     min_slice_fraction: float = _DEFAULTS['min_slice_fraction']
     min_region_width: float = _DEFAULTS['min_region_width']
-    initial_theta_levels: int = 3        # theta pre-split into 2**levels slices
+    initial_theta_levels: int = 4        # theta pre-split into 2**levels slices
     depth_weight: float = 0.5            # graph-search penalty per bisection level
     distance_weight: float = 0.2         # graph-search cost per metre between cells
     min_cell_area: float = 1e-4          # m^2; smaller under cells are not used
@@ -138,9 +145,10 @@ class Decomposition:
         obj_radius = max(p.radius_theta for p in self.vr.parts if p.robot is None)
         self.position_bound = self.free.buffer(obj_radius + 1e-6)
         self.min_width = config.min_slice_fraction * self.vr.widths
+        self.sweep_radii = self._sweep_radii()
         self.leaves: dict[int, Leaf] = {}
-        self._next_id = 0
-        self._pairs = self._part_pairs()
+        self.next_leaf_id = 0
+        self.part_pairs = self._part_pairs()
         self._safe_cache: dict = {}
         self._possible_cache: dict = {}
         self._disk_cache: dict = {}
@@ -152,6 +160,7 @@ class Decomposition:
         self._neighbour_cache: dict = {}
         self._point_cache: dict = {}
         self._heuristic_cache: dict = {}
+        self._bounds_cache: dict = {}
         # Leaves whose ideal theta interval holds the goal orientation, and
         # their goal cells (a leaf's cells never change once classified).
         self._goal_theta = float(scenario.goal_object[2]) % TWO_PI
@@ -173,8 +182,8 @@ class Decomposition:
 
     def _new_leaf(self, lo, hi, depth) -> Leaf:
         alo, ahi = self._augment(lo.copy(), hi.copy())
-        leaf = Leaf(self._next_id, lo, hi, alo, ahi, depth)
-        self._next_id += 1
+        leaf = Leaf(self.next_leaf_id, lo, hi, alo, ahi, depth)
+        self.next_leaf_id += 1
         self._classify(leaf)
         self.leaves[leaf.id] = leaf
         if self._theta_touch(lo[0], hi[0], self._goal_theta, self._goal_theta, False):
@@ -203,6 +212,19 @@ class Decomposition:
             raise LimitReached(f'slice limit of {self.config.max_slices} reached')
         if time.monotonic() > self.deadline:
             raise LimitReached(f'time limit of {self.config.time_limit} s reached')
+
+    def _sweep_radii(self) -> np.ndarray:
+        """Per parameter, the largest distance of any point of the system from
+        that parameter's pivot (m; 1 for a prismatic joint, which moves points
+        by its own change): footprint motion per unit of each parameter, the
+        guide's metric."""
+        radii = np.zeros(self.vr.n_params)
+        for part in self.vr.parts:
+            radii[0] = max(radii[0], part.radius_theta)
+            for m, r, prismatic in zip(part.joint_params, part.joint_radii,
+                                       part.joint_prismatic):
+                radii[m] = max(radii[m], 1.0 if prismatic else r)
+        return radii
 
     def normalised_widths(self, leaf: Leaf) -> np.ndarray:
         return (leaf.hi - leaf.lo) / self.vr.widths
@@ -387,7 +409,7 @@ class Decomposition:
         configuration of the ideal box; ADMISSIBLE when no such pair can overlap
         anywhere in the augmented box; OBSCURE otherwise."""
         unknown = False
-        for i, j in self._pairs:
+        for i, j in self.part_pairs:
             if not shapely.relate_pattern(self._self_over(i, leaf), self._self_over(j, leaf),
                                           'T********'):
                 continue
@@ -457,7 +479,10 @@ class Decomposition:
         hit = self._adjacent_cache.get(key)
         if hit is None:
             la, lb = self.leaves[a[0]], self.leaves[b[0]]
-            if a[1] == UNDER:
+            ba, bb = self.bounds(a), self.bounds(b)
+            if ba[0] > bb[2] or bb[0] > ba[2] or ba[1] > bb[3] or bb[1] > ba[3]:
+                hit = False
+            elif a[1] == UNDER:
                 hit = self._boxes_touch(la, lb, strict=True) and \
                     self.region(a).intersection(self.region(b)).area >= \
                     self.config.min_region_overlap
@@ -505,6 +530,7 @@ class Decomposition:
             for c in self.cells_of(leaf, kind):
                 self._point_cache.pop(c, None)
                 self._heuristic_cache.pop(c, None)
+                self._bounds_cache.pop(c, None)
         for key in self._adjacent_keys.pop(leaf.id, ()):
             self._adjacent_cache.pop(key, None)
 
@@ -514,6 +540,13 @@ class Decomposition:
         if hit is None:
             rp = self.region(cell).representative_point()
             hit = self._point_cache[cell] = (rp.x, rp.y)
+        return hit
+
+    def bounds(self, cell: CellId) -> tuple[float, float, float, float]:
+        """The cell region's bounding box (minx, miny, maxx, maxy)."""
+        hit = self._bounds_cache.get(cell)
+        if hit is None:
+            hit = self._bounds_cache[cell] = self.region(cell).bounds
         return hit
 
     def heuristic(self, cell: CellId) -> float:
@@ -527,8 +560,21 @@ class Decomposition:
                 x - self.scenario.goal_object[0], y - self.scenario.goal_object[1])
         return hit
 
-    def leaf_containing(self, theta: float, joints: np.ndarray) -> Leaf | None:
+    def leaf_containing(self, theta: float, joints: np.ndarray, hints=()) -> Leaf | None:
+        """The leaf whose ideal box holds (theta, joints); the leaves ``hints``
+        (ids) and their neighbours are tried first."""
         t = theta % TWO_PI
+
+        def holds(leaf):
+            return leaf.lo[0] <= t <= leaf.hi[0] and np.all(leaf.lo[1:] <= joints) and \
+                np.all(joints <= leaf.hi[1:])
+        for lid in hints:
+            leaf = self.leaves.get(lid)
+            if leaf is None:
+                continue
+            for cand in [leaf] + [self.leaves[n] for n in sorted(leaf.neighbours)]:
+                if holds(cand):
+                    return cand
         for leaf in self.leaves.values():
             if leaf.lo[0] <= t <= leaf.hi[0] and np.all(leaf.lo[1:] <= joints) and \
                     np.all(joints <= leaf.hi[1:]):
@@ -649,6 +695,66 @@ def find_start_cell(dec: Decomposition) -> CellId:
                                'was reached before an under cell enclosed it')
 
 
+def enclose(dec: Decomposition, x: np.ndarray, max_splits: int, hints=()) -> CellId | None:
+    """Refine the leaf holding configuration x = (px, py, theta, joints) until
+    one of its under cells covers (px, py), at most ``max_splits`` times; that
+    under cell (or None where x cannot be enclosed)."""
+    p = Point(x[0], x[1])
+    for _ in range(max_splits + 1):
+        leaf = dec.leaf_containing(float(x[2]), x[3:], hints)
+        if leaf is None or leaf.status == EXCLUDED:
+            return None
+        for c in dec.cells_of(leaf, UNDER):
+            if dec.region(c).covers(p):
+                return c
+        if not any(o.covers(p) for o in leaf.over) or not dec.split(leaf):
+            return None
+        hints = (dec.next_leaf_id - 2, dec.next_leaf_id - 1)   # the two children
+    return None
+
+
+def refine_along_guide(dec: Decomposition, config: GuideConfig = GuideConfig()) -> int:
+    """Refine the cover along a sampled configuration path (transport_planner.guide)
+    so that under cells hold its configurations; returns how many it encloses.
+    Only a choice of where to refine first: it changes no approximation."""
+    s = dec.scenario
+    q0 = np.array([v for qk in s.start_joints for v in qk])
+    checker = CollisionChecker(dec.vr, dec.free, dec.margin + config.clearance, dec.part_pairs)
+    guide = Guide(dec.vr, checker, np.concatenate([[1.0, 1.0], dec.sweep_radii]), config)
+    start = np.concatenate([s.start_object, q0])
+    # The format gives no goal joints: the start's, else the middle of their ranges.
+    goals = [np.concatenate([s.goal_object, q]) for q in
+             (q0, 0.5 * (dec.vr.lower[1:] + dec.vr.upper[1:]))]
+    goal = next((g for g in goals if checker.valid(g)[0]), None)
+    if goal is None or not checker.valid(start)[0]:
+        return 0
+    path = guide.plan(start, goal)
+    if path is None:
+        return 0
+    enclosed, previous = 0, None
+    for x in guide.waypoints(path, GUIDE_SPACING):
+        cell = None
+        for _ in range(GUIDE_MAX_REPAIRS + 1):
+            hints = (previous[1][0],) if previous is not None and \
+                previous[1][0] in dec.leaves else ()
+            cell = enclose(dec, x, GUIDE_MAX_SPLITS, hints)
+            if cell is None or previous is None:
+                break
+            before = enclose(dec, previous[0], GUIDE_MAX_SPLITS, (cell[0],))
+            if before is None or before == cell or dec.adjacent(before, cell):
+                break
+            # Consecutive waypoints in under cells that do not connect: bisect
+            # the longer slice of the two, as REFINE would.
+            pick = dec.longest_slice(dec.leaves[before[0]], dec.leaves[cell[0]])
+            if pick is None:
+                break
+            dec.split(*pick)
+        if cell is not None:
+            enclosed += 1
+            previous = (x, cell)
+    return enclosed
+
+
 def refine(dec: Decomposition, over_path: list[CellId], src: list[CellId],
            dst: list[CellId]) -> bool:
     """Algorithm 2 (REFINE): follow the chain of over cells with the under cells
@@ -701,7 +807,11 @@ def connect_configs(dec: Decomposition,
                             time.monotonic() - t0, cells)
 
     try:
+        guided = False
         while True:
+            if not guided and best is None and iteration >= GUIDE_AFTER_ITERATIONS:
+                guided = True
+                refine_along_guide(dec)
             elapsed = time.monotonic() - t0
             dec.check_limits()
             if iteration >= cfg.max_iterations:

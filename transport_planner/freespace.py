@@ -35,13 +35,35 @@ def boundary_edges(free: shapely.Geometry) -> np.ndarray:
     return np.concatenate(edges)
 
 
+def convex_vertices(part: Polygon) -> np.ndarray:
+    """The vertices (k, 2) of a convex polygon, counter-clockwise, not closed."""
+    ring = np.asarray(shapely.geometry.polygon.orient(part, 1.0).exterior.coords)
+    return ring[:-1]
+
+
+def segment_sums(starts: np.ndarray, steps: np.ndarray, verts: np.ndarray):
+    """The polygons ``[a, a + d] ⊕ P`` for segments (a, d) (n, 2) each and one
+    convex polygon P (k, 2, counter-clockwise), built directly: P's vertices
+    whose both edges face away from d stay, those whose both edges face d
+    move by d, and the two where the facing changes appear at both places
+    (2k vertices, some repeated). Vectorised over the segments."""
+    e = np.roll(verts, -1, axis=0) - verts
+    normals = np.stack([e[:, 1], -e[:, 0]], axis=1)             # outward, (k, 2)
+    forward = steps @ normals.T > 0.0                           # edge i faces d, (n, k)
+    before = np.roll(forward, 1, axis=1)                        # edge i - 1
+    v = starts[:, None, :] + verts[None, :, :]                  # (n, k, 2)
+    moved = v + steps[:, None, :]
+    first = np.where(before[..., None], moved, v)
+    second = np.where(forward[..., None], moved, v)
+    ring = np.stack([first, second], axis=2).reshape(len(starts), -1, 2)
+    return shapely.polygons(ring)
+
+
 def erode_by_convex(free: shapely.Geometry, edges: np.ndarray, part: Polygon):
     """``free ⊖ part`` for a convex polygon ``part`` (object at the origin)."""
-    verts = np.asarray(part.exterior.coords)[:-1]
-    # e_start - B and e_end - B for every edge: (n_edges, 2 * k, 2)
-    pts = (edges[:, :, None, :] - verts[None, None, :, :]).reshape(len(edges), -1, 2)
-    hulls = shapely.convex_hull(shapely.multipoints(pts))
-    swept = shapely.union_all(hulls)
+    verts = convex_vertices(part)
+    # ∂W ⊕ (-B): every edge swept by the reflected part
+    swept = shapely.union_all(segment_sums(edges[:, 0], edges[:, 1] - edges[:, 0], -verts))
     b = verts[0]
     shifted = shapely.affinity.translate(free, -b[0], -b[1])
     return shifted.difference(swept)
@@ -51,15 +73,14 @@ def dilate_by_convex(region: shapely.Geometry, part: Polygon):
     """``region ⊕ part`` for a convex polygon ``part``: exact, by
     ``A ⊕ K = (A + k0) ∪ (∂A ⊕ K)`` (a point x with x - K meeting A either has
     x - K inside A, so x - k0 in A, or x - K crosses the boundary), and
-    ``∂A ⊕ K`` is the union over boundary edges of the hull of both ends + K."""
+    ``∂A ⊕ K`` is the union over boundary edges of the edge swept by K."""
     if region.is_empty:
         return region
-    verts = np.asarray(part.exterior.coords)[:-1]
+    verts = convex_vertices(part)
     edges = boundary_edges(region)
-    pts = (edges[:, :, None, :] + verts[None, None, :, :]).reshape(len(edges), -1, 2)
-    hulls = shapely.convex_hull(shapely.multipoints(pts))
+    sums = segment_sums(edges[:, 0], edges[:, 1] - edges[:, 0], verts)
     shifted = shapely.affinity.translate(region, verts[0][0], verts[0][1])
-    return shapely.union_all([shifted, *hulls])
+    return shapely.union_all([shifted, *sums])
 
 
 def polygons_of(geom) -> list[Polygon]:

@@ -116,3 +116,13 @@ def test_governor_keeps_a_point_mass_in_the_region_and_reaches_the_goal():
         v = v + a * dt
         p = p + v * dt
     assert np.linalg.norm(p - law.target) < 0.02
+
+
+def test_harmonic_map_ignores_repeated_vertices():
+    # Region rings with a repeated vertex (as Minkowski sums can leave) give
+    # no zero-length boundary element: the map stays finite.
+    from shapely.geometry import Polygon
+    square = Polygon([(0, 0), (2, 0), (2, 0), (2, 1), (0, 1)])
+    hmap = HarmonicMap(square, element_size=0.1)
+    assert np.all(np.isfinite(hmap.value((1.0, 0.5))))
+    assert np.all(np.isfinite(hmap.jacobian((1.0, 0.5))))

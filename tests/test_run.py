@@ -123,7 +123,9 @@ def test_infeasible_scenario_exits_3_and_nothing_moves(tmp_path):
 @pytest.mark.parametrize('args, message', [
     (['--mode', 'fast'], "invalid choice: 'fast'"),
     (['--time-limit', '-1'], '--time-limit: must be in'),
-    (['--planner-time-limit', '0'], 'parameter time_limit'),
+    (['--planner-time-limit', '-1'], 'parameter time_limit'),
+    (['--max-slices', '3'], 'parameter max_slices'),
+    (['--min-region-width', '-0.1'], 'parameter min_region_width'),
 ])
 def test_bad_flags_exit_2_and_write_nothing(tmp_path, args, message):
     out = tmp_path / 'never'
@@ -153,3 +155,20 @@ def test_ros_arguments_match_what_launch_passes():
     assert {'scenario:=/s.yaml', 'robot_id:=0', 'use_sim_time:=true'} <= set(robot[6::2])
     sim = specs[1].ros_arguments()
     assert {'mode:=realtime', 'record:=/r.mcap', 'use_sim_time:=false'} <= set(sim[4::2])
+
+
+def test_planner_flags_pass_through_to_the_planner_node():
+    from transport_common.system import system_nodes
+    from transport_system.run import _parser, _planner_specs, planner_parameters
+    specs = _planner_specs()
+    args = _parser(specs).parse_args(['s.yaml', '--out', 'o', '--min-region-width', '0.2',
+                                      '--max-slices', '500', '--safety-margin', '0.05'])
+    params = planner_parameters(args, specs)
+    assert params['min_region_width'] == 0.2 and params['max_slices'] == 500
+    assert params['safety_margin'] == 0.05
+    assert params['time_limit'] == specs['time_limit'].default == 0.0   # work limits decide
+    planner = system_nodes('s.yaml', 2, planner_parameters=params)[0]
+    ros_args = planner.ros_arguments()
+    for text in ('min_region_width:=0.2', 'max_slices:=500', 'safety_margin:=0.05',
+                 'time_limit:=0.0'):
+        assert text in ros_args

@@ -1,6 +1,6 @@
 """The cell plan: data classes and the JSON format ``cell-plan/1``.
 
-The format is the public contract of ``shared/scenario-format.md`` (README,
+The format is the public contract of ``docs/scenario-format.md`` (README,
 "Plan format"). A plan is a sequence of cells; each cell is the
 under-approximation of a compound slice: every object position in
 ``region``, with every orientation in ``theta`` and every joint value in

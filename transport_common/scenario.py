@@ -1,6 +1,6 @@
 """The scenario model: loading and validating the scenario format.
 
-The format is the public contract of ``shared/scenario-format.md`` (see the
+The format is the public contract of ``docs/scenario-format.md`` (see the
 README, "Scenario format"). Everything here is SI: metres, radians, kilograms,
 world frame z up, yaw counter-clockwise (REP 103).
 

@@ -4,7 +4,7 @@
 Slices. A *simple slice* is an interval of one parameter: the object
 orientation theta (an angle on the circle) or one joint. A *compound slice* is
 one simple slice per parameter, a box. The cover is a kd-tree of boxes
-(method-spec §8.10): each refinement bisects one leaf along its longest simple
+(docs/method.md): each refinement bisects one leaf along its longest simple
 slice, lengths normalised by their domain (so radians and metres compare).
 Theta slices are sub-intervals of [0, 2 pi]; adjacency compares them modulo
 2 pi, so slices wrap around correctly.
@@ -12,7 +12,7 @@ Theta slices are sub-intervals of [0, 2 pi]; adjacency compares them modulo
 Overlap. A leaf's under cells are computed for its *augmented* box: every
 interval widened by ``slice_overlap`` on each side (joints clipped to their
 limits), as in the paper's Table 1, so that neighbouring leaves' cells share
-proper intervals, which the controller needs (method-spec §2.7). Its over
+proper intervals, which the controller needs (docs/method.md). Its over
 cells are computed for the leaf's own (ideal) box: the ideal boxes cover the
 configuration space, which is all the infeasibility proof needs, and they
 give tighter over-approximations.
@@ -20,7 +20,7 @@ give tighter over-approximations.
 Cells. For a leaf S: the under cells are the connected components of
 W̲_S = W ⊖ N̄(S) (safe for every configuration of S) and the over cells those of
 W̄_S = W ⊖ N̲(S) (every free configuration of S lies in one). Self-collision
-(method-spec §8.13): a leaf whose over-approximated parts are pairwise
+(docs/method.md): a leaf whose over-approximated parts are pairwise
 disjoint is *admissible*; one where some pair's under-approximations overlap
 is *excluded* (no cell at all); otherwise it is *obscure*: over cells only,
 so it must be refined before it can carry a plan.
@@ -58,7 +58,7 @@ GUIDE_MAX_SPLITS = 24     # splits spent on enclosing one waypoint at most
 GUIDE_MAX_REPAIRS = 6     # splits spent on joining two consecutive waypoints' cells
 # The guide is called in once the plain search has spent this many iterations
 # without a plan (work, not time: the same everywhere); easy scenarios never use it.
-GUIDE_AFTER_ITERATIONS = 100
+GUIDE_AFTER_ITERATIONS = 30
 ADMISSIBLE, OBSCURE, EXCLUDED = 'admissible', 'obscure', 'excluded'
 UNDER, OVER = 'under', 'over'
 
@@ -87,7 +87,7 @@ class PlannerConfig:
     slice_overlap: float = _DEFAULTS['slice_overlap']
     min_slice_fraction: float = _DEFAULTS['min_slice_fraction']
     min_region_width: float = _DEFAULTS['min_region_width']
-    initial_theta_levels: int = 4        # theta pre-split into 2**levels slices
+    initial_theta_levels: int = 3        # theta pre-split into 2**levels slices
     depth_weight: float = 0.5            # graph-search penalty per bisection level
     distance_weight: float = 0.2         # graph-search cost per metre between cells
     min_cell_area: float = 1e-4          # m^2; smaller under cells are not used
@@ -191,7 +191,7 @@ class Decomposition:
         return leaf
 
     def _build_initial_cover(self) -> None:
-        # Never plan through a full-circle theta slice (method-spec §8.14).
+        # Never plan through a full-circle theta slice (docs/method.md).
         n = 2 ** self.config.initial_theta_levels
         made = []
         for i in range(n):
@@ -907,8 +907,10 @@ def plan_cells(dec: Decomposition, path: list[CellId]) -> tuple[PlanCell, ...]:
             joints.append(tuple((float(leaf.alo[k0 + j]), float(leaf.ahi[k0 + j]))
                                 for j in range(robot.n_joints)))
             k0 += robot.n_joints
-        cells.append(PlanCell(theta=theta, joints=tuple(joints),
-                              region=MultiPolygon([shapely.normalize(dec.region(cell))])))
+        # Repeated vertices (the Minkowski sums have some) would make
+        # zero-length boundary elements for the robots' harmonic maps.
+        region = shapely.remove_repeated_points(shapely.normalize(dec.region(cell)), 1e-9)
+        cells.append(PlanCell(theta=theta, joints=tuple(joints), region=MultiPolygon([region])))
     return tuple(cells)
 
 

@@ -50,6 +50,8 @@ class Elements:
 def _split_ring(pts: np.ndarray, h: float) -> list[tuple[np.ndarray, np.ndarray]]:
     out = []
     for p, q in zip(pts, np.roll(pts, -1, axis=0)):
+        if np.linalg.norm(q - p) <= 1e-12:   # a repeated vertex: no element
+            continue
         m = max(1, int(math.ceil(np.linalg.norm(q - p) / h)))
         for i in range(m):
             out.append((p + (q - p) * i / m, p + (q - p) * (i + 1) / m))

@@ -140,7 +140,9 @@ def test_warehouse_transport_completes(planned):
     turning by about pi, every transition completed inside its cells."""
     scenario, plan = planned('warehouse')
     assert plan.status == 'found'
-    trace, _, _ = closed_loop.run(scenario, plan, 60.0, PERIOD)
+    # About 150 s of simulated time on today's plan (its joint intervals are
+    # narrower than the first planner's, and the transitions slower).
+    trace, _, _ = closed_loop.run(scenario, plan, 180.0, PERIOD)
     assert trace.violations == []
     assert trace.cells[-1] == [len(plan.cells) - 1] * scenario.n_robots
     pos_err, ang_err = _final_errors(scenario, trace)

@@ -57,8 +57,11 @@ GUIDE_SPACING = 0.1       # m of footprint motion between the guide's waypoints
 GUIDE_MAX_SPLITS = 24     # splits spent on enclosing one waypoint at most
 GUIDE_MAX_REPAIRS = 6     # splits spent on joining two consecutive waypoints' cells
 # The guide is called in once the plain search has spent this many iterations
-# without a plan (work, not time: the same everywhere); easy scenarios never use it.
-GUIDE_AFTER_ITERATIONS = 30
+# without a plan (work, not time: the same everywhere). Late on purpose: the
+# guide's plans follow its sampled path through narrow joint intervals, which
+# today's controller executes poorly (the warehouse's guided plan left a cell
+# by 0.7 mrad at a transition), so it serves only where the plain search is lost.
+GUIDE_AFTER_ITERATIONS = 1000
 ADMISSIBLE, OBSCURE, EXCLUDED = 'admissible', 'obscure', 'excluded'
 UNDER, OVER = 'under', 'over'
 

@@ -60,10 +60,16 @@ def main() -> int:
     parser.add_argument('--limit', type=float, default=60.0, help='time limit per run, s')
     parser.add_argument('--planners', default='ours,ompl')
     parser.add_argument('--out', help='directory to keep the layouts in')
+    parser.add_argument('--merge', nargs='+', metavar='LOG',
+                        help='no runs: the table of the JSON lines of earlier runs\' output '
+                             '(one planner each, e.g. ours and OMPL run separately)')
     args = parser.parse_args()
+    planners = args.planners.split(',')
+    if args.merge:
+        rows = merged_rows(args.merge)
+        return report(rows, planners, args.limit)
     directory = Path(args.out or tempfile.mkdtemp(prefix='warehouses-'))
     directory.mkdir(parents=True, exist_ok=True)
-    planners = args.planners.split(',')
     rows = []
     for seed in seeds(args.seeds):
         lay = layout(seed)
@@ -73,7 +79,30 @@ def main() -> int:
             row[planner] = run(planner, path, args.limit)
         rows.append(row)
         print(json.dumps(row), flush=True)
+    return report(rows, planners, args.limit)
 
+
+def merged_rows(paths: list[str]) -> list[dict]:
+    """Rows by layout from the JSON lines of several runs (later ones win)."""
+    by_layout: dict[str, dict] = {}
+    for path in paths:
+        for line in Path(path).read_text().splitlines():
+            if line.startswith('{'):
+                row = json.loads(line)
+                by_layout.setdefault(row['layout'], {}).update(row)
+    return [by_layout[k] for k in sorted(by_layout)]
+
+
+def report(rows: list[dict], planners: list[str], limit: float) -> int:
+    """Print the per-layout and the summary tables; 1 on a bug, else 0."""
+    print()
+    print('| layout | by construction | this planner | [s] | OMPL | [s] |')
+    print('|---|---|---|---|---|---|')
+    for r in rows:
+        o, m = r.get('ours', {}), r.get('ompl', {})
+        print(f'| {r["layout"]} | {"infeasible" if r["infeasible_by_construction"] else "-"} | '
+              f'{o.get("status", "")} | {o.get("seconds", float("nan")):.2f} | '
+              f'{m.get("status", "")} | {m.get("seconds", float("nan")):.2f} |')
     bugs = [r['layout'] for r in rows if 'ompl' in r and 'ours' in r
             and r['ompl']['status'] == 'found' and r['ompl']['valid']
             and r['ours']['status'] == 'infeasible']
@@ -81,7 +110,7 @@ def main() -> int:
              and not r['ours']['valid']]
     print()
     print(f'{len(rows)} layouts ({sum(r["infeasible_by_construction"] for r in rows)} '
-          f'infeasible by construction), limit {args.limit:g} s')
+          f'infeasible by construction), limit {limit:g} s')
     print()
     print('| planner | answered within the limit | found | proved infeasible | '
           'median time [s] | worst time [s] | peak RSS [MB] |')
@@ -89,7 +118,7 @@ def main() -> int:
     for planner in planners:
         res = [r[planner] for r in rows]
         answered = [x for x in res if x['status'] in ('found', 'infeasible') and x['valid']
-                    and x['seconds'] <= args.limit]
+                    and x['seconds'] <= limit]
         times = [x['seconds'] for x in res]
         label = 'this planner' if planner == 'ours' else 'OMPL RRTConnect'
         print(f'| {label} | {len(answered)}/{len(res)} ({100 * len(answered) / len(res):.0f} %) | '

@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-SCENARIOS = ['open_room', 'three_robots', 'warehouse', 'doorway_infeasible',
+SCENARIOS = ['open_room', 'three_robots', 'four_robots', 'warehouse', 'doorway_infeasible',
              'corridor_infeasible']
 
 

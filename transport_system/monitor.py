@@ -8,6 +8,8 @@ slow the simulator down (a reliable reader that falls behind would).
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from nav_msgs.msg import Odometry
 from rclpy.context import Context
@@ -46,6 +48,18 @@ class RunMonitor(Node):
         self.create_subscription(Odometry, '/object/odom', self._on_odom, OBSERVER_STATE_QOS)
         self.executor_ = SingleThreadedExecutor(context=context)
         self.executor_.add_node(self)
+
+    def other_nodes(self, wait: float) -> list[str]:
+        """The other nodes of this domain seen within ``wait`` s of wall time
+        (full names), waiting the whole time only when there are none."""
+        deadline = time.monotonic() + wait
+        while True:
+            names = sorted(f'{ns.rstrip("/")}/{name}' for name, ns in
+                           self.get_node_names_and_namespaces()
+                           if name != self.get_name())
+            if names or time.monotonic() >= deadline:
+                return names
+            self.spin_for(0.05)
 
     def spin_for(self, seconds: float) -> None:
         self.executor_.spin_once(timeout_sec=seconds)

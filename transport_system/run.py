@@ -36,6 +36,8 @@ EXIT_REACHED, EXIT_FAILED, EXIT_INVALID_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
            'forces.png')
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
+DISCOVERY_WAIT = 1.0    # s of wall time to see whether a domain has live participants
+DOMAIN_ATTEMPTS = 10
 # The planner's flags passed through (the planner's time_limit is --planner-time-limit,
 # since --time-limit is the run's limit of simulated time).
 PLANNER_FLAGS = {name: flag for name, flag in PLANNER_CLI_FLAGS.items() if name != 'time_limit'}
@@ -58,6 +60,29 @@ class Outcome:
 # ------------------------------------------------------------------ processes
 
 
+def _die_with_parent() -> None:
+    """In the child, before exec: the kernel sends it SIGTERM when the runner
+    dies, however it dies (SIGKILL included), so no node outlives its run
+    (rclpy shuts down on SIGTERM). Linux only; elsewhere a no-op."""
+    try:
+        import ctypes
+        libc = ctypes.CDLL('libc.so.6', use_errno=True)
+        PR_SET_PDEATHSIG = 1
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+        if os.getppid() == 1:          # the runner died before prctl took effect
+            os.kill(os.getpid(), signal.SIGTERM)
+    except OSError:
+        pass
+
+
+class Terminated(Exception):
+    """The runner got SIGTERM or SIGHUP: stop the nodes in order, as on Ctrl-C."""
+
+
+def _on_terminate(signum, frame) -> None:
+    raise Terminated(signal.Signals(signum).name)
+
+
 class NodeProcess:
     """One node started as ``ros2 run`` would start it, logging to a file."""
 
@@ -71,7 +96,8 @@ class NodeProcess:
         # Own session: a Ctrl-C on the terminal reaches only this command, which
         # then stops the nodes in order (robots first, so nothing moves unattended).
         self.popen = subprocess.Popen([exe, *spec.ros_arguments()], env=env, stdout=self._log,
-                                      stderr=subprocess.STDOUT, start_new_session=True)
+                                      stderr=subprocess.STDOUT, start_new_session=True,
+                                      preexec_fn=_die_with_parent)
 
     def alive(self) -> bool:
         return self.popen.poll() is None
@@ -94,9 +120,17 @@ class NodeProcess:
         return self.popen.returncode
 
 
+def _ignore_stop_signals() -> None:
+    """A further Ctrl-C, SIGTERM or SIGHUP once stopping has begun changes
+    nothing (no traceback, no node left half-stopped)."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_IGN)
+
+
 def stop_all(procs: list[NodeProcess]) -> None:
     """SIGINT the robots, then the simulator (which finishes its recording),
     then the planner; SIGKILL what does not exit within 20 s."""
+    _ignore_stop_signals()
     order = sorted(procs, key=lambda p: {'robot': 0, 'sim': 1}.get(p.spec.executable, 2))
     for group in (0, 1, 2):
         members = [p for p in order
@@ -303,25 +337,47 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
                          planner_parameters=args.planner_parameters)
     progress = Progress(args.quiet)
     t0 = time.monotonic()
-    with _domain(args.domain_id) as did:
+    with contextlib.ExitStack() as domains:
+        # Never start in a domain where other participants are alive (the nodes
+        # of another run would take this run's /ready and states, and its ours).
+        for _ in range(DOMAIN_ATTEMPTS):
+            did = domains.enter_context(_domain(args.domain_id))
+            os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # the observer's too
+            context = Context()
+            rclpy.init(context=context, domain_id=did)
+            monitor = RunMonitor(context, scenario.n_robots)
+            others = monitor.other_nodes(DISCOVERY_WAIT)
+            if not others:
+                break
+            monitor.destroy_node()
+            rclpy.try_shutdown(context=context)
+            if args.domain_id is not None:
+                _say(f'ROS domain {did} is in use by {", ".join(others)}: choose another '
+                     '--domain-id (or none, for a free one)')
+                return EXIT_INVALID_INPUT
+            _say(f'ROS domain {did} is in use by {", ".join(others)}: trying another')
+        else:
+            _say(f'no free ROS domain after {DOMAIN_ATTEMPTS} attempts')
+            return EXIT_FAILED
         env = dict(os.environ, ROS_DOMAIN_ID=str(did), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                    PYTHONUNBUFFERED='1')
         env.pop('ROS_STATIC_PEERS', None)
-        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # the observer's too
-        context = Context()
-        rclpy.init(context=context, domain_id=did)
-        monitor = RunMonitor(context, scenario.n_robots)
         _say(f'{scenario.name}: {scenario.n_robots} robots, {args.mode} mode, ROS domain {did} '
              f'(to look: ROS_DOMAIN_ID={did} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ros2 topic '
              f'list); logs in {out / "logs"}')
         procs = []
         outcome = Outcome('interrupted', 'stopped by Ctrl-C')
         try:
+            for sig in (signal.SIGTERM, signal.SIGHUP):
+                signal.signal(sig, _on_terminate)
             procs = [NodeProcess(spec, env, out / 'logs') for spec in specs]
             outcome = watch(monitor, procs, scenario, args, progress)
         except KeyboardInterrupt:
             pass
+        except Terminated as exc:
+            outcome = Outcome('interrupted', f'stopped by {exc}')
         finally:
+            _ignore_stop_signals()
             progress.show(_progress_text(monitor, scenario, ControlGains().ready_delay,
                                          time.monotonic() - t0, procs), final=True)
             _say(f'{outcome.kind}: stopping the nodes')

@@ -1,0 +1,97 @@
+"""`./transport run` never leaves its nodes behind: SIGKILL, SIGTERM or a
+double Ctrl-C to the runner, and within seconds no node of its ROS domain is
+left; and it never starts in a domain where other participants are alive."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from domain_coordinator import domain_id
+
+from scenario_fixtures import SCENARIOS
+
+SCENARIO = SCENARIOS / 'open_room.yaml'
+
+
+def _nodes_in_domain(did: int) -> list[int]:
+    """PIDs of coop_transport node processes running in ROS domain ``did``."""
+    out = []
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / 'cmdline').read_bytes()
+            environ = (entry / 'environ').read_bytes().split(b'\0')
+        except OSError:
+            continue
+        if b'lib/coop_transport/' in cmdline and f'ROS_DOMAIN_ID={did}'.encode() in environ:
+            out.append(int(entry.name))
+    return out
+
+
+def _wait(condition, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+        time.sleep(0.05)
+
+
+def _start_run(tmp_path, did: int) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, '-m', 'transport_system.run', str(SCENARIO), '--out',
+         str(tmp_path / 'out'), '--domain-id', str(did), '--quiet'],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=dict(os.environ, PYTHONUNBUFFERED='1'))
+
+
+@pytest.mark.parametrize('how', ['SIGKILL', 'SIGTERM', 'double SIGINT'])
+def test_killing_the_runner_leaves_no_node_behind(tmp_path, how):
+    with domain_id() as did:
+        runner = _start_run(tmp_path, did)
+        try:
+            _wait(lambda: len(_nodes_in_domain(did)) == 4, 60, 'the four nodes')
+            time.sleep(2.0)   # let them plan and start transporting
+            if how == 'SIGKILL':
+                runner.kill()
+            elif how == 'SIGTERM':
+                runner.terminate()
+            else:
+                runner.send_signal(signal.SIGINT)
+                time.sleep(0.3)
+                runner.send_signal(signal.SIGINT)
+            # SIGKILL: the kernel's parent-death signal stops the nodes at once;
+            # otherwise the runner stops them in order (robots first).
+            _wait(lambda: not _nodes_in_domain(did), 2.0 if how == 'SIGKILL' else 30.0,
+                  'no node left in the domain')
+            _, stderr = runner.communicate(timeout=120)
+        finally:
+            if runner.poll() is None:
+                runner.kill()
+                runner.wait()
+            for pid in _nodes_in_domain(did):
+                os.kill(pid, signal.SIGKILL)
+        if how == 'SIGKILL':
+            assert runner.returncode == -signal.SIGKILL
+        else:
+            assert 'Traceback' not in stderr, stderr
+            assert 'interrupted: stopping the nodes' in stderr, stderr
+            assert runner.returncode == 1, stderr
+
+
+def test_a_run_refuses_a_domain_with_live_participants(tmp_path, ros_domain):
+    # Something else (here the test's own node) is alive in the requested domain.
+    ros_domain.node('squatter')
+    proc = subprocess.run(
+        [sys.executable, '-m', 'transport_system.run', str(SCENARIO), '--out',
+         str(tmp_path / 'out'), '--domain-id', str(ros_domain.domain_id), '--quiet'],
+        capture_output=True, text=True, timeout=120, env=ros_domain.env)
+    assert proc.returncode == 2, proc.stderr
+    assert f'ROS domain {ros_domain.domain_id} is in use by' in proc.stderr
+    assert 'squatter' in proc.stderr
+    assert not _nodes_in_domain(ros_domain.domain_id)

@@ -59,7 +59,7 @@ def progress_text(iteration, dec, elapsed) -> str:
             f'cells {dec.n_cells()}  unclassified {dec.unclassified_volume():.4f}')
     closest = dec.closest_to_goal()
     if closest is not None:
-        text += f'  start reaches within {closest:.2f} m of the goal'
+        text += f'  start reaches positions {closest:.2f} m from the goal position'
     return text
 
 

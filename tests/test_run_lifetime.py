@@ -56,7 +56,9 @@ def test_killing_the_runner_leaves_no_node_behind(tmp_path, how):
         runner = _start_run(tmp_path, did)
         try:
             _wait(lambda: len(_nodes_in_domain(did)) == 4, 60, 'the four nodes')
-            time.sleep(2.0)   # let them plan and start transporting
+            recording = tmp_path / 'out' / 'run.mcap.part'   # growing while it transports
+            _wait(lambda: recording.exists() and recording.stat().st_size > 200_000, 120,
+                  'the transport to be under way')
             if how == 'SIGKILL':
                 runner.kill()
             elif how == 'SIGTERM':

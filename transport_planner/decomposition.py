@@ -49,9 +49,9 @@ from transport_common.scenario import Scenario
 from transport_planner.approximation import (InscribedDisk, VirtualRobot, build_virtual_robot,
                                              disk_centre_hull, inscribed_disk, over_part,
                                              over_part_union, under_part)
-from transport_planner.guide import CollisionChecker, Guide, GuideConfig
 from transport_planner.freespace import (boundary_edges, dilate_by_convex, erode_by_convex,
                                          polygons_of)
+from transport_planner.guide import CollisionChecker, Guide, GuideConfig
 
 GUIDE_SPACING = 0.1       # m of footprint motion between the guide's waypoints
 GUIDE_MAX_SPLITS = 24     # splits spent on enclosing one waypoint at most

@@ -172,3 +172,48 @@ def test_planner_flags_pass_through_to_the_planner_node():
     for text in ('min_region_width:=0.2', 'max_slices:=500', 'safety_margin:=0.05',
                  'time_limit:=0.0'):
         assert text in ros_args
+
+
+def _aligned_pillar(tmp_path):
+    """open_room's team with a pillar exactly between start and goal, all on
+    one line: the position law stalls in front of the hole (a known limit)."""
+    import yaml
+    data = yaml.safe_load((SCENARIOS / 'open_room.yaml').read_text())
+    data['name'] = 'aligned_pillar'
+    data['workspace']['obstacles'] = [[[4.6, 3.6], [5.4, 3.6], [5.4, 4.4], [4.6, 4.4]]]
+    data['start']['object'] = [2.0, 4.0, 0.0]
+    data['goal']['object'] = [8.0, 4.0, 0.0]
+    path = tmp_path / 'aligned_pillar.yaml'
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
+    out = tmp_path / 'run'
+    proc = _run(out, _aligned_pillar(tmp_path), '--no-progress-time', '5')
+    assert proc.returncode == 1, proc.stderr
+    metrics = json.loads((out / 'metrics.json').read_text())
+    assert metrics['outcome'] == 'stalled' and not metrics['reached_goal']
+    assert 'no progress for 5.0 s of simulated time in cell 1 of' in metrics['outcome_detail']
+    assert 'from the goal' in metrics['outcome_detail']
+    assert metrics['sim_time'] < 30.0          # well before the 300 s limit
+    assert metrics['collisions'] == 0 and metrics['invariance_violations'] == 0
+    assert 'stalled: no progress' in proc.stderr
+
+
+def test_progress_watch_resets_on_transitions_and_on_coming_closer():
+    from transport_common.scenario import load_scenario
+    from transport_planner.decomposition import PlannerConfig, plan_scenario
+    from transport_system.run import ProgressWatch
+    scenario = load_scenario(SCENARIO)
+    plan = plan_scenario(scenario, PlannerConfig())[0]
+    watch = ProgressWatch(plan, scenario, window=1.0)
+    far = (0.0, 0.0)
+    assert watch.update(0.0, 0, far) is None
+    assert watch.update(0.9, 0, far) is None
+    assert 'no progress for 1.0 s' in watch.update(1.0, 0, far)
+    closer = (watch.targets[0][0] - 1.0, watch.targets[0][1])
+    assert watch.update(1.5, 0, closer) is None          # came closer: reset
+    assert watch.update(2.4, 0, closer) is None
+    if len(plan.cells) > 1:
+        assert watch.update(2.6, 1, closer) is None      # a transition: reset

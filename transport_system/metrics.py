@@ -52,6 +52,8 @@ class Metrics:
         'position': GOAL_POSITION_TOLERANCE, 'orientation': GOAL_ORIENTATION_TOLERANCE,
         'speed': GOAL_SPEED_TOLERANCE})
     first_violations: list = field(default_factory=list)
+    outcome: str = ''              # how the run ended (goal, stalled, time_limit, ...)
+    outcome_detail: str = ''       # in words: for stalled, the cell, position and target
 
     def deterministic(self) -> dict:
         """The fields a reproduced lock-step run must repeat exactly."""

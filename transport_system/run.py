@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import os
 import signal
 import subprocess
@@ -36,6 +37,7 @@ EXIT_REACHED, EXIT_FAILED, EXIT_INVALID_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
            'forces.png')
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
+PROGRESS_STEP = 0.01    # m closer to the current target that counts as progress
 DISCOVERY_WAIT = 1.0    # s of wall time to see whether a domain has live participants
 DOMAIN_ATTEMPTS = 10
 # The planner's flags passed through (the planner's time_limit is --planner-time-limit,
@@ -189,6 +191,36 @@ def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float,
             f'{ori[0]:.3f} rad  ({wall:.0f} s wall)')
 
 
+class ProgressWatch:
+    """Whether the transport still makes progress: a transition, or the object
+    coming at least ``PROGRESS_STEP`` m closer to its current target (the
+    next transition point, or the goal in the last cell). ``stalled(t)`` gives
+    the words for a run with neither for ``window`` s of simulated time."""
+
+    def __init__(self, plan, scenario: Scenario, window: float):
+        from transport_common.plan import transition_point
+        cells = plan.cells
+        self.targets = [transition_point(a, b) for a, b in zip(cells, cells[1:])] + \
+            [tuple(scenario.goal_object[:2])]
+        self.window = window
+        self.cell, self.best, self.since = -1, math.inf, 0.0
+
+    def update(self, t: float, cell: int, position) -> str | None:
+        tx, ty = self.targets[cell]
+        d = math.hypot(position[0] - tx, position[1] - ty)
+        if cell != self.cell or d < self.best - PROGRESS_STEP:
+            self.cell, self.best, self.since = cell, d, t
+            return None
+        if t - self.since < self.window:
+            return None
+        what = 'the goal' if cell == len(self.targets) - 1 else \
+            f'the transition point to cell {cell + 2}'
+        return (f'no progress for {t - self.since:.1f} s of simulated time in cell {cell + 1} '
+                f'of {len(self.targets)}: the object at ({position[0]:.3f}, '
+                f'{position[1]:.3f}) m, {d:.3f} m from {what} ({tx:.3f}, {ty:.3f}), no '
+                f'closer since t = {self.since:.2f} s')
+
+
 def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outcome:
     """Spin the observer until the run is over; say how it ended."""
     from transport_system.metrics import at_goal, cell_starts, executing_cell
@@ -196,6 +228,7 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
     t0 = time.monotonic()
     last_t, last_change = None, time.monotonic()
     hold_from = None
+    watcher = None
     while True:
         monitor.spin_for(0.05)
         wall = time.monotonic() - t0
@@ -231,6 +264,11 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
                                                        ready_delay))[0]
         if cell == n - 1 and at_goal(monitor.pose, monitor.twist, scenario.goal_object)[0]:
             return Outcome('goal')
+        if watcher is None:
+            watcher = ProgressWatch(plan, scenario, args.no_progress_time)
+        stalled = watcher.update(monitor.t, int(cell), monitor.pose)
+        if stalled:
+            return Outcome('stalled', stalled)
         if monitor.t >= args.time_limit:
             return Outcome('time_limit', f'not at the goal after {args.time_limit} s '
                                          'of simulated time')
@@ -263,6 +301,10 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
         parser.add_argument(flag, dest=f'planner_{name}', type=kinds[spec.type],
                             default=spec.default,
                             help=f'the planner\'s {name} parameter (default {spec.default})')
+    parser.add_argument('--no-progress-time', type=float, default=60.0,
+                        help='simulated seconds with neither a transition nor the object '
+                             f'coming {PROGRESS_STEP * 100:.0f} cm closer to its current target '
+                             'before the run ends as stalled (default 60)')
     parser.add_argument('--stall-timeout', type=float, default=60.0,
                         help='wall seconds without simulated time advancing before the '
                              'run counts as stalled (default 60)')
@@ -283,6 +325,9 @@ def planner_parameters(args, specs: dict) -> dict:
 def _check_args(args, planner_spec) -> None:
     if not 0.0 < args.time_limit <= 86400.0:
         raise ParameterError(f'--time-limit: must be in (0, 86400] s, got {args.time_limit}')
+    if not 0.0 < args.no_progress_time <= 86400.0:
+        raise ParameterError(f'--no-progress-time: must be in (0, 86400] s, got '
+                             f'{args.no_progress_time}')
     if not 0.0 < args.stall_timeout <= 3600.0:
         raise ParameterError(f'--stall-timeout: must be in (0, 3600] s, got '
                              f'{args.stall_timeout}')
@@ -410,6 +455,7 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
     span = measured_span(rec, plan, scenario, ControlGains().ready_delay)
     metrics = compute_metrics(rec, plan, scenario, span, ready_messages=ready_messages,
                               wall_time=wall, mode=mode)
+    metrics.outcome, metrics.outcome_detail = outcome.kind, outcome.detail
     metrics.write(out / 'metrics.json')
     if plan.cells:
         draw_all(scenario, plan, rec, span.cell, span.stop, out)

@@ -55,6 +55,8 @@ def test_run_transports_to_the_goal_safely(first_run):
         assert isinstance(metrics[name], kind), (name, metrics[name])
     assert metrics['reached_goal'] and metrics['collisions'] == 0
     assert metrics['invariance_violations'] == 0
+    assert metrics['outcome'] == 'goal' and metrics['outcome_detail'] == ''
+    assert (out / '.coop_transport_run').exists()   # a later run may replace it
     assert metrics['position_error'] <= 0.01 and metrics['orientation_error'] <= 0.01
     assert metrics['robots'] == 2 and metrics['cells'] >= 2
     # Lean communication: one announcement per robot per transition, on the wire.

@@ -10,7 +10,9 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
+from transport_common.outputs import OutputError, check_output_file
 from transport_common.parameters import ParameterError, defaults, load_schema
 from transport_common.plan import CellPlan
 from transport_common.resources import resolve_scenario, share_dir
@@ -99,8 +101,13 @@ def main(argv=None) -> int:
     try:
         values = defaults(tuple(specs.values()))
         values.update({k: specs[k].check(getattr(args, k)) for k in FLAGS})
-        scenario = load_scenario(resolve_scenario(args.scenario))
-    except (ScenarioError, ParameterError) as exc:
+        scenario_path = resolve_scenario(args.scenario)
+        # Every output checked before any work: never replace an input or a device.
+        check_output_file('--out', args.out, (scenario_path,))
+        if args.figure is not None:
+            check_output_file('--figure', args.figure, (scenario_path, Path(args.out)))
+        scenario = load_scenario(scenario_path)
+    except (ScenarioError, ParameterError, OutputError) as exc:
         print(f'error: {exc}', file=sys.stderr)
         return EXIT_INVALID_INPUT
 

@@ -25,6 +25,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from transport_common.outputs import RUN_MARKER, OutputError, check_run_directory
 from transport_common.parameters import ParameterError, load_schema
 from transport_common.plan import CellPlan
 from transport_common.resources import resolve_scenario, share_dir
@@ -334,9 +335,7 @@ def _check_args(args, planner_spec) -> None:
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         raise ParameterError(f'--domain-id: must be in 0..232, got {args.domain_id}')
     planner_spec.check(args.planner_time_limit)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ParameterError(f'--out: {out} exists and is not a directory')
+    check_run_directory(args.out, OUTPUTS)
 
 
 @contextlib.contextmanager
@@ -360,14 +359,18 @@ def main(argv=None) -> int:
         args.planner_parameters = planner_parameters(args, specs)
         scenario_path = resolve_scenario(args.scenario).resolve()
         scenario = load_scenario(scenario_path)
-    except (ScenarioError, ParameterError) as exc:
+    except (ScenarioError, ParameterError, OutputError) as exc:
         print(f'error: {exc}', file=sys.stderr)
         return EXIT_INVALID_INPUT
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    (out / RUN_MARKER).touch()
     for name in OUTPUTS:  # never leave a previous run's results next to this one's
         (out / name).unlink(missing_ok=True)
+        (out / f'{name}.part').unlink(missing_ok=True)
     (out / 'logs').mkdir(exist_ok=True)
+    for old in (out / 'logs').glob('*.log'):   # nor an earlier run's node logs
+        old.unlink()
     return _run(args, scenario, scenario_path, out)
 
 

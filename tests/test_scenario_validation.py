@@ -1,8 +1,14 @@
-"""Every invalid scenario is refused with one line naming file, field and value."""
+"""Every invalid scenario is refused with one line naming file, field and value,
+with bounded work whatever the file holds."""
+import math
+import os
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import pytest
+import yaml
 
 from scenario_fixtures import BAD_CASES, REPO, SCENARIOS, set_field as _set, variant, \
     warehouse_dict, write
@@ -75,3 +81,94 @@ def test_valid_scenario_loads_with_its_values():
     assert s.joint_counts == (1, 1)
     assert s.robots[0].arm.joints[0].limits == (-1.8, 1.8)
     assert warehouse_dict()['robots'][0]['grasp'][0] == s.robots[0].grasp[0]
+
+
+# Hostile or odd inputs: bounded work, one line, the right verdict.
+
+def _write(tmp_path, name, data) -> Path:
+    path = tmp_path / name
+    path.write_text(data if isinstance(data, str) else yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def _offset(data, off):
+    ws = data['workspace']
+    ws['boundary'] = [[x + off, y + off] for x, y in ws['boundary']]
+    ws['obstacles'] = [[[x + off, y + off] for x, y in o] for o in ws['obstacles']]
+    for key in ('start', 'goal'):
+        data[key]['object'][0] += off
+        data[key]['object'][1] += off
+    return data
+
+
+def test_map_coordinates_far_from_the_origin_are_accepted(tmp_path):
+    load_scenario(_write(tmp_path, 'utm.yaml', _offset(warehouse_dict(), 5e5)))
+
+
+@pytest.mark.parametrize('value', [0, False, '', 'none'])
+def test_obstacles_that_are_not_a_list_are_refused(tmp_path, value):
+    data = warehouse_dict()
+    data['workspace']['obstacles'] = value
+    with pytest.raises(ScenarioError, match='workspace.obstacles: expected a list'):
+        load_scenario(_write(tmp_path, 's.yaml', data))
+
+
+def test_a_key_given_twice_is_refused(tmp_path):
+    text = yaml.safe_dump(warehouse_dict(), sort_keys=False) + 'goal:\n  object: [1, 1, 0]\n'
+    with pytest.raises(ScenarioError, match="duplicate key 'goal'"):
+        load_scenario(_write(tmp_path, 's.yaml', text))
+
+
+def test_nested_aliases_are_bounded(tmp_path):
+    # A "billion laughs" file (12 levels of 9 aliases: 9**12 strings if expanded),
+    # under a field the reader checks.
+    text = 'name: {a: &a ["x","x","x","x","x","x","x","x","x"]'
+    for i in range(1, 13):
+        prev, cur = chr(96 + i), chr(97 + i)
+        text += f', {cur}: &{cur} [' + ','.join([f'*{prev}'] * 9) + ']'
+    text += '}\n'
+    t0 = time.monotonic()
+    with pytest.raises(ScenarioError, match='invalid YAML.*more than 100 aliases'):
+        load_scenario(_write(tmp_path, 'l.yaml', text))
+    assert time.monotonic() - t0 < 2.0
+
+
+def test_a_huge_integer_is_refused_in_one_short_line(tmp_path):
+    data = warehouse_dict()
+    data['object']['mass'] = int('9' * 400)
+    with pytest.raises(ScenarioError, match='object.mass: number too large') as err:
+        load_scenario(_write(tmp_path, 's.yaml', data))
+    assert len(str(err.value)) < 300 and '\n' not in str(err.value)
+
+
+def test_non_regular_and_oversized_files_are_refused(tmp_path):
+    fifo = tmp_path / 'fifo.yaml'
+    os.mkfifo(fifo)
+    with pytest.raises(ScenarioError, match='not a regular file'):
+        load_scenario(fifo)          # would block forever if read
+    with pytest.raises(ScenarioError, match='not a regular file'):
+        load_scenario('/dev/zero')   # would never end
+    big = _write(tmp_path, 'big.yaml', 'name: ' + 'a' * 1_100_000)
+    with pytest.raises(ScenarioError, match='larger than the limit'):
+        load_scenario(big)
+
+
+def test_too_many_obstacles_or_vertices_are_refused(tmp_path):
+    data = warehouse_dict()
+    data['workspace']['obstacles'] = [[[0.1 + 0.001 * i, 0.1], [0.1005 + 0.001 * i, 0.1],
+                                       [0.1005 + 0.001 * i, 0.1005]] for i in range(2500)]
+    with pytest.raises(ScenarioError, match='more than the limit'):
+        load_scenario(_write(tmp_path, 's.yaml', data))
+    data = warehouse_dict()
+    n = 6000
+    data['workspace']['boundary'] = [[5 + 4 * math.cos(2 * math.pi * k / n),
+                                      5 + 4 * math.sin(2 * math.pi * k / n)] for k in range(n)]
+    with pytest.raises(ScenarioError, match='vertices, more than the limit'):
+        load_scenario(_write(tmp_path, 's.yaml', data))
+
+
+def test_an_error_naming_a_file_with_a_newline_stays_one_line(tmp_path):
+    path = _write(tmp_path, 'bad\nname.yaml', 'name: [1')
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    assert '\n' not in str(err.value) and 'bad\\nname.yaml' in str(err.value)

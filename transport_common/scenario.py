@@ -11,6 +11,9 @@ the offending value. Callers print it and exit with code 2; no traceback.
 from __future__ import annotations
 
 import math
+import os
+import reprlib
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
@@ -22,6 +25,12 @@ from shapely.geometry import LinearRing, Polygon
 
 JOINT_TYPES = ('revolute', 'prismatic')
 _MIN_POLYGON_AREA = 1e-9  # m^2; below this a polygon is degenerate
+# Bounded work on any input: a scenario file is small, its YAML plain.
+MAX_FILE_BYTES = int(os.environ.get('COOP_TRANSPORT_MAX_SCENARIO_BYTES', 1_000_000))
+MAX_ALIASES = 100          # YAML aliases (*name) in one file
+MAX_VERTICES = 20_000      # polygon vertices in one scenario, all polygons together
+MAX_POLYGON_VERTICES = 5_000
+MAX_OBSTACLES = 2_000
 
 
 class ScenarioError(ValueError):
@@ -35,13 +44,55 @@ class ScenarioError(ValueError):
         self.field = field
         self.problem = problem
         self.value = value
-        text = f'{source}: {field}: {problem}' if field else f'{source}: {problem}'
+        where = _one_line(source)
+        text = f'{where}: {field}: {problem}' if field else f'{where}: {problem}'
         if value is not None:
-            shown = repr(value)
+            shown = _SHORT.repr(value)    # bounded work whatever the value's size
             if len(shown) > 120:
                 shown = shown[:117] + '...'
             text += f' (value: {shown})'
         super().__init__(text)
+
+
+def _one_line(text: str) -> str:
+    """``text`` with control characters escaped: an error stays one line."""
+    return ''.join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+_SHORT = reprlib.Repr()
+_SHORT.maxlist = _SHORT.maxtuple = _SHORT.maxdict = 6
+_SHORT.maxlevel = 3
+_SHORT.maxstring = _SHORT.maxother = 60
+_SHORT.maxlong = 40
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """PyYAML's safe loader that refuses what makes small files expensive or
+    ambiguous: more than MAX_ALIASES aliases (a "billion laughs" file), and
+    a key given twice in one mapping (the last would silently win)."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self.aliases = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.events.AliasEvent):
+            self.aliases += 1
+            if self.aliases > MAX_ALIASES:
+                raise yaml.YAMLError(f'more than {MAX_ALIASES} aliases')
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if isinstance(key, (str, int, float, bool)) and key in seen:
+                mark = key_node.start_mark
+                raise yaml.YAMLError(f'duplicate key {_SHORT.repr(key)} at line '
+                                     f'{mark.line + 1}, column {mark.column + 1}')
+            if isinstance(key, (str, int, float, bool)):
+                seen.add(key)
+        return super().construct_mapping(node, deep)
 
 
 # ---------------------------------------------------------------------------
@@ -171,6 +222,7 @@ class _Reader:
 
     def __init__(self, source: str):
         self.source = source
+        self.vertices = 0
 
     def fail(self, field: str, problem: str, value: Any = None):
         raise ScenarioError(self.source, field, problem, value)
@@ -199,7 +251,10 @@ class _Reader:
                non_negative: bool = False) -> float:
         if isinstance(node, bool) or not isinstance(node, (int, float)):
             self.fail(field, 'expected a number', node)
-        value = float(node)
+        try:
+            value = float(node)
+        except OverflowError:   # an integer of hundreds of digits
+            self.fail(field, 'number too large', node)
         if not math.isfinite(value):
             self.fail(field, 'must be a finite number', node)
         if positive and value <= 0.0:
@@ -216,8 +271,15 @@ class _Reader:
 
     def polygon(self, node: Any, field: str) -> np.ndarray:
         items = self.sequence(node, field, min_len=3)
+        if len(items) > MAX_POLYGON_VERTICES:
+            self.fail(field, f'{len(items)} vertices, more than the limit of '
+                      f'{MAX_POLYGON_VERTICES}')
+        self.vertices += len(items)
+        if self.vertices > MAX_VERTICES:
+            self.fail(field, f'more than {MAX_VERTICES} polygon vertices in the scenario')
         pts = np.array([self.vector(v, f'{field}[{i}]', 2) for i, v in enumerate(items)])
-        if np.allclose(pts[0], pts[-1]):
+        # Absolute tolerance: map coordinates (UTM, 1e5-1e6 m) are fine.
+        if np.allclose(pts[0], pts[-1], rtol=0.0, atol=1e-9):
             self.fail(field, 'polygon is closed: the first vertex must not be repeated at the end',
                       node)
         steps = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1)
@@ -249,7 +311,15 @@ def load_scenario(path: str | Path) -> Scenario:
     path = Path(path)
     source = str(path)
     try:
-        text = path.read_text(encoding='utf-8')
+        info = os.stat(path)
+        if not stat.S_ISREG(info.st_mode):   # a FIFO would block, a device never end
+            raise ScenarioError(source, '', 'not a regular file')
+        if info.st_size > MAX_FILE_BYTES:
+            raise ScenarioError(source, '', f'file of {info.st_size} bytes is larger than the '
+                                f'limit of {MAX_FILE_BYTES} (raise it with the environment '
+                                'variable COOP_TRANSPORT_MAX_SCENARIO_BYTES)')
+        with open(path, 'rb') as f:
+            text = f.read(MAX_FILE_BYTES + 1).decode('utf-8')
     except OSError as exc:
         raise ScenarioError(source, '', f'cannot read file: {exc.strerror}') from None
     except UnicodeDecodeError:
@@ -259,12 +329,14 @@ def load_scenario(path: str | Path) -> Scenario:
 
 def parse_scenario(text: str, source: str = '<string>') -> Scenario:
     """Parse and validate scenario YAML ``text`` (``source`` names it in errors)."""
+    if len(text) > MAX_FILE_BYTES:
+        raise ScenarioError(source, '', f'more than {MAX_FILE_BYTES} characters')
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_BoundedLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, 'problem_mark', None)
         where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
-        problem = getattr(exc, 'problem', None) or 'syntax error'
+        problem = getattr(exc, 'problem', None) or str(exc) or 'syntax error'
         raise ScenarioError(source, '', f'invalid YAML{where}: {problem}') from None
     return scenario_from_dict(data, source)
 
@@ -317,8 +389,13 @@ def scenario_from_dict(data: Any, source: str = '<dict>') -> Scenario:
 def _read_workspace(rd: _Reader, node: Any) -> Workspace:
     ws = rd.mapping(node, 'workspace', ['boundary'], ['obstacles'])
     boundary = rd.polygon(ws['boundary'], 'workspace.boundary')
-    obstacles_node = ws.get('obstacles') or []
-    rd.sequence(obstacles_node, 'workspace.obstacles')
+    obstacles_node = ws.get('obstacles')
+    if obstacles_node is None:    # absent or empty (`obstacles:`): none
+        obstacles_node = []
+    rd.sequence(obstacles_node, 'workspace.obstacles')   # 0, false or '' are not lists
+    if len(obstacles_node) > MAX_OBSTACLES:
+        rd.fail('workspace.obstacles', f'{len(obstacles_node)} obstacles, more than the limit '
+                f'of {MAX_OBSTACLES}')
     obstacles = tuple(rd.polygon(o, f'workspace.obstacles[{i}]')
                       for i, o in enumerate(obstacles_node))
     free = Polygon(boundary)

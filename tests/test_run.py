@@ -40,6 +40,13 @@ def _deterministic(metrics: dict) -> dict:
     return {k: v for k, v in metrics.items() if k not in ('wall_time', 'planner_seconds')}
 
 
+def _measured(metrics: dict) -> dict:
+    """What a run's recording says, without how the runner saw it end (a test
+    harness that is not ./transport run has no outcome)."""
+    return {k: v for k, v in _deterministic(metrics).items()
+            if k not in ('outcome', 'outcome_detail')}
+
+
 @pytest.fixture(scope='module')
 def first_run(tmp_path_factory):
     out = tmp_path_factory.mktemp('run') / 'a'
@@ -102,7 +109,7 @@ def test_any_start_order_gives_the_same_run(first_run, ros_domain, tmp_path, ord
             'robot', f'/robot_{k}')} - {'/parameter_events', '/rosout'}
         assert pubs == {f'/robot_{k}/effort_command', '/ready'}, pubs
     system.stop_all()
-    assert system.metrics().deterministic() == _deterministic(expected)
+    assert _measured(system.metrics().deterministic()) == _measured(expected)
 
 
 def test_infeasible_scenario_exits_3_and_nothing_moves(tmp_path):

@@ -30,9 +30,8 @@ import numpy as np
 import shapely
 
 from transport_common.kinematics import robot_frames, se2
+from transport_common.plan import TWO_PI
 from transport_planner.approximation import VirtualRobot
-
-TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)

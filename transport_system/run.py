@@ -195,8 +195,9 @@ def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float,
 class ProgressWatch:
     """Whether the transport still makes progress: a transition, or the object
     coming at least ``PROGRESS_STEP`` m closer to its current target (the
-    next transition point, or the goal in the last cell). ``stalled(t)`` gives
-    the words for a run with neither for ``window`` s of simulated time."""
+    next transition point, or the goal in the last cell). ``update`` returns
+    the words for a run with neither for ``window`` s of simulated time, else
+    None."""
 
     def __init__(self, plan, scenario: Scenario, window: float):
         from transport_common.plan import transition_point

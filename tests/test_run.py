@@ -205,7 +205,7 @@ def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
     assert metrics['outcome'] == 'stalled' and not metrics['reached_goal']
     assert 'no progress for 5.0 s of simulated time in cell 1 of' in metrics['outcome_detail']
     assert 'from the goal' in metrics['outcome_detail']
-    assert metrics['sim_time'] < 30.0          # well before the 300 s limit
+    assert metrics['sim_time'] < 30.0          # well before the 120 s limit
     assert metrics['collisions'] == 0 and metrics['invariance_violations'] == 0
     assert 'stalled: no progress' in proc.stderr
 

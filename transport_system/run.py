@@ -291,8 +291,8 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
     parser.add_argument('--out', required=True, help='directory to write the results into')
     parser.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep',
                         help='simulator mode (default lockstep: exactly reproducible)')
-    parser.add_argument('--time-limit', type=float, default=300.0,
-                        help='simulated seconds before the run counts as failed (default 300)')
+    parser.add_argument('--time-limit', type=float, default=120.0,
+                        help='simulated seconds before the run counts as failed (default 120)')
     parser.add_argument('--planner-time-limit', type=float,
                         default=specs['time_limit'].default,
                         help=f'the planner\'s time_limit parameter, s; 0 is none (default '

@@ -31,8 +31,9 @@ chain, every point of the part at q lies within
 of the same point at s.
 
 * Over: N_part(q) ⊆ N_part(s) ⊕ disk(β) ⊆ conv(∪_s N_part(s)) ⊕ disk(β). The
-  convex hull of the sampled vertices is exact for the union's hull, and the
-  dilation uses mitre joins, whose offset polygon contains the round one.
+  convex hull of the sampled vertices is exact for the union's hull; its
+  dilation is circumscribed by a 32-sided polygon (supporting half-planes
+  moved out by β), which contains the round one.
 * Under: if x lies in N_part(s) ⊖ disk(β) (its β-ball inside the part at s),
   then x ∈ N_part(q): follow the pre-image y_t of x along the motion from s to
   q; while y_t stays in the part it is within β of x, hence inside the β-ball,

@@ -124,7 +124,7 @@ def test_start_near_the_boundary_of_the_first_cell(pillar):
     region = cell.region.geoms[0]
     # 5 cm inside the region's outer boundary, below the scenario's start. The
     # governor creeps while its energy margin (the clearance) is small, so this
-    # run takes longer to arrive (method-spec §4, "observed behaviour").
+    # run takes longer to arrive (docs/method.md, "observed behaviour").
     inner = region.buffer(-0.05).exterior
     p = inner.interpolate(inner.project(Point(scenario.start_object[0], 0.0)))
     start = Configuration(p.x, p.y, scenario.start_object[2], scenario.start_joints)

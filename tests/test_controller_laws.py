@@ -76,7 +76,7 @@ def test_jacobian_matches_finite_differences(hmap):
 
 
 def test_ppc_keeps_the_state_inside_and_converges_to_the_goal_middle():
-    # method-spec §5: start 1.57 with 0.8 rad/s in [1.470, 1.867], goal [1.667, 1.867].
+    # An example funnel: start 1.57 with 0.8 rad/s in [1.470, 1.867], goal [1.667, 1.867].
     funnel = Funnel(1.470, 1.867, 1.667, 1.867, rate=2.0)
     x, dx, dt, margin = 1.57, 0.8, 1e-4, math.inf
     for i in range(100000):  # 10 s

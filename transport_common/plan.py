@@ -156,7 +156,7 @@ def largest_polygon(geom) -> Polygon:
 
 def transition_point(a: PlanCell, b: PlanCell) -> tuple[float, float]:
     """Where the object is sent to pass from cell a to cell b: the centre of the
-    largest circle inscribed in the overlap of their regions (method-spec §3.4,
+    largest circle inscribed in the overlap of their regions (docs/method.md,
     option B), world frame, m."""
     overlap = largest_polygon(largest_polygon(a.region).intersection(largest_polygon(b.region)))
     x, y = shapely.maximum_inscribed_circle(overlap).coords[0]

@@ -1,4 +1,4 @@
-"""One robot's distributed controller (paper Section 4.2; method-spec §6.5).
+"""One robot's distributed controller (paper Section 4.2; docs/method.md).
 
 Inputs, and nothing else: the plan, the object's measured state, this
 robot's own state, the ready announcements, and this robot's own clock. No
@@ -10,7 +10,7 @@ Per step:
    (Eq. 14) over M_L and the orientation PPC (Eq. 18) over I_L; every robot
    computes the same, from the same measurement;
 2. this robot's joints' desired accelerations from the joint PPC (Eq. 36);
-3. the exact decoupling of method-spec §6.5: the rigid grasp ties the end
+3. the exact decoupling (docs/method.md): the rigid grasp ties the end
    effector's acceleration to the object's (Eqs. 27-29), so the base's
    acceleration follows from J_R z̈ = ẍ_E - J̇_R ż with the joints' part
    prescribed; then τ = M z̈_des + C ż + G + J_Rᵀ τ_e with the equal wrench
@@ -50,7 +50,7 @@ S = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 @dataclass(frozen=True)
 class ControlGains:
-    """Paper Table 2 where it gives them; the rest per method-spec §8."""
+    """Paper Table 2 where it gives them; the rest per docs/method.md"""
 
     governor: GovernorGains = GovernorGains()
     lambda_theta: float = 2.0
@@ -198,7 +198,7 @@ class RobotController:
         return True
 
     def _start_cell(self, index: int, t: float, p_obj: np.ndarray) -> None:
-        # Common initialisation policy (method-spec §4): p_G <- p_L, funnel time 0.
+        # Common initialisation policy (docs/method.md): p_G <- p_L, funnel time 0.
         self.cell = index
         self.p_gov = p_obj.copy()
         self.t_switch = t
@@ -288,7 +288,7 @@ class RobotController:
         return ControlOutput(effort, announce, self.cell, a_obj, self.p_gov.copy())
 
     def _torque(self, z, dz, obj_pose, obj_twist, a_obj, ddq) -> np.ndarray:
-        """τ = M z̈_des + C ż + G + J_Rᵀ τ_e (method-spec §6.5)."""
+        """τ = M z̈_des + C ż + G + J_Rᵀ τ_e (docs/method.md)."""
         theta, omega = obj_pose[2], obj_twist[2]
         R = rotation(theta)
         d = R @ self.grasp                                   # grasp point from the com, world
@@ -319,7 +319,7 @@ class RobotController:
             jlo, jhi = _shrink(goal, g.ready_margin_q)
             ok = ok and jlo <= q[j] <= jhi
         ok = ok and float(np.linalg.norm(v)) < g.ready_speed and abs(omega) < g.ready_speed
-        # The next cell's energy margin at p_G = p_L must be positive (method-spec §6.4).
+        # The next cell's energy margin at p_G = p_L must be positive (docs/method.md).
         ok = ok and task.next_position.energy_margin(p, p, v) > 0.0
         if not ok:
             return None

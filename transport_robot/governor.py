@@ -1,6 +1,6 @@
 """The object's position law: the harmonic-map field (Eq. 13) lifted to the
 object's second-order dynamics by a reference governor (Eqs. 14-16, after
-Arslan and Koditschek, paper ref. [41]; method-spec §4).
+Arslan and Koditschek, paper ref. [41]; docs/method.md).
 
     v(p)   = J(p)^-1 (q_G - T(p))                                  (13)
     f_des  = -M_L (K_p (p_L - p_G) + ξ ṗ_L)                         (14a)
@@ -27,7 +27,7 @@ from transport_robot.harmonic_map import HarmonicMap
 @dataclass(frozen=True)
 class GovernorGains:
     """Paper Table 2: K_p = 50, ξ = 5, K_p,G = 5. The OCR leaves open whether
-    Eq. 14b caps the speed by ΔE / K_p,G or by K_p,G ΔE (method-spec §8.1); we
+    Eq. 14b caps the speed by ΔE / K_p,G or by K_p,G ΔE (docs/method.md); we
     read it as k_G = K_p,G = 5: with 0.2 the governor creeps wherever the
     region is narrow (ΔE grows with the squared clearance), and the safety
     argument (ΔE >= 0) holds for any positive k_G."""

@@ -1,12 +1,12 @@
 """Harmonic map of a cell's planar region onto the unit disk, every hole
-collapsed to a point (paper ref. [37]; method-spec §3).
+collapsed to a point (paper ref. [37]; docs/method.md).
 
 The map T = (u, v) is harmonic in the region Ω, maps the outer boundary
 homeomorphically onto the unit circle, is constant on each hole (an unknown
 point, the *puncture*), and carries zero flux around each hole; such a map is
 a diffeomorphism from the interior of Ω onto the disk minus the punctures.
 
-Numerics (boundary element method, single-layer potential, method-spec §3.3):
+Numerics (boundary element method, single-layer potential, docs/method.md):
 
 * the region is normalised, x̃ = s (x - c), to fit in a disk of radius 0.5:
   the log kernel is singular at logarithmic capacity 1 (the degenerate scale),
@@ -124,7 +124,7 @@ class HarmonicMap:
 
     def __init__(self, region: Polygon, element_size: float = 0.05, max_elements: int = 1500):
         """``element_size``: boundary element length, m; the map is accurate at
-        clearances above about one element (method-spec §3.3, h <= 1/3 of the
+        clearances above about one element (docs/method.md, h <= 1/3 of the
         clearance at which it is evaluated). Capped at ``max_elements``."""
         region = orient(region, 1.0)
         minx, miny, maxx, maxy = region.bounds

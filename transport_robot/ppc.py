@@ -1,5 +1,5 @@
 """Prescribed performance control (paper Eqs. 17-20 for the orientation,
-Eqs. 35-39 for the joints; method-spec §5 and §6.3).
+Eqs. 35-39 for the joints; docs/method.md).
 
 A scalar state x with dynamics ẍ = a must stay strictly between two
 *performance functions* that shrink exponentially from the current cell's
@@ -62,7 +62,7 @@ def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
     a = 1.0 / el + 1.0 / eu                                  # Eq. 20
     b = drl / el + dru / eu
     v = (b - k1 * z1) / a                                    # Eq. 19
-    # Time derivatives (method-spec §5), for v̇.
+    # Time derivatives (docs/method.md), for v̇.
     dz1 = a * dx - b
     da = -(dx - drl) / el ** 2 + (dx - dru) / eu ** 2
     db = ddrl / el - drl * (dx - drl) / el ** 2 + ddru / eu - dru * (dru - dx) / eu ** 2

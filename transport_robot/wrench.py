@@ -1,4 +1,4 @@
-"""Equal wrench sharing (paper Eq. 21 / Eq. 30; method-spec §6.1).
+"""Equal wrench sharing (paper Eq. 21 / Eq. 30; docs/method.md).
 
 Each of the N robots applies, at its contact point, 1/N of the wrench that
 gives the object its desired acceleration: the force f = M_L p̈ / N and the

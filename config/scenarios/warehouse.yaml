@@ -1,7 +1,7 @@
 # The paper's Section 6 set-up (Vlantis et al., Robotics 11(6):148, 2022), rebuilt
 # as closely as the text allows: the paper gives the start and goal poses, two robots
 # with a 2-link arm and one revolute joint each, and a rectangular object, but not
-# the map or the geometry. The geometry follows method-spec section 7 (object
+# the map or the geometry. The geometry follows docs/method.md (object
 # 1.2 x 0.3 m grasped at its short ends, links 0.05 m and 0.35 m, bases 0.4 x 0.4 m,
 # joints within +-1.8 rad); the map is a 7 x 9.6 m warehouse with shelf blocks:
 # a 1.8 m aisle on the left, a 1.8 m cross aisle at the top and a 1.7 m bay on the

@@ -3,7 +3,6 @@ layout that is infeasible by construction is proved infeasible, and OMPL
 finds no path there either; feasible ones give plans whose every cell is
 free; the same input gives the same plan whatever the machine's load."""
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -81,4 +80,3 @@ def test_same_plan_on_an_idle_and_a_loaded_machine(tmp_path):
             b.wait()
     assert idle['status'] == 'found'
     assert idle == loaded
-    assert os.cpu_count() is not None

@@ -191,7 +191,7 @@ def _sample_counts(widths: list[float], radii: list[float], prismatic: list[bool
     return counts
 
 
-def _placed_vertices(vr: VirtualRobot, part: Part, q_samples: np.ndarray) -> np.ndarray:
+def placed_vertices(vr: VirtualRobot, part: Part, q_samples: np.ndarray) -> np.ndarray:
     """Part vertices in the object frame (theta = 0) for joint samples of its
     robot (n, N_A - 1): (n, k, 2)."""
     if part.robot is None:
@@ -246,7 +246,7 @@ def sample_part(vr: VirtualRobot, part: Part, lo: np.ndarray, hi: np.ndarray,
         q_samples = np.tile(base_q, (n_q, 1))
         for g, m in zip(mesh, part.joint_params):
             q_samples[:, m - off] = g.ravel()
-    verts = _placed_vertices(vr, part, q_samples)            # (n_q, k, 2)
+    verts = placed_vertices(vr, part, q_samples)             # (n_q, k, 2)
     c, s = np.cos(theta_grid), np.sin(theta_grid)
     R = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (n_t, 2, 2)
     rotated = np.einsum('tij,nkj->tnki', R, verts)

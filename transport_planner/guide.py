@@ -29,9 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from transport_common.kinematics import robot_frames, se2
 from transport_common.plan import TWO_PI
-from transport_planner.approximation import VirtualRobot
+from transport_planner.approximation import VirtualRobot, placed_vertices
 
 
 @dataclass(frozen=True)
@@ -59,24 +58,17 @@ class CollisionChecker:
 
     def part_vertices(self, x: np.ndarray) -> list[np.ndarray]:
         """World vertices of every part for configurations x (n, 3 + joints): (n, k, 2) each."""
-        n = len(x)
         c, s = np.cos(x[:, 2]), np.sin(x[:, 2])
         R = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)   # (n, 2, 2)
-        frames = {}
         out = []
         for part in self.vr.parts:
-            if part.robot is None:
-                local = np.broadcast_to(part.vertices, (n, *part.vertices.shape))
-            else:
-                k = part.robot
-                if k not in frames:
-                    robot = self.vr.scenario.robots[k]
-                    off = 3 + self.vr.joint_offsets[k] - 1
-                    frames[k] = robot_frames(robot, se2(0.0, 0.0, 0.0),
-                                             x[:, off:off + robot.n_joints])
-                T = frames[k].base if part.link is None else frames[k].links[part.link]
-                local = np.einsum('nij,kj->nki', T[:, :2, :2], part.vertices) + T[:, None, :2, 2]
-            out.append(np.einsum('nij,nkj->nki', R, local) + x[:, None, :2])
+            q = np.zeros((len(x), 0))
+            if part.robot is not None:     # the robot's own joints (x skips theta's slot)
+                off = 2 + self.vr.joint_offsets[part.robot]
+                q = x[:, off:off + self.vr.scenario.robots[part.robot].n_joints]
+            local = placed_vertices(self.vr, part, q)           # object frame, (n or 1, k, 2)
+            out.append(np.einsum('nij,nkj->nki', R, np.broadcast_to(
+                local, (len(x), *local.shape[1:]))) + x[:, None, :2])
         return out
 
     def valid(self, x: np.ndarray) -> np.ndarray:

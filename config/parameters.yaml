@@ -67,9 +67,99 @@ robot:
     description: Wall time without a new state (object odometry and own joint states) after which the robot stops (zero effort, throttled warning), s.
   max_state_age:
     type: double
-    default: 0.002
+    default: 0.05
     range: [0.0005, 10.0]
-    description: Under use_sim_time, a state older than this on the node's clock (/clock) is not acted on (zero effort, throttled warning), s; the control laws diverge from about 2 ms of measurement delay (docs/robustness.md).
+    description: Under use_sim_time, the oldest state acted on, s (on the node's clock, /clock); a younger one is predicted forward to now from the robot's own past commands, an older one is braked on (throttled warning). See docs/robustness.md.
+  governor_k_p:
+    type: double
+    default: 50.0
+    range: [0.01, 10000.0]
+    description: Position law's stiffness K_p, 1/s^2 (paper Eq. 14a, Table 2 value 50).
+  governor_xi:
+    type: double
+    default: 5.0
+    range: [0.0, 1000.0]
+    description: Position law's damping xi, 1/s (paper Eq. 14a, Table 2 value 5).
+  governor_k_g:
+    type: double
+    default: 5.0
+    range: [0.0001, 10000.0]
+    description: Reference governor's speed gain k_G, m/s per J/kg (paper Eq. 14b, K_p,G = 5 of Table 2; docs/method.md on the reading).
+  governor_max_speed:
+    type: double
+    default: 1.0
+    range: [0.001, 100.0]
+    description: Reference governor's speed cap, m/s, beyond the paper (docs/method.md); Eq. 14b's field speed grows with the distance to the target (4 m/s across a room), a slower governor is as safe.
+  lambda_theta:
+    type: double
+    default: 2.0
+    range: [0.01, 100.0]
+    description: Contraction rate of the orientation's performance functions, 1/s (paper Eq. 17, Table 2 value 2).
+  k1_theta:
+    type: double
+    default: 1.0
+    range: [0.001, 1000.0]
+    description: Orientation PPC gain K1 (paper Eq. 19, Table 2 value 1).
+  k2_theta:
+    type: double
+    default: 1.0
+    range: [0.001, 1000.0]
+    description: Orientation PPC gain K2 before the damping term (paper Eq. 18, Table 2 value 1).
+  lambda_q:
+    type: double
+    default: 2.0
+    range: [0.01, 100.0]
+    description: Contraction rate of the joints' performance functions, 1/s (paper Eq. 39, Table 2 value 2).
+  k1_q:
+    type: double
+    default: 1.0
+    range: [0.001, 1000.0]
+    description: Joint PPC gain K1 (paper Eq. 37, Table 2 value 1).
+  k2_q:
+    type: double
+    default: 1.0
+    range: [0.001, 1000.0]
+    description: Joint PPC gain K2 before the damping term (paper Eq. 36, Table 2 value 1).
+  damping:
+    type: double
+    default: 0.7
+    range: [0.0, 10.0]
+    description: Damping ratio zeta of the PPC loops, beyond the paper (docs/method.md, Damping); K2 = k2 + 2 zeta a(x, t) with a of Eq. 20. 0 is the paper's law, which rings at every transition and fails from 2 ms of delay.
+  brake_rate:
+    type: double
+    default: 10.0
+    range: [0.1, 1000.0]
+    description: Exponential rate at which a brake drives the object's and the joints' velocities to rest, 1/s (docs/method.md, Safe stop).
+  ready_margin_p:
+    type: double
+    default: 0.02
+    range: [0.0, 1.0]
+    description: A robot announces ready once the object's position is inside the transition's goal set eroded by this, m.
+  ready_margin_theta:
+    type: double
+    default: 0.01
+    range: [0.0, 1.0]
+    description: Likewise for the orientation's goal interval, rad.
+  ready_margin_q:
+    type: double
+    default: 0.01
+    range: [0.0, 1.0]
+    description: Likewise for each joint's goal interval, rad or m.
+  ready_speed:
+    type: double
+    default: 0.05
+    range: [0.0, 10.0]
+    description: A robot announces ready only below this object speed, m/s and rad/s (transitions start near rest).
+  final_theta_half_width:
+    type: double
+    default: 0.05
+    range: [0.001, 3.14]
+    description: Half-width of the last cell's orientation goal interval around the goal orientation, rad (docs/method.md).
+  ready_delay:
+    type: double
+    default: 0.02
+    range: [0.0, 10.0]
+    description: An announcement stamped s takes effect at the first state at or after s + ready_delay on every robot, s; the robots thus switch cells at the same state whenever announcements reach them within this delay (lock-step runs are reproducible whatever the DDS timing). Must be the same on every robot.
 sim:
   scenario:
     type: string

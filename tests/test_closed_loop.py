@@ -16,7 +16,7 @@ from transport_common.scenario import Configuration, load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 from transport_robot.controller import RobotController
 
-DURATION = 14.0      # s of simulated time
+DURATION = 20.0      # s of simulated time
 PERIOD = 0.001       # s, control period (1 kHz)
 POSITION_TOL = 0.01  # m
 ANGLE_TOL = 0.01     # rad
@@ -79,9 +79,9 @@ def test_a_restarted_controller_works_out_the_current_cell(pillar, nominal, when
     latest announcement only: between the announcements and the switch they
     cause, and after both switched."""
     scenario, plan = pillar
-    trace, ctrls, _ = nominal
+    trace, agents, _ = nominal
     last = max(t for t, k, cell in trace.announcements if cell == 1)
-    at = {'waiting': last + 0.5 * ctrls[0].gains.ready_delay, 'executing': last + 0.5}[when]
+    at = {'waiting': last + 0.5 * agents[0].gains.ready_delay, 'executing': last + 0.5}[when]
     restarted, _, _ = closed_loop.run(scenario, plan, DURATION, PERIOD, restart=(at, 1))
     assert restarted.violations == []
     assert restarted.cells[-1] == [len(plan.cells) - 1] * scenario.n_robots
@@ -103,19 +103,21 @@ def test_resume_cell_from_the_others_announcements(pillar):
     assert ctrl.resume_cell(scenario.goal_object, mid) == (1, True)
 
 
-@pytest.mark.parametrize('faults', [MeasurementFaults(drop=0.2, seed=3),
-                                    MeasurementFaults(delay=0.001)],
-                         ids=['a-fifth-of-measurements-lost', 'measurements-1-ms-late'])
-def test_lost_or_late_measurements_still_complete(pillar, faults):
-    """Each robot independently misses measurements (holding its last command)
-    or sees them one control step late. (Beyond 1 ms of delay the loop
-    diverges: bench/robustness.py, docs/robustness.md.)"""
+@pytest.mark.parametrize('period, faults', [
+    (PERIOD, MeasurementFaults(drop=0.2, seed=3)),
+    (0.01, MeasurementFaults(delay=0.01, noise=0.002, seed=1))],
+    ids=['a-fifth-of-measurements-lost', '100-Hz-control-10-ms-late-and-noisy'])
+def test_lost_late_or_noisy_measurements_still_complete(pillar, period, faults):
+    """Each robot independently misses measurements (holding its last
+    command), or controls at 100 Hz on measurements 10 ms late with 2 mm /
+    2 mrad of noise (predicting them forward from its own commands): the
+    transport completes inside its cells with small internal forces."""
     scenario, plan = pillar
-    trace, _, _ = closed_loop.run(scenario, plan, 20.0, PERIOD, faults=faults,
+    trace, _, _ = closed_loop.run(scenario, plan, 30.0, period, faults=faults,
                                   stop_at_goal=True)
     assert trace.goal_time is not None and trace.violations == []
-    assert trace.collisions == 0 and not trace.diverged
-    assert trace.max_internal_force < 100.0  # N; 7 N without faults
+    assert trace.collisions == 0 and not trace.diverged and trace.brakes == 0
+    assert trace.max_internal_force < 50.0  # N; under 1 N without faults
 
 
 def test_start_near_the_boundary_of_the_first_cell(pillar):

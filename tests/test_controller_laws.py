@@ -7,7 +7,8 @@ from scipy.integrate import quad
 from shapely.geometry import Point, Polygon
 
 from transport_common.scenario import Body
-from transport_robot.governor import GovernorGains, PositionLaw
+from transport_robot.controller import ControlGains
+from transport_robot.governor import PositionLaw
 from transport_robot.harmonic_map import HarmonicMap, _elements, kernel
 from transport_robot.ppc import Funnel, ppc_acceleration
 from transport_robot.wrench import cross2, share_of_wrench
@@ -106,7 +107,7 @@ def test_wrench_shares_sum_to_the_desired_wrench():
 
 
 def test_governor_keeps_a_point_mass_in_the_region_and_reaches_the_goal():
-    law = PositionLaw(REGION, np.array([5.5, 1.0]), GovernorGains())
+    law = PositionLaw(REGION, np.array([5.5, 1.0]), ControlGains().governor)
     p, v = np.array([0.5, 4.5]), np.zeros(2)
     gov, dt = p.copy(), 1e-3
     for _ in range(60000):

@@ -114,7 +114,7 @@ def test_stale_or_nan_state_means_zero_effort(ros_domain, tmp_path):
     probe.wait_for(lambda: efforts, 30, 'an effort command answering the state')
     assert efforts[0].header.stamp.sec == 1 and any(e != 0.0 for e in efforts[0].effort)
     # No new state: past the timeout the robot stops and says so.
-    robot.wait_for_output('stopping (zero effort)', timeout=30)
+    robot.wait_for_output('stopping (braking)', timeout=30)
     probe.wait_for(lambda: len(efforts) > 1, 30, 'the stop command')
     assert all(e == 0.0 for e in efforts[-1].effort)
     # A state with NaN: zero effort, with a warning.

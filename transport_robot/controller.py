@@ -42,31 +42,66 @@ from transport_common.plan import (TWO_PI, CellPlan, angle_in_interval, largest_
                                    lift_angle, transition_point)
 from transport_common.scenario import Scenario
 from transport_robot.governor import GovernorGains, PositionLaw
-from transport_robot.ppc import Funnel, ppc_acceleration
+from transport_robot.ppc import Funnel, funnel_coordinate, ppc_acceleration
 from transport_robot.wrench import share_of_wrench
 
 S = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
+def _schema_defaults() -> dict:
+    """The robot node's parameter defaults: config/parameters.yaml is the one
+    source of every gain (the node, closed_loop.py and the benchmarks too)."""
+    from transport_common.parameters import defaults, load_schema
+    from transport_common.resources import share_dir
+    return defaults(load_schema(share_dir() / 'config' / 'parameters.yaml', 'robot'))
+
+
+_DEFAULTS = _schema_defaults()
+ROBOT_PARAMETERS = dict(_DEFAULTS)   # the robot node's parameter defaults, name -> value
+
+
 @dataclass(frozen=True)
 class ControlGains:
-    """Paper Table 2 where it gives them; the rest per docs/method.md"""
+    """The robot node's control parameters (config/parameters.yaml, which
+    gives each one's meaning, units and the paper's value; docs/method.md)."""
 
-    governor: GovernorGains = GovernorGains()
-    lambda_theta: float = 2.0
-    k_theta: tuple[float, float] = (1.0, 1.0)
-    lambda_q: float = 2.0
-    k_q: tuple[float, float] = (1.0, 1.0)
-    ready_margin_p: float = 0.02      # m: p_L inside the goal set eroded by this
-    ready_margin_theta: float = 0.01  # rad
-    ready_margin_q: float = 0.01      # rad or m
-    ready_speed: float = 0.05         # m/s, rad/s: transitions start near rest
-    final_theta_half_width: float = 0.05  # rad: the last cell's orientation goal (§8.5)
+    governor: GovernorGains = GovernorGains(_DEFAULTS['governor_k_p'], _DEFAULTS['governor_xi'],
+                                            _DEFAULTS['governor_k_g'],
+                                            _DEFAULTS['governor_max_speed'])
+    lambda_theta: float = _DEFAULTS['lambda_theta']
+    k_theta: tuple[float, float] = (_DEFAULTS['k1_theta'], _DEFAULTS['k2_theta'])
+    lambda_q: float = _DEFAULTS['lambda_q']
+    k_q: tuple[float, float] = (_DEFAULTS['k1_q'], _DEFAULTS['k2_q'])
+    # Damping ratio of the funnels' linearised loops (docs/method.md, "Damping"):
+    # K2 = k2 + 2 ζ a(x, t). The paper's constant K2 (ζ = 0) rings at every
+    # transition and fails from 2 ms of delay; any positive K2 keeps Eq. 44.
+    damping: float = _DEFAULTS['damping']
+    brake_rate: float = _DEFAULTS['brake_rate']    # 1/s (docs/method.md, "Safe stop")
+    ready_margin_p: float = _DEFAULTS['ready_margin_p']            # m
+    ready_margin_theta: float = _DEFAULTS['ready_margin_theta']    # rad
+    ready_margin_q: float = _DEFAULTS['ready_margin_q']            # rad or m
+    ready_speed: float = _DEFAULTS['ready_speed']                  # m/s, rad/s
+    final_theta_half_width: float = _DEFAULTS['final_theta_half_width']  # rad (§8.5)
     # s: an announcement stamped s takes effect at the first state at or after
     # s + ready_delay, on every robot alike (the announcer too). The robots thus
     # switch cells at the same state whenever the announcement reaches them within
     # this delay, which makes lock-step runs reproducible regardless of DDS timing.
-    ready_delay: float = 0.02
+    ready_delay: float = _DEFAULTS['ready_delay']
+
+    @classmethod
+    def from_parameters(cls, values: dict | None = None) -> 'ControlGains':
+        """The gains from robot node parameter values (name -> value, as in
+        config/parameters.yaml); missing ones take the schema's defaults."""
+        p = {**_DEFAULTS, **(values or {})}
+        return cls(governor=GovernorGains(p['governor_k_p'], p['governor_xi'], p['governor_k_g'],
+                                          p['governor_max_speed']),
+                   lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
+                   lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
+                   brake_rate=p['brake_rate'], ready_margin_p=p['ready_margin_p'],
+                   ready_margin_theta=p['ready_margin_theta'],
+                   ready_margin_q=p['ready_margin_q'], ready_speed=p['ready_speed'],
+                   final_theta_half_width=p['final_theta_half_width'],
+                   ready_delay=p['ready_delay'])
 
 
 @dataclass
@@ -140,13 +175,15 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
 @dataclass
 class ControlOutput:
     """One step's result: the effort (base x, y, yaw, then the arm joints),
-    the cell index to announce ready for (or None), and diagnostics."""
+    the cell index to announce ready for (or None), the cell executed, and
+    the accelerations the effort commands: the object's (ẍ, ÿ, θ̈; world
+    frame) and this robot's joints' z̈ (what a delay predictor integrates)."""
 
     effort: np.ndarray
     announce: int | None
     cell: int
     object_accel: np.ndarray
-    governor: np.ndarray
+    joint_accel: np.ndarray
 
 
 @dataclass
@@ -202,6 +239,7 @@ class RobotController:
         self.cell = index
         self.p_gov = p_obj.copy()
         self.t_switch = t
+        self.z1_start: tuple[float, np.ndarray] | None = None   # set by the cell's first step
 
     # ------------------------------------------------------------ the law
 
@@ -272,23 +310,42 @@ class RobotController:
         self.p_gov = self.p_gov + dt * task.position.governor_rate(self.p_gov, p, v)
         obj = self.scenario.object
         force = task.position.force(obj.mass, self.p_gov, p, v)            # Eq. 14a
-        theta_funnel = Funnel(*task.theta, *task.theta_goal, self.gains.lambda_theta)
-        alpha = ppc_acceleration(theta, omega, theta_funnel, tau, *self.gains.k_theta)  # Eq. 18
+        g = self.gains
+        q, dq = z[3:], dz[3:]
+        theta_funnel = Funnel(*task.theta, *task.theta_goal, g.lambda_theta)
+        joint_funnels = [Funnel(*box, *goal, g.lambda_q)
+                         for box, goal in zip(task.joints, task.joint_goals)]
+        if self.z1_start is None:   # where each funnel coordinate starts (docs/method.md)
+            self.z1_start = (funnel_coordinate(theta, theta_funnel, tau),
+                             np.array([funnel_coordinate(q[j], f, tau)
+                                       for j, f in enumerate(joint_funnels)]))
+        alpha = ppc_acceleration(theta, omega, theta_funnel, tau, *g.k_theta, g.damping,
+                                 self.z1_start[0])                          # Eq. 18
         a_obj = np.array([force[0] / obj.mass, force[1] / obj.mass, alpha])
 
         # Joints (Eq. 36), each in its funnel from the cell's box to the goal box.
-        q, dq = z[3:], dz[3:]
-        ddq = np.array([ppc_acceleration(q[j], dq[j], Funnel(*task.joints[j], *task.joint_goals[j],
-                                                          self.gains.lambda_q), tau,
-                                         *self.gains.k_q) for j in range(len(q))])
-        effort = self._torque(z, dz, obj_pose, obj_twist, a_obj, ddq)
+        ddq = np.array([ppc_acceleration(q[j], dq[j], f, tau, *g.k_q, g.damping,
+                                         self.z1_start[1][j])
+                        for j, f in enumerate(joint_funnels)])
+        effort, ddz = self._torque(z, dz, obj_pose, obj_twist, a_obj, ddq)
         announce = self._ready_check(task, stamp, p, v, theta, omega, q, dq)
         if resumed is not None:
             announce = resumed
-        return ControlOutput(effort, announce, self.cell, a_obj, self.p_gov.copy())
+        return ControlOutput(effort, announce, self.cell, a_obj, ddz)
 
-    def _torque(self, z, dz, obj_pose, obj_twist, a_obj, ddq) -> np.ndarray:
-        """τ = M z̈_des + C ż + G + J_Rᵀ τ_e (docs/method.md)."""
+    def brake(self, obj_pose, obj_twist, z, dz) -> np.ndarray:
+        """The effort that brings the object and this robot's joints to rest
+        at the rate ``gains.brake_rate`` (docs/method.md, "Safe stop"): the same
+        exact decoupling as the law, with ẍ_L = -k ẋ_L and q̈ = -k q̇, so that
+        robots braking on the same state push consistently."""
+        obj_twist, dz = np.asarray(obj_twist, float), np.asarray(dz, float)
+        k = self.gains.brake_rate
+        effort, _ = self._torque(np.asarray(z, float), dz, np.asarray(obj_pose, float),
+                                 obj_twist, -k * obj_twist, -k * dz[3:])
+        return effort
+
+    def _torque(self, z, dz, obj_pose, obj_twist, a_obj, ddq) -> tuple[np.ndarray, np.ndarray]:
+        """τ = M z̈_des + C ż + G + J_Rᵀ τ_e (docs/method.md), and z̈_des."""
         theta, omega = obj_pose[2], obj_twist[2]
         R = rotation(theta)
         d = R @ self.grasp                                   # grasp point from the com, world
@@ -306,7 +363,7 @@ class RobotController:
         ddz[:3] = np.linalg.solve(J[:, :3], acc_ee - drift - J[:, 3:] @ ddq)
         p_com = obj_pose[:2]
         tau_e = share_of_wrench(self.scenario.object, a_obj, p_com, p_com + d, self.n_robots)
-        return self.dyn.mass_matrix(z) @ ddz + self.dyn.bias(z, dz) + J.T @ tau_e
+        return self.dyn.mass_matrix(z) @ ddz + self.dyn.bias(z, dz) + J.T @ tau_e, ddz
 
     def _ready_check(self, task: CellTask, stamp, p, v, theta, omega, q, dq) -> int | None:
         nxt = task.index + 1

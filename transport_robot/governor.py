@@ -4,12 +4,13 @@ Arslan and Koditschek, paper ref. [41]; docs/method.md).
 
     v(p)   = J(p)^-1 (q_G - T(p))                                  (13)
     f_des  = -M_L (K_p (p_L - p_G) + ξ ṗ_L)                         (14a)
-    ṗ_G    = v(p_G)/|v(p_G)| · min(|v(p_G)|, k_G max(ΔE, 0))       (14b)
+    ṗ_G    = v(p_G)/|v(p_G)| · min(|v(p_G)|, k_G max(ΔE, 0), v_max) (14b)
     ΔE     = ½ K_p d(p_G, ∂F)² - E                                  (15)
     E      = ½ (|ṗ_L|² + K_p |p_L - p_G|²)                           (16)
 
 ΔE >= 0 keeps |p_L - p_G| <= d(p_G, ∂F), so the object stays in the ball
-around p_G that lies inside the cell's region F. We use the spec's option B:
+around p_G that lies inside the cell's region F. The cap v_max is ours
+(docs/method.md): it only slows the governor, so the argument is unchanged. We use the spec's option B:
 F is the cell's region itself and q_G = T(p*) for a point p* well inside the
 goal set. Units: m, s, kg; world frame.
 """
@@ -26,15 +27,17 @@ from transport_robot.harmonic_map import HarmonicMap
 
 @dataclass(frozen=True)
 class GovernorGains:
-    """Paper Table 2: K_p = 50, ξ = 5, K_p,G = 5. The OCR leaves open whether
-    Eq. 14b caps the speed by ΔE / K_p,G or by K_p,G ΔE (docs/method.md); we
-    read it as k_G = K_p,G = 5: with 0.2 the governor creeps wherever the
-    region is narrow (ΔE grows with the squared clearance), and the safety
-    argument (ΔE >= 0) holds for any positive k_G."""
+    """K_p (1/s²), ξ (1/s), k_G; their values are the robot node's parameters
+    governor_* (config/parameters.yaml; paper Table 2: 50, 5, 5). The OCR
+    leaves open whether Eq. 14b caps the speed by ΔE / K_p,G or by K_p,G ΔE
+    (docs/method.md); we read it as k_G = K_p,G = 5: with 0.2 the governor
+    creeps wherever the region is narrow (ΔE grows with the squared
+    clearance), and the safety argument (ΔE >= 0) holds for any positive k_G."""
 
-    k_p: float = 50.0
-    xi: float = 5.0
-    k_g: float = 5.0
+    k_p: float
+    xi: float
+    k_g: float
+    max_speed: float = float('inf')   # m/s, the governor's speed cap (docs/method.md)
 
 
 class PositionLaw:
@@ -77,7 +80,9 @@ class PositionLaw:
         if speed < 1e-12:
             return np.zeros(2)
         allowed = self.gains.k_g * max(self.energy_margin(p_gov, p_obj, v_obj), 0.0)
-        return v / speed * min(speed, allowed)
+        # Eq. 14b with a speed cap: the field's |v| grows with the distance to the
+        # target (4 m/s across a room), and a slower governor is as safe (ΔE >= 0).
+        return v / speed * min(speed, allowed, self.gains.max_speed)
 
     def force(self, mass: float, p_gov, p_obj, v_obj) -> np.ndarray:
         """Desired total force on the object, N (Eq. 14a)."""

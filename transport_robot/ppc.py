@@ -3,9 +3,10 @@ Eqs. 35-39 for the joints; docs/method.md).
 
 A scalar state x with dynamics ẍ = a must stay strictly between two
 *performance functions* that shrink exponentially from the current cell's
-interval [l, u] to the goal interval [l_G, u_G] (Eq. 17 / 39):
+interval [l, u] to the goal interval [l_G, u_G] (Eq. 17 / 39, here with a
+start at rest, see ``Funnel.at``):
 
-    ρ_l(t) = l_G + (l - l_G) e^{-λ t},   ρ_u(t) = u_G + (u - u_G) e^{-λ t}.
+    ρ_l(t) = l_G + (l - l_G) (1 + λt) e^{-λ t},   ρ_u likewise with u, u_G.
 
 With z1 = ln((x - ρ_l)/(ρ_u - x)) (Eq. 40), a = 1/(x - ρ_l) + 1/(ρ_u - x) and
 b = ρ̇_l/(x - ρ_l) + ρ̇_u/(ρ_u - x) (Eq. 20), so that ż1 = a ẋ - b, the virtual
@@ -15,6 +16,12 @@ velocity v = (b - K1 z1)/a (Eq. 19) and the acceleration
 
 give V̇ = -K1 z1² - K2 z2² for V = ½ z1² + ½ z2², z2 = ẋ - v (Eq. 44): x never
 reaches a performance function and converges to the goal interval's middle.
+That holds for any positive K2, even one varying with the state, so we add
+damping: K2 = k2 + 2 ζ a (docs/method.md, "Damping"). Linearised about the
+funnel's middle the loop is ë ≈ -(K1 + K2) ė - (K1 K2 + a²) e with a = 4/w for
+a funnel of width w: the paper's K2 = 1 gives a damping ratio near 0.025 for
+w = 0.1 rad, which rings at every transition and leaves the funnel from 2 ms
+of delay; ζ = 0.7 settles without overshoot and takes 10 ms of delay.
 """
 from __future__ import annotations
 
@@ -34,12 +41,21 @@ class Funnel:
     rate: float
 
     def at(self, t: float) -> tuple[float, float, float, float, float, float]:
-        """(ρ_l, ρ_u, ρ̇_l, ρ̇_u, ρ̈_l, ρ̈_u) at time t >= 0 (Eq. 17)."""
-        e = math.exp(-self.rate * max(t, 0.0))
-        rl = self.goal_lo + (self.lo - self.goal_lo) * e
-        ru = self.goal_hi + (self.hi - self.goal_hi) * e
-        drl, dru = -self.rate * (rl - self.goal_lo), -self.rate * (ru - self.goal_hi)
-        return rl, ru, drl, dru, -self.rate * drl, -self.rate * dru
+        """(ρ_l, ρ_u, ρ̇_l, ρ̇_u, ρ̈_l, ρ̈_u) at time t >= 0.
+
+        ρ = ρ_G + (ρ_0 - ρ_G) (1 + λ t) e^{-λ t}: Eq. 17's exponential with a
+        critically damped start (docs/method.md, "Smooth funnels"). It starts
+        at rest (ρ̇(0) = 0) instead of at Eq. 17's ρ̇(0) = -λ (ρ_0 - ρ_G), which
+        demanded the full contraction speed of the funnel at once, a jump of
+        the commanded acceleration at every cell's start. It is still monotone
+        from [lo, hi] to [goal_lo, goal_hi] and smooth, all the proof needs."""
+        lt = self.rate * max(t, 0.0)
+        e = math.exp(-lt)
+        shape, dshape, ddshape = (1.0 + lt) * e, -self.rate * lt * e, \
+            -self.rate ** 2 * (1.0 - lt) * e
+        dl, du = self.lo - self.goal_lo, self.hi - self.goal_hi
+        return (self.goal_lo + dl * shape, self.goal_hi + du * shape, dl * dshape, du * dshape,
+                dl * ddshape, du * ddshape)
 
     def contains(self, x: float, t: float) -> bool:
         rl, ru, *_ = self.at(t)
@@ -51,20 +67,42 @@ class OutsideFunnel(ValueError):
     undefined there (it happens only if the invariance already failed)."""
 
 
+def funnel_coordinate(x: float, funnel: Funnel, t: float) -> float:
+    """z1 = ln((x - ρ_l)/(ρ_u - x)) of Eq. 40 (OutsideFunnel if undefined)."""
+    rl, ru, *_ = funnel.at(t)
+    if x - rl <= 0.0 or ru - x <= 0.0:
+        raise OutsideFunnel(f'state {x:.6g} outside the funnel [{rl:.6g}, {ru:.6g}]')
+    return math.log((x - rl) / (ru - x))
+
+
 def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
-                     k1: float = 1.0, k2: float = 1.0) -> float:
-    """The desired acceleration keeping x inside the funnel (Eqs. 18-20)."""
+                     k1: float = 1.0, k2: float = 1.0, damping: float = 0.0,
+                     start: float = 0.0) -> float:
+    """The desired acceleration keeping x inside the funnel (Eqs. 18-20).
+
+    ``damping`` ζ adds 2 ζ a to K2. ``start`` is z1 at t = 0: z1 then tracks
+    r(t) = start (1 + λt) e^{-λt} down to 0 instead of being pulled to 0 at
+    once (docs/method.md, "Smooth funnels"). With e1 = z1 - r the proof is
+    Eq. 44's with e1 for z1 (V̇ = -K1 e1² - K2 z2²): e1 and z2 stay bounded,
+    so z1 does, so x stays strictly inside; and r → 0, so x still converges
+    to the goal interval's middle. start = 0 is the paper's law."""
     rl, ru, drl, dru, ddrl, ddru = funnel.at(t)
     el, eu = x - rl, ru - x
     if el <= 0.0 or eu <= 0.0:
         raise OutsideFunnel(f'state {x:.6g} outside the funnel [{rl:.6g}, {ru:.6g}]')
+    lt = funnel.rate * max(t, 0.0)
+    e = math.exp(-lt)
+    r, dr, ddr = start * (1.0 + lt) * e, -start * funnel.rate * lt * e, \
+        -start * funnel.rate ** 2 * (1.0 - lt) * e
     z1 = math.log(el / eu)                                   # Eq. 40
+    e1 = z1 - r
     a = 1.0 / el + 1.0 / eu                                  # Eq. 20
     b = drl / el + dru / eu
-    v = (b - k1 * z1) / a                                    # Eq. 19
+    v = (b + dr - k1 * e1) / a                               # Eq. 19, tracking r
     # Time derivatives (docs/method.md), for v̇.
-    dz1 = a * dx - b
+    de1 = a * dx - b - dr
     da = -(dx - drl) / el ** 2 + (dx - dru) / eu ** 2
     db = ddrl / el - drl * (dx - drl) / el ** 2 + ddru / eu - dru * (dru - dx) / eu ** 2
-    dv = ((db - k1 * dz1) * a - (b - k1 * z1) * da) / a ** 2
-    return -k2 * (dx - v) + dv - a * z1                      # Eq. 18 / 36
+    dv = ((db + ddr - k1 * de1) * a - (b + dr - k1 * e1) * da) / a ** 2
+    k2 = k2 + 2.0 * damping * a
+    return -k2 * (dx - v) + dv - a * e1                      # Eq. 18 / 36

@@ -1,6 +1,7 @@
-"""The N independent controllers on the full dynamics in one process (MuJoCo,
-rigid grasps as welds), without ROS: the closed-loop check of the controller,
-and the harness of the robustness benchmark.
+"""The N robot agents (transport_robot/agent.py, the nodes' own behaviour) on
+the full dynamics in one process (MuJoCo, rigid grasps as welds), without
+ROS: the closed-loop check of the controller, and the harness of the
+robustness benchmark.
 
 Each robot sees only the object's state and its own, through a measurement
 channel that can be faulty (``MeasurementFaults``): every measurement late by
@@ -17,8 +18,8 @@ import numpy as np
 
 from transport_common.plan import CellPlan
 from transport_common.scenario import Scenario
-from transport_robot.controller import RobotController
-from transport_robot.ppc import OutsideFunnel
+from transport_robot.agent import Command, MeasuredState, Reason, RobotAgent
+from transport_robot.controller import ROBOT_PARAMETERS, ControlGains
 from transport_sim.mjcf import TIMESTEP
 from transport_sim.physics import SafetyMonitor, Simulation
 from transport_system.metrics import at_goal, internal_force
@@ -49,6 +50,8 @@ class Trace:
 
     t: list = field(default_factory=list)
     pose: list = field(default_factory=list)
+    twist: list = field(default_factory=list)
+    internal: list = field(default_factory=list)   # N, at the end of each control period
     cells: list = field(default_factory=list)
     joints: list = field(default_factory=list)
     violations: list = field(default_factory=list)
@@ -57,6 +60,7 @@ class Trace:
     max_internal_force: float = 0.0
     goal_time: float | None = None
     outside_funnel: int = 0          # controller steps that found the state outside its funnel
+    brakes: int = 0                  # commands that were a brake, not the law
     collisions: int = 0              # contact onsets (the simulator's safety monitor)
     diverged: bool = False           # the physics blew up (internal force beyond DIVERGED)
 
@@ -81,45 +85,70 @@ def _internal_force(sim: Simulation, n: int) -> float:
     return float(internal_force([sim.grasp_wrench(k)[:2] for k in range(n)]).max())
 
 
+def _agents(scenario: Scenario, plan: CellPlan, gains: ControlGains,
+            max_state_age: float) -> list[RobotAgent]:
+    agents = []
+    for k in range(scenario.n_robots):
+        agent = RobotAgent(scenario, k, gains, max_state_age)
+        agent.consider_plan(plan)
+        agent.adopt(agent.prepare(plan))
+        agents.append(agent)
+    return agents
+
+
+def _restarted(scenario, plan, k, gains, max_state_age, announcements, t) -> RobotAgent:
+    """A fresh agent for robot k, knowing the plan and the others' latest
+    announcements (long since in effect), as a rebooted node would."""
+    agent = RobotAgent(scenario, k, gains, max_state_age)
+    agent.consider_plan(plan)
+    for _, j, cell in announcements:
+        if j != k:
+            agent.receive_ready(j, cell, t - 1.0)
+    agent.adopt(agent.prepare(plan))
+    return agent
+
+
 def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.001,
         clock_offsets=None, start=None, restart=None,
-        faults: MeasurementFaults = MeasurementFaults(), stop_at_goal: bool = False
-        ) -> tuple[Trace, list[RobotController], Simulation]:
-    """Simulate ``duration`` s with a control step every ``period`` s.
+        faults: MeasurementFaults = MeasurementFaults(), stop_at_goal: bool = False,
+        gains: ControlGains | None = None, max_state_age: float | None = None
+        ) -> tuple[Trace, list[RobotAgent], Simulation]:
+    """Simulate ``duration`` s with a control step every ``period`` s (the
+    physics at 1 ms, each command held until the next step).
     ``clock_offsets``: each robot's clock offset (s); ``start``: a start
-    Configuration; ``restart=(t, k)``: at time t robot k's controller is
-    replaced by a fresh one knowing only the plan and the others' latest
-    announcements (a rebooted node); ``stop_at_goal``: end at the first state
-    at the goal."""
+    Configuration; ``restart=(t, k)``: at time t robot k's agent is replaced
+    by a fresh one knowing only the plan and the others' latest announcements
+    (a rebooted node); ``stop_at_goal``: end at the first state at the goal;
+    ``gains`` (default: config/parameters.yaml's) and ``max_state_age`` (s)
+    as the robot node's parameters."""
+    gains = gains or ControlGains.from_parameters()
+    if max_state_age is None:
+        max_state_age = ROBOT_PARAMETERS['max_state_age']
     sim = Simulation(scenario)
     if start is not None:
         sim.reset(start)
     n = scenario.n_robots
-    ctrls = [RobotController(scenario, plan, k) for k in range(n)]
+    agents = _agents(scenario, plan, gains, max_state_age)
     offsets = clock_offsets or [0.0] * n
     steps = int(round(period / TIMESTEP))
-    lag = int(round(faults.delay / period))
+    lag = int(round(faults.delay / TIMESTEP))
     rng = np.random.default_rng(faults.seed)
-    history: list[_Measurement] = []
-    efforts = [np.zeros(3 + r.n_joints) for r in scenario.robots]
+    history: list[_Measurement] = []        # the last lag + 1 physics steps' states
+    commands = [Command(np.zeros(3 + r.n_joints), Reason.CONTROL) for r in scenario.robots]
     trace = Trace()
     monitor = SafetyMonitor()
     while sim.time < duration - 1e-9:
         t = sim.time
         if restart is not None and t >= restart[0]:
             k = restart[1]
-            ctrls[k] = RobotController(scenario, plan, k)
-            for _, j, cell in trace.announcements:
-                if j != k:
-                    ctrls[k].receive_ready(j, cell, t - 1.0)  # long since in effect
+            agents[k] = _restarted(scenario, plan, k, gains, max_state_age,
+                                   trace.announcements, t)
             restart = None
-        history.append(_measure(sim, n))
-        del history[:-(lag + 1)]
-        seen = history[0]                       # what the robots see: lag steps old
-        cells = []
-        for k, c in enumerate(ctrls):
+        if not history:
+            history.append(_measure(sim, n))
+        seen = history[0]                       # what the robots see: delay s old
+        for k, agent in enumerate(agents):
             if faults.drop and rng.random() < faults.drop:
-                cells.append(c.cell)
                 continue                        # lost: the last command is held
             pose, twist, z, dz = seen.pose, seen.twist, seen.z[k], seen.dz[k]
             if faults.noise:
@@ -128,25 +157,27 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
                 twist = twist + rng.normal(0.0, 10 * s, 3)
                 z = z + rng.normal(0.0, s, z.shape)
                 dz = dz + rng.normal(0.0, 10 * s, dz.shape)
-            try:
-                out = c.step(seen.t + offsets[k], pose, twist, z, dz, stamp=seen.t)
-            except OutsideFunnel:
-                trace.outside_funnel += 1       # as the node: zero effort
-                efforts[k] = np.zeros_like(efforts[k])
-                cells.append(c.cell)
+            answer = agent.answer(MeasuredState(seen.t, pose, twist, z, dz), now=t,
+                                  t=seen.t + offsets[k])
+            if answer is None:
                 continue
-            efforts[k] = out.effort
-            cells.append(out.cell)
-            if out.announce is not None:
-                trace.announcements.append((seen.t, k, out.announce))
-                for other in ctrls:
-                    other.receive_ready(k, out.announce, seen.t)
+            commands[k] = answer.command
+            if answer.command.reason is Reason.OUTSIDE:
+                trace.outside_funnel += 1
+            if not answer.command.is_control:
+                trace.brakes += 1
+            if answer.announce is not None:
+                trace.announcements.append((seen.t, k, answer.announce))
+                for other in agents:
+                    other.receive_ready(k, answer.announce, seen.t)
+        cells = [a.cell for a in agents]
         now = history[-1]
         joints = tuple(tuple(now.z[k][3:]) for k in range(n))
         if len(set(cells)) == 1 and not plan.cells[cells[0]].contains(*now.pose, joints):
             trace.violations.append((t, cells[0], tuple(now.pose), joints))
         trace.t.append(t)
         trace.pose.append(now.pose)
+        trace.twist.append(now.twist)
         trace.cells.append(cells)
         trace.joints.append(joints)
         if trace.goal_time is None and cells == [len(plan.cells) - 1] * n \
@@ -154,13 +185,17 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
             trace.goal_time = t
             if stop_at_goal:
                 break
-        sim.step(efforts, steps)
-        trace.max_grasp_violation = max(trace.max_grasp_violation, sim.grasp_violation())
-        internal = _internal_force(sim, n)
-        trace.max_internal_force = max(trace.max_internal_force, internal)
-        monitor.update(sim.contacts())
+        for _ in range(steps):
+            sim.step([c.effort for c in commands], 1)
+            trace.max_grasp_violation = max(trace.max_grasp_violation, sim.grasp_violation())
+            internal = _internal_force(sim, n)
+            trace.max_internal_force = max(trace.max_internal_force, internal)
+            monitor.update(sim.contacts())
+            history.append(_measure(sim, n))    # every physics step: delays in ms
+        del history[:-(lag + 1)]
+        trace.internal.append(internal)
         trace.collisions = monitor.count
         if not internal < DIVERGED:
             trace.diverged = True
             break
-    return trace, ctrls, sim
+    return trace, agents, sim

@@ -1,0 +1,151 @@
+"""The robot agent alone (transport_robot/agent.py), with constructed inputs:
+what a plan means, which states are answered, braking on stale, NaN, old or
+outside-the-cell states, the delay prediction, and one answer per stamp even
+from two threads. (The nodes' wiring over DDS: test_robot_node.py.)"""
+import dataclasses
+import threading
+
+import numpy as np
+import pytest
+
+from transport_common.kinematics import base_pose
+from transport_robot.agent import MeasuredState, PlanVerdict, Reason, RobotAgent
+
+
+@pytest.fixture(scope='module')
+def open_room(planned):
+    scenario, plan = planned('open_room')
+    assert plan.status == 'found'
+    return scenario, plan
+
+
+def _agent(scenario, plan, **kw) -> RobotAgent:
+    agent = RobotAgent(scenario, 0, **kw)
+    assert agent.consider_plan(plan)[0] is PlanVerdict.PREPARE
+    agent.adopt(agent.prepare(plan))
+    return agent
+
+
+def _start_state(scenario, stamp=0.0, twist=(0.0, 0.0, 0.0), dz=None) -> MeasuredState:
+    q = scenario.start_joints[0]
+    z = np.array([*base_pose(scenario.robots[0], scenario.start_object, q), *q], float)
+    dz = np.zeros_like(z) if dz is None else np.asarray(dz, float)
+    return MeasuredState(stamp, np.array(scenario.start_object, float), np.asarray(twist, float),
+                         z, dz)
+
+
+def test_no_plan_no_answer_and_a_hold_plan_holds_still(open_room):
+    scenario, plan = open_room
+    agent = RobotAgent(scenario, 0)
+    assert agent.answer(_start_state(scenario)) is None   # a lock-step simulator waits
+    infeasible = dataclasses.replace(plan, status='infeasible', cells=[], reason='no route')
+    verdict, text = agent.consider_plan(infeasible)
+    assert verdict is PlanVerdict.HOLD and 'no route' in text
+    answer = agent.answer(_start_state(scenario))
+    assert answer.command.reason is Reason.HOLD and not answer.command.effort.any()
+
+
+def test_the_same_plan_again_continues_and_a_different_one_is_ignored(open_room):
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    assert agent.consider_plan(plan)[0] is PlanVerdict.SAME
+    other = dataclasses.replace(plan, cells=plan.cells[:1])
+    assert agent.consider_plan(other)[0] is PlanVerdict.DIFFERENT
+    assert agent.plan is plan
+
+
+def test_a_plan_for_other_robots_is_rejected(open_room):
+    scenario, plan = open_room
+    cells = tuple(dataclasses.replace(c, joints=c.joints[:1]) for c in plan.cells)
+    wrong = dataclasses.replace(plan, cells=cells)   # joints of one robot only
+    verdict, text = RobotAgent(scenario, 0).consider_plan(wrong)
+    assert verdict is PlanVerdict.REJECTED and 'rejected plan' in text
+
+
+def test_each_stamp_is_answered_once_even_from_two_threads(open_room):
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    state = _start_state(scenario, stamp=0.0)
+    answers, barrier = [], threading.Barrier(2)
+
+    def answer():
+        barrier.wait()
+        answers.append(agent.answer(state))
+    threads = [threading.Thread(target=answer) for _ in range(2)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert sorted(a is None for a in answers) == [False, True]
+    assert agent.answer(dataclasses.replace(state, stamp=0.001)) is not None
+
+
+def test_the_first_step_waits_for_the_announcements(open_room):
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    assert agent.waits_for_announcements
+    assert agent.answer(_start_state(scenario), announcements_settled=False) is None
+    answer = agent.answer(_start_state(scenario), announcements_settled=True)
+    assert answer.command.is_control and answer.cell == 0 and not agent.waits_for_announcements
+
+
+def _opposes(effort, velocity) -> bool:
+    """Whether the base's force opposes the base's velocity (x, y)."""
+    return float(effort[:2] @ velocity[:2]) < 0.0
+
+
+def test_nan_state_brakes_from_the_last_valid_one(open_room):
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    moving = _start_state(scenario, 0.0, twist=(0.2, 0.0, 0.0),
+                          dz=[0.2, 0.0, 0.0] + [0.0] * scenario.robots[0].n_joints)
+    assert agent.answer(moving).command.is_control
+    bad = dataclasses.replace(moving, stamp=0.001, dz=np.full(len(moving.dz), np.nan))
+    answer = agent.answer(bad)
+    assert answer.command.reason is Reason.INVALID
+    assert np.all(np.isfinite(answer.command.effort)) and _opposes(answer.command.effort,
+                                                                    moving.dz)
+    short = dataclasses.replace(moving, stamp=0.002, z=moving.z[:2])
+    assert agent.answer(short).command.reason is Reason.INVALID
+
+
+def test_an_old_state_brakes_and_a_young_one_is_predicted(open_room):
+    scenario, plan = open_room
+    agent = _agent(scenario, plan, max_state_age=0.02)
+    moving = _start_state(scenario, 0.0, twist=(0.2, 0.0, 0.0),
+                          dz=[0.2, 0.0, 0.0] + [0.0] * scenario.robots[0].n_joints)
+    assert agent.answer(moving, now=0.0).age == 0.0
+    young = agent.answer(dataclasses.replace(moving, stamp=0.001), now=0.011)
+    assert young.command.is_control and young.age == pytest.approx(0.01)
+    old = agent.answer(dataclasses.replace(moving, stamp=0.002), now=0.1)
+    assert old.command.reason is Reason.TOO_OLD and '98.0 ms old' in old.command.detail
+    assert _opposes(old.command.effort, moving.dz)
+    assert agent.stale('no state for 0.6 s').reason is Reason.STALE
+
+
+def test_prediction_integrates_the_own_commands(open_room):
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    first = agent.answer(_start_state(scenario, 0.0), now=0.0)
+    assert first.command.is_control
+    issued = agent._issued[-1]
+    # A state 10 ms old: forward by the commanded accelerations, held since t = 0.
+    state = _start_state(scenario, 0.0005)
+    pose, twist, z, dz = agent._predict(state, 0.01)
+    assert np.allclose(twist, 0.01 * issued.a_obj)
+    assert np.allclose(pose, state.pose + 0.5 * 0.01 ** 2 * issued.a_obj)
+    assert np.allclose(dz, 0.01 * issued.ddz)
+    assert np.allclose(agent._predict(state, 0.0)[0], state.pose)
+
+
+def test_a_state_outside_the_cell_brakes(open_room):
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    assert agent.answer(_start_state(scenario, 0.0)).command.is_control
+    lo, hi = plan.cells[0].theta
+    outside = _start_state(scenario, 0.001)
+    outside = dataclasses.replace(outside, pose=outside.pose + [0.0, 0.0, (hi - lo) + 0.5])
+    answer = agent.answer(outside)
+    assert answer.command.reason is Reason.OUTSIDE and 'outside the funnel' in \
+        answer.command.detail
+

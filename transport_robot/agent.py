@@ -1,0 +1,298 @@
+"""One robot's whole behaviour, without ROS: the robot agent.
+
+The ``robot`` node (robot_node.py) and the in-process closed loop
+(transport_system/closed_loop.py) both drive this class, so what the tests
+and benchmarks measure is what the nodes do. Events in, commands out:
+
+* ``consider_plan`` decides what a received plan means (prepare it, the same
+  plan again, a different plan while executing one, hold still, or refuse);
+  ``prepare`` builds the controller (slow: one harmonic map per cell; the node
+  runs it off its executor thread) and ``adopt`` installs it;
+* ``receive_ready`` records another robot's (or its own) announcement;
+* ``answer`` turns one measured state into a ``Command`` and possibly an
+  announcement, or None when it must not be answered yet (no usable plan,
+  the first step still waits for the others' announcements, or a stamp
+  already answered);
+* ``stale`` is the command when no state has come for too long.
+
+Every command that is not the control law's is a **brake** (docs/method.md,
+"Safe stop"): the object is driven to rest, and this robot's joints with it,
+through the same exact decoupling as the law, so the robots' efforts stay
+consistent with the rigid grasps. It is computed from the freshest valid
+state this robot has; only before any valid state is it zero effort.
+
+Delay compensation (docs/method.md, "Delay"): a state ``age`` seconds old is
+predicted forward to now from this robot's own past commanded accelerations
+(its own model and its own commands; no other robot's state), up to
+``max_state_age``; an older state is braked on.
+
+Thread safety: every method takes the agent's lock, so a state answered from
+the preparation thread and from the executor is answered once.
+
+Units: SI; times in seconds on the time base all robots share (the states'
+header stamps).
+"""
+from __future__ import annotations
+
+import enum
+import math
+import threading
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from transport_common.plan import CellPlan, plan_problems
+from transport_common.scenario import Scenario
+from transport_robot.controller import ControlGains, RobotController
+from transport_robot.ppc import OutsideFunnel
+
+
+class PlanVerdict(enum.Enum):
+    """What a received plan means to a robot."""
+
+    PREPARE = 'prepare'        # a usable plan: build the controller for it
+    SAME = 'same'              # the plan being executed again (a restarted planner)
+    DIFFERENT = 'different'    # another plan while executing one: ignored
+    HOLD = 'hold'              # status infeasible or limit: hold still
+    REJECTED = 'rejected'      # inconsistent with the scenario: nothing moves
+
+
+class Reason(enum.Enum):
+    """Why a command is what it is."""
+
+    CONTROL = 'control'                  # the control law
+    HOLD = 'hold'                        # the plan says there is no route
+    TOO_OLD = 'state too old'            # older than max_state_age
+    INVALID = 'invalid state'            # NaN or wrong size
+    OUTSIDE = 'state outside the cell'   # the funnels are undefined there
+    STALE = 'no state'                   # none for state_timeout
+
+
+@dataclass(frozen=True)
+class MeasuredState:
+    """The object's measured pose (x, y, θ; m, rad) and twist (world frame),
+    this robot's joint positions and velocities z, ż (base x, y, yaw, then the
+    arm), all of time ``stamp`` (s)."""
+
+    stamp: float
+    pose: np.ndarray
+    twist: np.ndarray
+    z: np.ndarray
+    dz: np.ndarray
+
+    def is_valid(self, n_joints: int) -> bool:
+        if len(self.pose) != 3 or len(self.twist) != 3:
+            return False
+        if len(self.z) != n_joints or len(self.dz) != n_joints:
+            return False
+        return bool(np.all(np.isfinite(np.concatenate([self.pose, self.twist,
+                                                       self.z, self.dz]))))
+
+
+@dataclass(frozen=True)
+class Command:
+    """An effort (base x, y, yaw, then the arm joints; N, N m) and why."""
+
+    effort: np.ndarray
+    reason: Reason
+    detail: str = ''
+
+    @property
+    def is_control(self) -> bool:
+        return self.reason is Reason.CONTROL
+
+
+@dataclass(frozen=True)
+class Answer:
+    """The command for one state; the cell to announce ready for (or None);
+    the cell executed, and whether this step started executing it (``resumed``:
+    the first step of a robot joining mid-run started past cell 0)."""
+
+    command: Command
+    announce: int | None
+    cell: int
+    cell_changed: bool
+    resumed: bool
+    age: float
+
+
+@dataclass(frozen=True)
+class _Issued:
+    """A command this robot issued at time t: the object's and its own joints'
+    desired accelerations (what the prediction integrates)."""
+
+    t: float
+    a_obj: np.ndarray
+    ddz: np.ndarray
+
+
+class RobotAgent:
+    """The behaviour of robot ``robot_id`` of ``scenario``.
+
+    ``max_state_age`` (s): the oldest state acted on (predicted forward);
+    older ones are braked on. ``brake_rate`` (1/s): see ``ControlGains``."""
+
+    def __init__(self, scenario: Scenario, robot_id: int, gains: ControlGains = ControlGains(),
+                 max_state_age: float = math.inf):
+        self.scenario = scenario
+        self.robot_id = robot_id
+        self.robot = scenario.robots[robot_id]
+        self.n_joints = 3 + self.robot.n_joints
+        self.gains = gains
+        self.max_state_age = max_state_age
+        self.plan: CellPlan | None = None
+        self.controller: RobotController | None = None
+        self.hold_still = False
+        self.latest_ready: dict[int, tuple[int, float]] = {}   # robot -> (cell, stamp s)
+        self.answered: float | None = None
+        self.cell = -1
+        self._last_valid: MeasuredState | None = None
+        self._issued: deque[_Issued] = deque()
+        self._lock = threading.RLock()
+
+    # ------------------------------------------------------------ plan
+
+    def consider_plan(self, plan: CellPlan) -> tuple[PlanVerdict, str]:
+        """What ``plan`` means now, and a sentence saying so. A plan to
+        prepare is remembered; call ``prepare`` and ``adopt`` next."""
+        with self._lock:
+            if self.plan is not None and self.plan.status == 'found':
+                # A restarted planner publishes again; the execution must not restart.
+                if plan.same_route(self.plan):
+                    return PlanVerdict.SAME, ('the same plan again (planner restarted?): '
+                                              'continuing the current execution')
+                return PlanVerdict.DIFFERENT, ('a different plan arrived while executing one: '
+                                               'ignored (restart the robots to adopt it)')
+            if plan.status != 'found':
+                self.plan, self.hold_still = plan, True
+                return PlanVerdict.HOLD, (f'plan status {plan.status}: holding still'
+                                          + (f' ({plan.reason})' if plan.reason else ''))
+            problems = plan_problems(plan, self.scenario.joint_counts)
+            if problems:
+                return PlanVerdict.REJECTED, f'rejected plan: {problems[0]}; not moving'
+            self.plan = plan
+            return PlanVerdict.PREPARE, (f'received plan: status found, {len(plan.cells)} '
+                                         'cells; preparing the harmonic maps')
+
+    def prepare(self, plan: CellPlan) -> RobotController:
+        """The controller for ``plan`` (no lock: it may take seconds)."""
+        return RobotController(self.scenario, plan, self.robot_id, self.gains)
+
+    def adopt(self, controller: RobotController) -> None:
+        """Start using ``controller``, with every announcement heard so far."""
+        with self._lock:
+            for k, (cell, stamp) in self.latest_ready.items():
+                controller.receive_ready(k, cell, stamp)
+            self.controller = controller
+
+    # ------------------------------------------------------------ announcements
+
+    def receive_ready(self, robot_id: int, cell_index: int, stamp: float) -> tuple[bool, bool]:
+        """``robot_id`` is ready for ``cell_index`` (announced at ``stamp``).
+        Returns (new: a higher cell than known for that robot, late: it arrived
+        after it should have taken effect, so this robot switches later than
+        the others)."""
+        with self._lock:
+            new = cell_index > self.latest_ready.get(robot_id, (-1, 0.0))[0]
+            if new:
+                self.latest_ready[robot_id] = (cell_index, stamp)
+            late = self.controller is not None and \
+                not self.controller.receive_ready(robot_id, cell_index, stamp)
+            return new, late
+
+    @property
+    def waits_for_announcements(self) -> bool:
+        """Whether the next step decides the starting cell (a robot joining a
+        running transport must first hear the others' latest announcements)."""
+        return self.controller is not None and not self.controller.started
+
+    @property
+    def others_heard(self) -> int:
+        return sum(1 for k in self.latest_ready if k != self.robot_id)
+
+    # ------------------------------------------------------------ states
+
+    def answer(self, state: MeasuredState, now: float | None = None,
+               announcements_settled: bool = True, t: float | None = None) -> Answer | None:
+        """The answer to ``state``; ``now`` (s, shared time base) is the time
+        it is answered at (None: unknown, the state is taken as current);
+        ``t`` the robot's own clock (default: the state's time, predicted).
+        None when the state must not be answered (yet)."""
+        with self._lock:
+            if not (self.hold_still or self.controller is not None):
+                return None  # no usable plan yet: let a lock-step simulation wait
+            if self.waits_for_announcements and not announcements_settled:
+                return None  # the first step decides the cell: it needs the others' news
+            if state.stamp == self.answered:
+                return None
+            self.answered = state.stamp
+            age = 0.0 if now is None else max(0.0, now - state.stamp)
+            valid = state.is_valid(self.n_joints)
+            if valid:
+                self._last_valid = state
+            if self.hold_still:
+                return self._answer(self._brake(Reason.HOLD, ''), age)
+            if not valid:
+                return self._answer(self._brake(Reason.INVALID, 'NaN or wrong size'), age)
+            if age > self.max_state_age:
+                return self._answer(self._brake(
+                    Reason.TOO_OLD, f'{age * 1000:.1f} ms old, more than max_state_age '
+                                    f'{self.max_state_age * 1000:.1f} ms'), age)
+            return self._control(state, age, t)
+
+    def stale(self, detail: str) -> Command:
+        """The command when no state has arrived for too long."""
+        with self._lock:
+            return self._brake(Reason.STALE, detail)
+
+    def _answer(self, command: Command, age: float, announce=None, resumed=False) -> Answer:
+        return Answer(command, announce, self.cell, False, resumed, age)
+
+    def _control(self, state: MeasuredState, age: float, t: float | None) -> Answer:
+        c = self.controller
+        pose, twist, z, dz = self._predict(state, age)
+        t_law = (state.stamp if t is None else t) + age
+        before = c.started
+        try:
+            out = c.step(t_law, pose, twist, z, dz, stamp=state.stamp)
+        except OutsideFunnel as exc:
+            return self._answer(self._brake(Reason.OUTSIDE, str(exc)), age)
+        self._issued.append(_Issued(state.stamp + age, out.object_accel, out.joint_accel))
+        changed = out.cell != self.cell
+        resumed = not before and out.cell > 0
+        self.cell = out.cell
+        return Answer(Command(out.effort, Reason.CONTROL), out.announce, out.cell, changed,
+                      resumed, age)
+
+    def _predict(self, state: MeasuredState, age: float):
+        """The state ``age`` s after its stamp, integrating this robot's own
+        commanded accelerations over that time (each held until the next)."""
+        pose, twist = state.pose.astype(float), state.twist.astype(float)
+        z, dz = state.z.astype(float), state.dz.astype(float)
+        end = state.stamp + age
+        while len(self._issued) > 1 and self._issued[1].t <= state.stamp:
+            self._issued.popleft()   # superseded before this state: never needed again
+        if age <= 0.0 or not self._issued:
+            return pose, twist, z, dz
+        issued = list(self._issued)
+        for i, cmd in enumerate(issued):
+            t0 = max(cmd.t, state.stamp)
+            t1 = min(issued[i + 1].t if i + 1 < len(issued) else end, end)
+            h = t1 - t0
+            if h <= 0.0:
+                continue
+            pose = pose + h * twist + 0.5 * h * h * cmd.a_obj
+            twist = twist + h * cmd.a_obj
+            z = z + h * dz + 0.5 * h * h * cmd.ddz
+            dz = dz + h * cmd.ddz
+        return pose, twist, z, dz
+
+    def _brake(self, reason: Reason, detail: str) -> Command:
+        """Drive the object and this robot's joints to rest, from the freshest
+        valid state (docs/method.md, "Safe stop"); zero effort before any."""
+        s = self._last_valid
+        if s is None or self.controller is None:
+            return Command(np.zeros(self.n_joints), reason, detail)
+        effort = self.controller.brake(s.pose, s.twist, s.z, s.dz)
+        return Command(effort, reason, detail)

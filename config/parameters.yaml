@@ -173,14 +173,19 @@ sim:
     description: lockstep waits for every robot's command for the current state before stepping (exactly reproducible); realtime steps on the wall clock with the latest commands held, like hardware.
   control_period:
     type: double
-    default: 0.001
-    range: [0.001, 0.1]
-    description: Simulated time between published states (and command updates), s; a multiple of the 1 ms physics step. The robots' prescribed-performance laws need 1 kHz.
+    default: 0.0
+    range: [0.0, 0.1]
+    description: Simulated time between published states (and command updates), s; a multiple of the 1 ms physics step. 0 (the default) is the mode's own, 0.001 in lockstep (1 kHz) and 0.01 in realtime (100 Hz, what four Python nodes sustain on two cores; docs/robustness.md).
   command_timeout:
     type: double
     default: 0.1
     range: [0.001, 10.0]
-    description: In realtime mode, a command older than this (wall time, s) is treated as zero effort.
+    description: In realtime mode, a robot whose latest command is older than this (wall time, s) is braked by its drives (each joint's velocity damped at drive_brake_rate), as a motor driver's command watchdog would.
+  drive_brake_rate:
+    type: double
+    default: 10.0
+    range: [0.1, 1000.0]
+    description: Rate of the drives' brake on a robot without a fresh command, 1/s (effort = -rate x joint inertia x joint velocity).
   frame_id:
     type: string
     default: map

@@ -122,16 +122,26 @@ def test_safety_monitor_counts_each_onset_once():
         assert monitor.count == total
 
 
-def test_stale_command_means_zero_effort():
+def test_a_stale_command_is_reported_and_the_drives_brake():
     buf = CommandBuffer([4, 4], timeout=0.1)
-    assert np.array_equal(buf.effort(0, now=0.0), np.zeros(4))  # none yet
+    assert buf.effort(0, now=0.0) is None  # none yet
     assert buf.put(0, np.ones(4), stamp=0.0, now=1.0)
     assert np.array_equal(buf.effort(0, now=1.05), np.ones(4))
-    assert np.array_equal(buf.effort(0, now=1.2), np.zeros(4))   # stale
+    assert buf.effort(0, now=1.2) is None   # stale
     assert buf.stale(1.2) == [0, 1]
     assert not buf.put(1, np.array([1.0, np.nan, 0, 0]), stamp=0.0, now=1.0)
     assert not buf.put(1, np.ones(3), stamp=0.0, now=1.0)
     assert not buf.answered(0.0) and buf.missing(0.0) == [1]
+    # The drives' brake opposes each joint's motion and brings the team to rest.
+    sim = Simulation(load_scenario(SCENARIOS / 'open_room.yaml'))
+    sim.step([np.array([40.0, 0.0, 0.0, 0.0])] * 2, 200)
+    moving = sim.robot_state(0).velocity
+    assert moving[0] > 0.1
+    brake = sim.drive_brake(0, 10.0)
+    assert brake[0] < 0.0 and np.all(brake * moving <= 0.0)
+    for _ in range(1000):   # 1 s, the brake updated every 1 ms
+        sim.step([sim.drive_brake(k, 10.0) for k in range(2)], 1)
+    assert np.abs(sim.robot_state(0).velocity).max() < 0.01 * abs(moving[0])
 
 
 def test_quaternion_conversion_is_xyzw_and_round_trips():

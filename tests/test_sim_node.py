@@ -1,5 +1,5 @@
 """The sim node over DDS: lock-step stepping is exactly reproducible, stale
-commands in real-time mode mean zero effort, collisions are reported."""
+commands in real-time mode brake the drives, collisions are reported."""
 import math
 
 from nav_msgs.msg import Odometry
@@ -74,16 +74,28 @@ def test_lockstep_runs_are_identical(ros_domain, tmp_path):
     assert driver.clock and driver.clock[-1].clock.sec * 1.0 <= max(common) + 1e-9
 
 
-def test_realtime_without_commands_holds_still_and_warns(ros_domain, tmp_path):
+def test_realtime_starts_when_every_robot_answered_and_brakes_without_commands(
+        ros_domain, tmp_path):
     sim = ros_domain.start([executable('sim'), '--ros-args', '-p', 'scenario:=open_room', '-p',
                             'mode:=realtime'], 'sim', tmp_path)
     probe = ros_domain.node()
     driver = Driver(probe, 2, None)
+    # Nobody answers: the world waits at t = 0 (re-publishing it) instead of running.
+    sim.wait_for_output('realtime: waiting at t = 0.000 s for the effort command of robot_0, '
+                        'robot_1', timeout=60)
+    assert all(_odom_time(m) == 0.0 for m in driver.odom)
+    # An answer from each robot to the state of t = 0 (resent until heard), then silence.
+    def answer_first_state():
+        for pub in driver.pubs:
+            pub.publish(JointState(name=['base_x', 'base_y', 'base_yaw', 'joint_1'],
+                                   effort=[0.0] * 4))
+        return 'running in real time' in sim.output()
+    probe.wait_for(answer_first_state, 60, 'the simulator to start running')
     probe.wait_for(lambda: driver.odom and _odom_time(driver.odom[-1]) > 0.5, 60,
                    'real-time simulation to run 0.5 s')
     sim.wait_for_output('stale or missing effort command', timeout=10)
     first, last = driver.odom[0].pose.pose.position, driver.odom[-1].pose.pose.position
-    assert math.hypot(last.x - first.x, last.y - first.y) < 1e-9
+    assert math.hypot(last.x - first.x, last.y - first.y) < 1e-9   # braked at rest: still
     assert sim.stop() == 0
 
 

@@ -129,6 +129,16 @@ class Simulation:
                           position=self.data.qpos[self._robot_q[k]].copy(),
                           velocity=self.data.qvel[self._robot_v[k]].copy())
 
+    def drive_brake(self, k: int, rate: float) -> np.ndarray:
+        """The effort with which robot k's drives brake on their own, without a
+        command (a motor driver's watchdog): each joint's velocity damped at
+        ``rate`` (1/s) given that joint's own inertia (the mass matrix's
+        diagonal, which includes what the joint carries). N or N m."""
+        v = self._robot_v[k]
+        full = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, self.data, full)
+        return -rate * full[v, v] * self.data.qvel[v]
+
     def applied_effort(self, k: int) -> np.ndarray:
         return self.data.ctrl[self._robot_u[k]].copy()
 
@@ -191,7 +201,8 @@ class SafetyMonitor:
 
 class CommandBuffer:
     """The latest effort command of each robot with its arrival time. A
-    command older than ``timeout`` (s), or none yet, means zero effort."""
+    command older than ``timeout`` (s), or none yet, is stale: ``effort``
+    returns None for it (the simulator then brakes that robot's drives)."""
 
     def __init__(self, sizes: list[int], timeout: float):
         self.timeout = timeout
@@ -210,9 +221,9 @@ class CommandBuffer:
         self._arrival[k] = now
         return True
 
-    def effort(self, k: int, now: float) -> np.ndarray:
+    def effort(self, k: int, now: float) -> np.ndarray | None:
         if now - self._arrival[k] > self.timeout:
-            return np.zeros_like(self._effort[k])
+            return None
         return self._effort[k].copy()
 
     def answer(self, k: int) -> np.ndarray:

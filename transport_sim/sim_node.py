@@ -14,9 +14,12 @@ restarted, resumes from it: the robots see a pause, then the run goes on.
   robot's command stamped t has arrived, then steps. Runs are exactly
   reproducible whatever the machine's load. While waiting it re-publishes the
   state every 0.5 s (wall time), so robots started late still get it.
-* realtime mode: steps on the wall clock with the latest commands held; a
-  command older than ``command_timeout`` counts as zero effort (throttled
-  warning).
+* realtime mode: waits, as lockstep does, until every robot has answered
+  the first state (a robot still preparing must not be dragged by the
+  others), then steps on the wall clock with the latest commands held; a
+  robot whose command is older than ``command_timeout`` is braked by its
+  drives (``drive_brake_rate``; throttled warning), as a motor driver's
+  watchdog would.
 
 The odometry's twist is expressed in the world frame (not the child frame),
 like its pose.
@@ -54,6 +57,9 @@ from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
 
 
 FOOTPRINT_PERIOD = 0.05  # s of simulated time between /footprint marker arrays
+# s: control_period 0 means the mode's own (config/parameters.yaml): 1 kHz in
+# lock-step, 100 Hz in real time (what the nodes sustain on two cores).
+MODE_PERIOD = {'lockstep': 0.001, 'realtime': 0.01}
 
 
 def _stamp(t: float):
@@ -70,7 +76,9 @@ class SimNode(Node):
         self.mode = p['mode']
         self.scenario = load_scenario(resolve_scenario(p['scenario']))
         self.sim = Simulation(self.scenario)
-        self.steps_per_period = max(1, int(round(p['control_period'] / TIMESTEP)))
+        period = p['control_period'] or MODE_PERIOD[self.mode]
+        self.steps_per_period = max(1, int(round(period / TIMESTEP)))
+        self.drive_brake_rate = p['drive_brake_rate']
         n = self.scenario.n_robots
         self.joint_labels = [[name.split('/', 1)[1] for name in self.sim.joint_names[k]]
                              for k in range(n)]
@@ -107,9 +115,11 @@ class SimNode(Node):
             self.create_subscription(Ready, '/ready', lambda m: self._record('/ready', m),
                                      ready_sub_qos(n))
         self._last_publish = -1.0
-        if self.mode == 'lockstep':
-            self.create_timer(0.5, self._lockstep_heartbeat, clock=self.wall)
-        else:
+        # Real time starts once every robot has answered the first state: a robot
+        # still preparing its plan must not be dragged by the others.
+        self.running = self.mode == 'lockstep'
+        self.create_timer(0.5, self._lockstep_heartbeat, clock=self.wall)
+        if self.mode == 'realtime':
             self.create_timer(self.steps_per_period * TIMESTEP, self._realtime_tick,
                               clock=self.wall)
         self.get_logger().info(
@@ -180,6 +190,10 @@ class SimNode(Node):
             # Every command answers this very state: no wall-clock timeout applies (a
             # robot slower than command_timeout to answer must not zero another's effort).
             self._advance([self.commands.answer(i) for i in range(self.scenario.n_robots)])
+        elif not self.running and self.commands.answered(self.sim.time):
+            self.running = True
+            self.get_logger().info(f'every robot answered the state of t = {self.sim.time:.3f} s:'
+                                   ' running in real time')
 
     # ------------------------------------------------------------ stepping
 
@@ -188,20 +202,25 @@ class SimNode(Node):
         self._publish_state()
 
     def _realtime_tick(self) -> None:
+        if not self.running:
+            return  # the world starts once every robot is there (as drives are enabled)
         now = self.wall.now().nanoseconds * 1e-9
         stale = self.commands.stale(now)
         if stale:
             self.get_logger().warning(
                 'stale or missing effort command from ' + ', '.join(f'robot_{k}' for k in stale)
-                + ': applying zero effort', throttle_duration_sec=2.0)
-        self._advance([self.commands.effort(k, now) for k in range(self.scenario.n_robots)])
+                + ': its drives brake', throttle_duration_sec=2.0)
+        efforts = [self.commands.effort(k, now) for k in range(self.scenario.n_robots)]
+        self._advance([self.sim.drive_brake(k, self.drive_brake_rate) if e is None else e
+                       for k, e in enumerate(efforts)])
 
     def _lockstep_heartbeat(self) -> None:
-        if time.monotonic() - self._last_publish < 0.5:
+        if time.monotonic() - self._last_publish < 0.5 or \
+                (self.mode == 'realtime' and self.running):
             return
         missing = self.commands.missing(self.sim.time)
         self.get_logger().warning(
-            f'lockstep: waiting at t = {self.sim.time:.3f} s for the effort command of '
+            f'{self.mode}: waiting at t = {self.sim.time:.3f} s for the effort command of '
             + ', '.join(f'robot_{k}' for k in missing), throttle_duration_sec=5.0)
         self._publish_state()
 

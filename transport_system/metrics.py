@@ -54,6 +54,8 @@ class Metrics:
     first_violations: list = field(default_factory=list)
     outcome: str = ''              # how the run ended (goal, stalled, time_limit, ...)
     outcome_detail: str = ''       # in words: for stalled, the cell, position and target
+    control_rate: float = 0.0      # Hz: states answered per robot per simulated second (mean)
+    state_age: dict = field(default_factory=dict)   # s: median, p99, max (see command_timing)
 
     def deterministic(self) -> dict:
         """The fields a reproduced lock-step run must repeat exactly."""
@@ -64,6 +66,28 @@ class Metrics:
 
     def write(self, path) -> None:
         write_atomic(path, json.dumps(asdict(self), indent=1) + '\n')
+
+
+# --------------------------------------------------------------------- timing
+
+def command_timing(rec: RunRecording, until: float) -> tuple[float, dict]:
+    """The achieved control rate (Hz: distinct states answered per robot per
+    simulated second, mean over robots) and the age of the states the robots
+    acted on: for each command, the simulator's time when it arrived minus the
+    stamp of the state it answers (s; 0 in lock-step, where the world waits),
+    as median, p99 and max; both up to simulated time ``until``."""
+    rates, ages = [], []
+    for c in rec.commands:
+        c = c[c[:, 0] <= until + _EPS]
+        if until > 0.0:
+            rates.append(len(np.unique(c[:, 1])) / until)
+        ages.append(c[:, 0] - c[:, 1])
+    ages = np.concatenate(ages) if ages else np.zeros(0)
+    if not ages.size:
+        return (float(np.mean(rates)) if rates else 0.0), {}
+    return float(np.mean(rates)), {'median': float(np.median(ages)),
+                                   'p99': float(np.percentile(ages, 99)),
+                                   'max': float(ages.max())}
 
 
 # --------------------------------------------------------------------- cells
@@ -191,6 +215,7 @@ def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span:
     first = [{'t': round(float(rec.t[i]), 6), 'cell': int(span.cell[i])}
              for i in np.flatnonzero(bad)[:5]]
     internal = internal_forces(rec)[:stop]
+    rate, ages = command_timing(rec, float(rec.t[stop - 1]))
     return Metrics(
         reached_goal=span.reached_goal,
         position_error=float(pos[0]), orientation_error=float(ori[0]),
@@ -203,4 +228,5 @@ def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span:
         max_grasp_violation=float(rec.grasp_violation[:stop].max()),
         max_internal_force=float(internal.max()) if internal.size else 0.0,
         scenario=scenario.name, plan_status=plan.status, mode=mode,
-        first_violations=first)
+        first_violations=first, control_rate=round(rate, 3),
+        state_age={k: round(v, 6) for k, v in ages.items()})

@@ -43,7 +43,9 @@ class RunRecording:
     ``wrench[k]`` (n, 3) the force (N) and torque about the object's centre of
     mass (N m) robot k's grasp applies to the object; ``collisions`` (n,) the
     safety monitor's running count; ``grasp_violation`` (n,) m; ``ready``:
-    every announcement; ``plan_msg``: the plan as published (or None)."""
+    every announcement; ``plan_msg``: the plan as published (or None);
+    ``commands[k]`` (m, 2) robot k's effort commands as the simulator received
+    them: its simulated time at arrival and the stamp of the state answered (s)."""
 
     t: np.ndarray
     pose: np.ndarray
@@ -55,6 +57,7 @@ class RunRecording:
     contacts: list[tuple[float, str, str]] = field(default_factory=list)
     ready: list[ReadyRecord] = field(default_factory=list)
     plan_msg: CellPlanMsg | None = None
+    commands: list[np.ndarray] = field(default_factory=list)
 
     @property
     def n_robots(self) -> int:
@@ -81,11 +84,13 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
     for k in range(n_robots):
         topics[f'/robot_{k}/joint_states'] = JointState
         topics[f'/robot_{k}/grasp_wrench'] = WrenchStamped
+        topics[f'/robot_{k}/effort_command'] = JointState
     odom: dict[int, tuple] = {}
     safety: dict[int, tuple[int, float]] = {}
     joints = [dict() for _ in range(n_robots)]
     wrench = [dict() for _ in range(n_robots)]
     ready, contacts, plan_msg = [], [], None
+    commands = [[] for _ in range(n_robots)]
     with open(path, 'rb') as stream:
         for _, channel, message in make_reader(stream).iter_messages(topics=list(topics)):
             topic = channel.topic
@@ -104,7 +109,9 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
             else:
                 k = int(topic.split('/')[1].split('_')[1])
                 ns = _ns(msg.header.stamp)
-                if topic.endswith('joint_states'):
+                if topic.endswith('effort_command'):
+                    commands[k].append((message.log_time * 1e-9, ns * 1e-9))
+                elif topic.endswith('joint_states'):
                     joints[k].setdefault(ns, tuple(msg.position))
                 else:
                     w = msg.wrench
@@ -121,4 +128,4 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
         collisions=np.array([safety[s][0] for s in stamps]),
         grasp_violation=np.array([safety[s][1] for s in stamps]),
         contacts=contacts, ready=sorted(ready, key=lambda r: (r.stamp, r.robot_id)),
-        plan_msg=plan_msg)
+        plan_msg=plan_msg, commands=[np.array(c, float).reshape(-1, 2) for c in commands])

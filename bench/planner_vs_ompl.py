@@ -34,7 +34,9 @@ SCENARIOS = ['open_room', 'three_robots', 'four_robots', 'warehouse', 'doorway_i
 def scenario_path(name: str) -> Path:
     """A shipped scenario's name, or a scenario file."""
     path = Path(name)
-    return path if path.suffix in ('.yaml', '.yml') else REPO / 'config' / 'scenarios' / f'{name}.yaml'
+    if path.suffix in ('.yaml', '.yml'):
+        return path
+    return REPO / 'config' / 'scenarios' / f'{name}.yaml'
 
 
 def run_ours(name: str, time_limit: float = 600.0) -> dict:
@@ -43,7 +45,7 @@ def run_ours(name: str, time_limit: float = 600.0) -> dict:
     from transport_planner.validation import plan_violations
     scenario = load_scenario(scenario_path(name))
     t0 = time.perf_counter()
-    plan = plan_scenario(scenario, PlannerConfig(time_limit=time_limit))[0]
+    plan = plan_scenario(scenario, PlannerConfig(time_limit=time_limit)).plan
     seconds = time.perf_counter() - t0
     if plan.status == 'found':
         valid = not plan_violations(scenario, plan, n_random=20)
@@ -58,6 +60,7 @@ def run_ompl(name: str, time_limit: float, seed: int) -> dict:
     from ompl import base as ob
     from ompl import geometric as og
     from ompl import util as ou
+
     from transport_common.footprint import is_free
     from transport_common.scenario import Configuration, load_scenario
     ou.setLogLevel(ou.LOG_NONE)

@@ -16,12 +16,14 @@ Real-time factor = simulated seconds / wall seconds (higher is faster).
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import platform
 import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -56,9 +58,10 @@ def with_node(name: str, seconds: float, period: float) -> float:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
+
+    from ros_harness import executable
     from transport_common.ros.qos import STATE_QOS
     from transport_common.scenario import load_scenario
-    from ros_harness import executable
     s = load_scenario(REPO / 'config' / 'scenarios' / f'{name}.yaml')
     with domain_id() as did:
         env = dict(os.environ, ROS_DOMAIN_ID=str(did), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -74,7 +77,7 @@ def with_node(name: str, seconds: float, period: float) -> float:
         ex.add_node(node)
         pubs = [node.create_publisher(JointState, f'/robot_{k}/effort_command', STATE_QOS)
                 for k in range(s.n_robots)]
-        latest = {'t': 0.0, 'wall0': None, 't0': None}
+        latest: dict[str, Any] = {'t': 0.0, 'wall0': None, 't0': None}
 
         def answer(k, msg):
             t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
@@ -87,7 +90,7 @@ def with_node(name: str, seconds: float, period: float) -> float:
 
         for k in range(s.n_robots):
             node.create_subscription(JointState, f'/robot_{k}/joint_states',
-                                     lambda m, k=k: answer(k, m), STATE_QOS)
+                                     functools.partial(answer, k), STATE_QOS)
         deadline = time.monotonic() + 60 + 20 * seconds
         while (latest['t0'] is None or latest['t'] - latest['t0'] < seconds) and \
                 time.monotonic() < deadline:
@@ -110,7 +113,8 @@ def main() -> None:
     print(f'machine: {platform.machine()}, {os.cpu_count()} cores, Python '
           f'{platform.python_version()}; {args.seconds} s simulated per case, a state every '
           f'{args.period * 1000:.0f} ms')
-    print('| scenario | robots | physics alone | physics + monitor | sim node, lock-step over DDS |')
+    print('| scenario | robots | physics alone | physics + monitor '
+          '| sim node, lock-step over DDS |')
     print('|---|---|---|---|---|')
     for name, n in (('open_room', 2), ('four_robots', 4)):
         a = physics_alone(name, args.seconds, args.period, False)

@@ -74,7 +74,8 @@ def main() -> int:
     for seed in seeds(args.seeds):
         lay = layout(seed)
         path = lay.write(directory)
-        row = {'layout': lay.name, 'infeasible_by_construction': bool(lay.infeasible_by_construction)}
+        row = {'layout': lay.name,
+               'infeasible_by_construction': bool(lay.infeasible_by_construction)}
         for planner in planners:
             row[planner] = run(planner, path, args.limit)
         rows.append(row)
@@ -127,7 +128,8 @@ def report(rows: list[dict], planners: list[str], limit: float) -> int:
               f'{statistics.median(times):.2f} | {max(times):.2f} | '
               f'{max(x["max_rss_mb"] for x in res):.0f} |')
     if set(planners) >= {'ours', 'ompl'}:
-        both = [r for r in rows if r['ours']['status'] == 'found' and r['ompl']['status'] == 'found']
+        both = [r for r in rows
+                if r['ours']['status'] == 'found' and r['ompl']['status'] == 'found']
         if both:
             ours = statistics.median(r['ours']['seconds'] for r in both)
             ompl = statistics.median(r['ompl']['seconds'] for r in both)

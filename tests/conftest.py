@@ -41,6 +41,6 @@ def planned():
         if key not in _PLANS:
             scenario = load_scenario(SCENARIOS / f'{name}.yaml')
             config = PlannerConfig(**{'time_limit': 300.0, **overrides})
-            _PLANS[key] = (scenario, plan_scenario(scenario, config)[0])
+            _PLANS[key] = (scenario, plan_scenario(scenario, config).plan)
         return _PLANS[key]
     return get

@@ -13,7 +13,7 @@ import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Callable, TypeVar
 
 import rclpy
 from rclpy.context import Context
@@ -28,6 +28,8 @@ def executable(name: str) -> str:
     from ament_index_python.packages import get_package_prefix
     return os.path.join(get_package_prefix('coop_transport'), 'lib', 'coop_transport', name)
 
+
+N = TypeVar('N', bound=Node)
 
 @dataclass
 class RosDomain:
@@ -49,7 +51,7 @@ class RosDomain:
     def node(self, name: str = 'test_probe') -> 'ProbeNode':
         return self.keep(ProbeNode(name, self.context()))
 
-    def keep(self, node: Node) -> Node:
+    def keep(self, node: N) -> N:
         """Destroy ``node`` in ``close()``: a node left alive keeps its DDS
         participant, and its latched messages, in the domain for the next test."""
         self._nodes.append(node)

@@ -80,6 +80,7 @@ class System:
     def metrics(self) -> Metrics:
         rec = read_recording(self.record, self.scenario.n_robots)
         plan = self.monitor.plan
+        assert plan is not None, 'no plan was received'
         span = measured_span(rec, plan, self.scenario, ControlGains().ready_delay)
         return compute_metrics(rec, plan, self.scenario, span,
                                ready_messages=len(self.monitor.ready), wall_time=0.0,

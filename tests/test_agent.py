@@ -89,6 +89,23 @@ def test_the_first_step_waits_for_the_announcements(open_room):
     assert answer.command.is_control and answer.cell == 0 and not agent.waits_for_announcements
 
 
+def test_a_restarted_robot_past_cell_0_waits_for_the_announcement_that_says_so(open_room):
+    """Under load the others' latched announcements can arrive after the
+    settling time: a state outside the cell they point to means wait."""
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    mid = [0.5 * (lo + hi) for lo, hi in plan.cells[1].joints[0]]
+    pose = np.array(scenario.goal_object, float)
+    assert not plan.cells[0].contains(*pose, [mid, scenario.start_joints[1]])
+    z = np.array([*base_pose(scenario.robots[0], pose, mid), *mid])
+    state = MeasuredState(5.0, pose, np.zeros(3), z, np.zeros_like(z))
+    assert agent.answer(state, announcements_settled=True) is None
+    assert 'waiting' in agent.waiting_reason
+    agent.receive_ready(1, 1, 4.0)    # the other's announcement, late
+    answer = agent.answer(state, announcements_settled=True)
+    assert answer.cell == 1 and answer.resumed and answer.announce == 1
+
+
 def _opposes(effort, velocity) -> bool:
     """Whether the base's force opposes the base's velocity (x, y)."""
     return float(effort[:2] @ velocity[:2]) < 0.0

@@ -10,9 +10,15 @@ from shapely.geometry import Polygon
 from scenario_fixtures import SCENARIOS
 from transport_common.footprint import placed_polygons
 from transport_common.scenario import Configuration, load_scenario
-from transport_planner.approximation import (build_virtual_robot, disk_centre_hull,
-                                             inscribed_disk, over_part, over_part_union,
-                                             sample_part, under_part)
+from transport_planner.approximation import (
+    build_virtual_robot,
+    disk_centre_hull,
+    inscribed_disk,
+    over_part,
+    over_part_union,
+    sample_part,
+    under_part,
+)
 from transport_planner.freespace import boundary_edges, dilate_by_convex, erode_by_convex
 
 

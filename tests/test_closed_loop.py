@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from shapely.geometry import Point
 
-from transport_system import closed_loop
-from transport_system.closed_loop import MeasurementFaults
 from scenario_fixtures import SCENARIOS
 from transport_common.footprint import is_free
 from transport_common.scenario import Configuration, load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 from transport_robot.controller import RobotController
+from transport_system import closed_loop
+from transport_system.closed_loop import MeasurementFaults
 
 DURATION = 20.0      # s of simulated time
 PERIOD = 0.001       # s, control period (1 kHz)
@@ -25,7 +25,7 @@ ANGLE_TOL = 0.01     # rad
 @pytest.fixture(scope='module')
 def pillar():
     scenario = load_scenario(SCENARIOS / 'pillar_room.yaml')
-    plan = plan_scenario(scenario, PlannerConfig())[0]
+    plan = plan_scenario(scenario, PlannerConfig()).plan
     assert plan.status == 'found' and len(plan.cells) >= 2
     assert any(p.interiors for c in plan.cells for p in c.region.geoms)  # a hole
     return scenario, plan

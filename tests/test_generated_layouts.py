@@ -13,6 +13,7 @@ BENCH = Path(__file__).resolve().parent.parent / 'bench'
 sys.path.insert(0, str(BENCH))
 
 from layouts import layout  # noqa: E402
+
 from transport_common.scenario import scenario_from_dict  # noqa: E402
 from transport_planner.decomposition import PlannerConfig, plan_scenario  # noqa: E402
 from transport_planner.validation import plan_violations  # noqa: E402
@@ -36,7 +37,7 @@ def test_generator_is_seeded_and_mixes_kinds_teams_and_verdicts():
 def test_infeasible_by_construction_is_proved(seed, tmp_path):
     lay = layout(seed)
     scenario = scenario_from_dict(lay.scenario, lay.name)
-    plan = plan_scenario(scenario, PlannerConfig(max_iterations=2000))[0]
+    plan = plan_scenario(scenario, PlannerConfig(max_iterations=2000)).plan
     assert plan.status == 'infeasible', (lay.name, lay.infeasible_by_construction, plan.reason)
     # OMPL (no safety margin, so its problem is easier) finds no path either.
     path = lay.write(tmp_path)
@@ -51,7 +52,7 @@ def test_infeasible_by_construction_is_proved(seed, tmp_path):
 def test_feasible_layout_gives_a_free_plan(seed):
     lay = layout(seed)
     scenario = scenario_from_dict(lay.scenario, lay.name)
-    plan = plan_scenario(scenario, PlannerConfig())[0]
+    plan = plan_scenario(scenario, PlannerConfig()).plan
     assert plan.status == 'found', (lay.name, plan.reason)
     assert plan_violations(scenario, plan) == []
 

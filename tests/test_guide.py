@@ -7,8 +7,12 @@ from scenario_fixtures import SCENARIOS
 from transport_common.footprint import is_free
 from transport_common.plan import CellPlan, PlanStats
 from transport_common.scenario import Configuration, load_scenario
-from transport_planner.decomposition import (Decomposition, PlannerConfig, connect_configs,
-                                             refine_along_guide)
+from transport_planner.decomposition import (
+    Decomposition,
+    PlannerConfig,
+    connect_configs,
+    refine_along_guide,
+)
 from transport_planner.guide import CollisionChecker, Guide, GuideConfig
 from transport_planner.validation import plan_violations
 

@@ -1,8 +1,11 @@
 """The install tree is what `ros2 run` and `ros2 launch` resolve (via ament_index_python)."""
 import os
 
-from ament_index_python.packages import (get_package_prefix, get_package_share_directory,
-                                         get_resource)
+from ament_index_python.packages import (
+    get_package_prefix,
+    get_package_share_directory,
+    get_resource,
+)
 
 
 def test_package_is_registered_in_the_ament_index():

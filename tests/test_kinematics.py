@@ -5,8 +5,13 @@ import numpy as np
 import pytest
 
 from scenario_fixtures import SCENARIOS, variant, write
-from transport_common.footprint import (collision_pairs, components, configuration_problems,
-                                        joined_pairs, placed_polygons)
+from transport_common.footprint import (
+    collision_pairs,
+    components,
+    configuration_problems,
+    joined_pairs,
+    placed_polygons,
+)
 from transport_common.kinematics import base_pose, pose_of, se2, se2_inv, system_frames
 from transport_common.scenario import Configuration, load_scenario
 
@@ -29,7 +34,8 @@ def test_base_pose_with_straight_arm(warehouse):
     obj = (0.9, 2.0, math.pi / 2)
     p0 = base_pose(warehouse.robots[0], obj, np.array([0.0]))
     assert np.allclose(p0[:2], [0.9, 3.2])
-    assert math.isclose(math.remainder(p0[2] + math.pi / 2, 2 * math.pi), 0.0, abs_tol=1e-7)  # grasp yaw 3.14159265
+    # grasp yaw 3.14159265
+    assert math.isclose(math.remainder(p0[2] + math.pi / 2, 2 * math.pi), 0.0, abs_tol=1e-7)
     p1 = base_pose(warehouse.robots[1], obj, np.array([0.0]))
     assert np.allclose(p1, [0.9, 0.8, math.pi / 2])
 

@@ -2,6 +2,7 @@
 import sys
 
 from helpers.every_message import samples
+
 from ros_harness import REPO
 from transport_common.ros.qos import PLAN_QOS
 

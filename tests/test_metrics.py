@@ -5,12 +5,20 @@ import math
 import numpy as np
 from shapely.geometry import MultiPolygon, box
 
+from scenario_fixtures import SCENARIOS
 from transport_common.plan import CellPlan, PlanCell, PlanStats
 from transport_common.scenario import load_scenario
-from scenario_fixtures import SCENARIOS
-from transport_system.metrics import (at_goal, cell_starts, compute_metrics, executing_cell,
-                                      goal_errors, internal_forces, measured_span, object_wrench,
-                                      outside_cell)
+from transport_system.metrics import (
+    at_goal,
+    cell_starts,
+    compute_metrics,
+    executing_cell,
+    goal_errors,
+    internal_forces,
+    measured_span,
+    object_wrench,
+    outside_cell,
+)
 from transport_system.recording import ReadyRecord, RunRecording
 
 DELAY = 0.02

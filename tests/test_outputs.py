@@ -11,8 +11,7 @@ from pathlib import Path
 import pytest
 
 from scenario_fixtures import SCENARIOS
-from transport_common.outputs import (RUN_MARKER, OutputError, check_output_file,
-                                      check_run_directory)
+from transport_common.outputs import RUN_MARKER, OutputError, check_output_file, check_run_directory
 
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap')
 

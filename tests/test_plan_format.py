@@ -5,8 +5,16 @@ import pytest
 from shapely.geometry import MultiPolygon, Polygon
 
 from scenario_fixtures import SCENARIOS
-from transport_common.plan import (CellPlan, PlanCell, PlanError, PlanStats, angle_in_interval,
-                                   plan_from_json, plan_problems, read_plan)
+from transport_common.plan import (
+    CellPlan,
+    PlanCell,
+    PlanError,
+    PlanStats,
+    angle_in_interval,
+    plan_from_json,
+    plan_problems,
+    read_plan,
+)
 from transport_common.ros.plan_msgs import plan_from_msg, plan_to_msg
 from transport_common.scenario import load_scenario
 

@@ -59,7 +59,7 @@ def test_minimum_slice_size_gives_limit_not_infeasible(plans):
 
 def test_same_input_same_plan(plans):
     scenario, first = plans('open_room')
-    second = plan_scenario(scenario, PlannerConfig(time_limit=300.0))[0]
+    second = plan_scenario(scenario, PlannerConfig(time_limit=300.0)).plan
     a, b = first.to_json(), second.to_json()
     a['stats'].pop('seconds')
     b['stats'].pop('seconds')
@@ -70,6 +70,7 @@ def test_safety_margin_keeps_clearance(plans):
     scenario, plan = plans('open_room', safety_margin=0.1)
     assert plan.status == 'found'
     from shapely.geometry import Polygon
+
     from transport_common.footprint import placed_polygons
     from transport_common.scenario import Configuration
     walls = Polygon(scenario.workspace.boundary).exterior

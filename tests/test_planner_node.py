@@ -1,7 +1,6 @@
 """The planner node publishes the plan once on the latched /plan topic; late
 subscribers (a test probe, a robot node) still receive it."""
 import shapely
-from transport_msgs.msg import CellPlan
 from visualization_msgs.msg import MarkerArray
 
 from ros_harness import executable
@@ -9,6 +8,7 @@ from scenario_fixtures import SCENARIOS
 from transport_common.ros.plan_msgs import plan_from_msg
 from transport_common.ros.qos import PLAN_QOS
 from transport_common.scenario import load_scenario
+from transport_msgs.msg import CellPlan
 
 
 def _start_planner(ros_domain, tmp_path, scenario):

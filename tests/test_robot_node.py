@@ -6,11 +6,11 @@ import math
 from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
-from transport_msgs.msg import Cell, CellPlan, Interval, PolygonWithHoles, Ring
 
 from ros_harness import executable
 from scenario_fixtures import SCENARIOS
 from transport_common.ros.qos import PLAN_QOS, STATE_QOS
+from transport_msgs.msg import Cell, CellPlan, Interval, PolygonWithHoles, Ring
 
 SCENARIO = str(SCENARIOS / 'open_room.yaml')
 

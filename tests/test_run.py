@@ -135,6 +135,10 @@ def test_infeasible_scenario_exits_3_and_nothing_moves(tmp_path):
     (['--planner-time-limit', '-1'], 'parameter time_limit'),
     (['--max-slices', '3'], 'parameter max_slices'),
     (['--min-region-width', '-0.1'], 'parameter min_region_width'),
+    (['--robot-param', 'damping=-1'], 'parameter damping'),
+    (['--robot-param', 'robot_id=3'], '--robot-param'),
+    (['--robot-param', 'nonsense'], 'expected NAME=VALUE'),
+    (['--control-period', '0.5'], '--control-period'),
 ])
 def test_bad_flags_exit_2_and_write_nothing(tmp_path, args, message):
     out = tmp_path / 'never'
@@ -183,6 +187,21 @@ def test_planner_flags_pass_through_to_the_planner_node():
         assert text in ros_args
 
 
+def test_robot_and_sim_flags_pass_through_to_every_robot_and_the_simulator():
+    from transport_common.system import system_nodes
+    from transport_system.run import _parser, _planner_specs, robot_parameters, sim_parameters
+    args = _parser(_planner_specs()).parse_args(
+        ['s.yaml', '--out', 'o', '--robot-param', 'damping=0.5', '--robot-param',
+         'governor_max_speed=2', '--control-period', '0.005'])
+    robots, sim = robot_parameters(args), sim_parameters(args)
+    assert robots == {'damping': 0.5, 'governor_max_speed': 2.0} and sim == {
+        'control_period': 0.005}
+    specs = system_nodes('s.yaml', 2, robot_parameters=robots, sim_parameters=sim)
+    for spec in specs[2:]:
+        assert {'damping:=0.5', 'governor_max_speed:=2.0'} <= set(spec.ros_arguments())
+    assert 'control_period:=0.005' in specs[1].ros_arguments()
+
+
 def _aligned_pillar(tmp_path):
     """open_room's team with a pillar exactly between start and goal, all on
     one line: the position law stalls in front of the hole (a known limit)."""
@@ -215,7 +234,7 @@ def test_progress_watch_resets_on_transitions_and_on_coming_closer():
     from transport_planner.decomposition import PlannerConfig, plan_scenario
     from transport_system.run import ProgressWatch
     scenario = load_scenario(SCENARIO)
-    plan = plan_scenario(scenario, PlannerConfig())[0]
+    plan = plan_scenario(scenario, PlannerConfig()).plan
     watch = ProgressWatch(plan, scenario, window=1.0)
     far = (0.0, 0.0)
     assert watch.update(0.0, 0, far) is None

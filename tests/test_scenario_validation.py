@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from scenario_fixtures import BAD_CASES, REPO, SCENARIOS, set_field as _set, variant, \
-    warehouse_dict, write
+from scenario_fixtures import BAD_CASES, REPO, SCENARIOS, variant, warehouse_dict, write
+from scenario_fixtures import set_field as _set
 from transport_common.scenario import ScenarioError, load_scenario
 
 

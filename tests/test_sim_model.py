@@ -9,9 +9,8 @@ import pytest
 from scenario_fixtures import SCENARIOS
 from transport_common.dynamics import robot_dynamics
 from transport_common.footprint import component_transforms, components
-from transport_common.kinematics import pose_of
+from transport_common.kinematics import pose_of, quaternion_xyzw_to_yaw, yaw_to_quaternion_xyzw
 from transport_common.scenario import Configuration, load_scenario
-from transport_common.kinematics import quaternion_xyzw_to_yaw, yaw_to_quaternion_xyzw
 from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
 
 NAMES = ['warehouse', 'three_robots', 'corridor_infeasible']  # revolute, 3 robots, prismatic

@@ -5,12 +5,12 @@ import math
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from transport_msgs.msg import SafetyStatus
 from visualization_msgs.msg import MarkerArray
 
 from ros_harness import executable
 from scenario_fixtures import SCENARIOS
 from transport_common.ros.qos import PLAN_QOS, STATE_QOS
+from transport_msgs.msg import SafetyStatus
 
 
 class Driver:

@@ -6,10 +6,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+from transport_common.exit_codes import INVALID_INPUT as EXIT_INVALID_INPUT
 from transport_common.resources import resolve_scenario
 from transport_common.scenario import ScenarioError, load_scenario
-
-EXIT_INVALID_INPUT = 2
 
 
 def summary(scenario) -> str:

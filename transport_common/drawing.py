@@ -18,7 +18,8 @@ from transport_common.scenario import Configuration, Scenario  # noqa: E402
 
 def polygon_patch(poly, **kw) -> PathPatch:
     """A matplotlib patch of a shapely polygon, holes included."""
-    verts, codes = [], []
+    verts: list[np.ndarray] = []
+    codes: list = []
     for ring in [poly.exterior, *poly.interiors]:
         pts = np.asarray(ring.coords)
         verts.extend(pts)
@@ -26,9 +27,10 @@ def polygon_patch(poly, **kw) -> PathPatch:
     return PathPatch(MplPath(verts, codes), **kw)
 
 
-def draw_footprint(ax, scenario: Scenario, config: Configuration, color: str,
+def draw_footprint(ax, scenario: Scenario, config: Configuration, color,
                    label: str | None = None, alpha: float = 0.8) -> None:
-    """The system's footprint (object, bases, links) at ``config``."""
+    """The system's footprint (object, bases, links) at ``config``, in the
+    matplotlib ``color`` (a name or an RGBA tuple)."""
     for k, poly in enumerate(placed_polygons(scenario, config).values()):
         ax.add_patch(polygon_patch(poly, facecolor=color, edgecolor='black', lw=0.5,
                                    alpha=alpha, label=label if k == 0 else None))

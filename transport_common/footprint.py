@@ -40,13 +40,47 @@ class Component:
     link: int | None
     shape: np.ndarray
 
-    @property
-    def is_base(self) -> bool:
-        return self.robot is not None and self.link is None
-
 
 def object_name() -> str:
     return 'object'
+
+
+WALL = 'wall'   # the workspace's walls, as the simulator and its contact reports name them
+
+
+def obstacle_name(i: int) -> str:
+    return f'obstacle_{i}'
+
+
+def geom_name(body: str, i: int) -> str:
+    """The simulator's name for convex piece ``i`` of a component or obstacle."""
+    return f'{body}/geom_{i}'
+
+
+def body_of_geom(geom: str) -> str:
+    """The component (or ``wall``, ``obstacle_<i>``) a geom_name belongs to."""
+    return geom.rsplit('/geom_', 1)[0]
+
+
+# m²: slivers of a triangulation smaller than this are dropped (far below any
+# safety margin; MuJoCo refuses meshes that thin).
+MIN_PIECE_AREA = 1e-9
+
+
+def convex_pieces(shape) -> list[np.ndarray]:
+    """Convex pieces (counter-clockwise vertex arrays (k, 2)) covering a
+    polygon (vertices, or a shapely Polygon, holes allowed): the polygon
+    itself when convex, else its constrained Delaunay triangles. The one
+    decomposition of the project: the planner's parts and the simulator's
+    collision meshes are the same pieces."""
+    poly = shape if isinstance(shape, Polygon) else Polygon(shape)
+    poly = shapely.geometry.polygon.orient(poly, 1.0)
+    if not poly.interiors and \
+            abs(poly.area - poly.convex_hull.area) <= 1e-12 * max(1.0, poly.area):
+        return [np.asarray(poly.exterior.coords)[:-1]]
+    return [np.asarray(shapely.geometry.polygon.orient(tri, 1.0).exterior.coords)[:-1]
+            for tri in shapely.constrained_delaunay_triangles(poly).geoms
+            if tri.area > MIN_PIECE_AREA]
 
 
 def base_name(k: int) -> str:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import yaml
 
@@ -36,9 +36,10 @@ class ParamSpec:
             value = float(value)
         if not isinstance(value, kind) or (kind is not bool and isinstance(value, bool)):
             raise ParameterError(f'parameter {self.name}: expected {self.type}, got {value!r}')
-        if self.type == 'double' and not math.isfinite(value):
+        number = cast(float, value)   # for the numeric checks below (their types only)
+        if self.type == 'double' and not math.isfinite(number):
             raise ParameterError(f'parameter {self.name}: must be finite, got {value!r}')
-        if self.range is not None and not self.range[0] <= value <= self.range[1]:
+        if self.range is not None and not self.range[0] <= number <= self.range[1]:
             raise ParameterError(f'parameter {self.name}: {value!r} is outside the range '
                                  f'[{self.range[0]}, {self.range[1]}]')
         if self.choices is not None and value not in self.choices:

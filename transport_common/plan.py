@@ -8,6 +8,7 @@ under-approximation of a compound slice: every object position in
 """
 from __future__ import annotations
 
+import enum
 import json
 import math
 import os
@@ -16,15 +17,28 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import shapely
 from shapely import wkt
 from shapely.geometry import MultiPolygon, Polygon
 
 FORMAT = 'cell-plan/1'
-STATUSES = ('found', 'infeasible', 'limit')
+
+
+class PlanStatus(enum.StrEnum):
+    """A plan's status (docs/scenario-format.md): its JSON and message value."""
+
+    FOUND = 'found'            # a sequence of safe cells from start to goal
+    INFEASIBLE = 'infeasible'  # a proof that none exists
+    LIMIT = 'limit'            # a work (or time) limit stopped the search
+
+
+STATUSES = tuple(s.value for s in PlanStatus)
 TWO_PI = 2.0 * math.pi
 
 Interval = tuple[float, float]
+# rad or m: cell membership is of closed sets, up to float rounding (PlanCell.contains_states)
+MEMBERSHIP_TOLERANCE = 1e-9
 
 
 class PlanError(ValueError):
@@ -41,14 +55,29 @@ class PlanCell:
     joints: tuple[tuple[Interval, ...], ...]
     region: MultiPolygon
 
+    def contains_states(self, pose, joints: dict[int, Any]) -> np.ndarray:
+        """(n,) bool: which of the object poses ``pose`` (n, 3: x, y in m,
+        theta in rad, world frame) with the joints ``joints`` (robot index ->
+        (n, its joint count)) lie in the cell. The one membership rule of the
+        project (the planner's validation, the controllers, the closed loop and
+        metrics.json all use it): closed sets, up to MEMBERSHIP_TOLERANCE for
+        float rounding; robots not in ``joints`` are not checked."""
+        pose = np.atleast_2d(np.asarray(pose, float))
+        tol = MEMBERSHIP_TOLERANCE
+        inside = shapely.intersects_xy(self.region, pose[:, 0], pose[:, 1])
+        lo, hi = self.theta
+        if hi - lo < TWO_PI:
+            inside &= np.mod(pose[:, 2] - (lo - tol), TWO_PI) <= (hi - lo) + 2.0 * tol
+        for k, q in joints.items():
+            box = np.asarray(self.joints[k], float).reshape(-1, 2)
+            q = np.asarray(q, float).reshape(len(pose), len(box))
+            inside &= np.all((q >= box[:, 0] - tol) & (q <= box[:, 1] + tol), axis=1)
+        return inside
+
     def contains(self, x: float, y: float, theta: float, joints) -> bool:
-        """Whether configuration (x, y, theta, joints) lies in the cell (closed sets)."""
-        if not angle_in_interval(theta, self.theta):
-            return False
-        for qk, box in zip(joints, self.joints):
-            if any(not lo <= v <= hi for v, (lo, hi) in zip(qk, box)):
-                return False
-        return self.region.covers(shapely.Point(x, y))
+        """Whether configuration (x, y, theta, joints per robot) lies in the cell."""
+        return bool(self.contains_states([[x, y, theta]],
+                                         {k: [qk] for k, qk in enumerate(joints)})[0])
 
 
 @dataclass(frozen=True)
@@ -71,7 +100,7 @@ class CellPlan:
     ``reason`` explains an ``infeasible`` or ``limit`` status."""
 
     scenario: str
-    status: str
+    status: PlanStatus
     stats: PlanStats
     cells: tuple[PlanCell, ...] = field(default_factory=tuple)
     reason: str = ''
@@ -211,9 +240,10 @@ def plan_from_json(data: Any, source: str = '<plan>') -> CellPlan:
                        for k, box in enumerate(c.get('joints', [])))
         cells.append(PlanCell(theta=_interval(c.get('theta'), f'{where}.theta'),
                               joints=joints, region=_region(c.get('region'), f'{where}.region')))
-    if status != 'found' and cells:
+    if status != PlanStatus.FOUND and cells:
         raise PlanError(f'{source}: cells: must be empty when status is {status!r}')
-    return CellPlan(scenario=str(data.get('scenario', '')), status=status, stats=stats,
+    return CellPlan(scenario=str(data.get('scenario', '')), status=PlanStatus(status),
+                    stats=stats,
                     cells=tuple(cells), reason=str(data.get('reason', '')))
 
 
@@ -235,7 +265,7 @@ def plan_problems(plan: CellPlan, joint_counts: tuple[int, ...],
     consecutive cells overlap (intervals by more than ``min_overlap``,
     regions with positive area)."""
     problems = []
-    if plan.status == 'found' and not plan.cells:
+    if plan.status == PlanStatus.FOUND and not plan.cells:
         problems.append('status is found but the plan has no cells')
     for i, cell in enumerate(plan.cells):
         counts = tuple(len(box) for box in cell.joints)

@@ -188,6 +188,13 @@ class Configuration:
     def object_pose(self) -> tuple[float, float, float]:
         return (self.x, self.y, self.theta)
 
+    @classmethod
+    def at(cls, pose, joints) -> 'Configuration':
+        """The configuration with the object at ``pose`` = (x, y, theta), any
+        sequence or array of three numbers."""
+        x, y, theta = (float(v) for v in pose)
+        return cls(x, y, theta, tuple(tuple(float(v) for v in qk) for qk in joints))
+
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
@@ -262,6 +269,11 @@ class _Reader:
         if non_negative and value < 0.0:
             self.fail(field, 'must not be negative', node)
         return value
+
+    def pose(self, node: Any, field: str) -> tuple[float, float, float]:
+        """[x, y, theta]."""
+        x, y, theta = self.vector(node, field, 3)
+        return x, y, theta
 
     def vector(self, node: Any, field: str, length: int) -> tuple[float, ...]:
         items = self.sequence(node, field)
@@ -357,7 +369,7 @@ def scenario_from_dict(data: Any, source: str = '<dict>') -> Scenario:
     robots = tuple(_read_robot(rd, r, f'robots[{i}]') for i, r in enumerate(robots_node))
 
     start = rd.mapping(top['start'], 'start', ['object', 'joints'])
-    start_object = rd.vector(start['object'], 'start.object', 3)
+    start_object = rd.pose(start['object'], 'start.object')
     joints_node = rd.sequence(start['joints'], 'start.joints')
     if len(joints_node) != len(robots):
         rd.fail('start.joints', f'expected one list per robot ({len(robots)}), '
@@ -377,7 +389,7 @@ def scenario_from_dict(data: Any, source: str = '<dict>') -> Scenario:
         start_joints.append(values)
 
     goal = rd.mapping(top['goal'], 'goal', ['object'])
-    goal_object = rd.vector(goal['object'], 'goal.object', 3)
+    goal_object = rd.pose(goal['object'], 'goal.object')
 
     scenario = Scenario(name=name, source=source, workspace=workspace, object=obj,
                         robots=robots, start_object=start_object,
@@ -415,10 +427,10 @@ def _read_body(rd: _Reader, node: Any, field: str, shape_key: str) -> Body:
 
 def _read_robot(rd: _Reader, node: Any, field: str) -> Robot:
     robot = rd.mapping(node, field, ['grasp', 'base', 'arm'])
-    grasp = rd.vector(robot['grasp'], f'{field}.grasp', 3)
+    grasp = rd.pose(robot['grasp'], f'{field}.grasp')
     base = _read_body(rd, robot['base'], f'{field}.base', shape_key='shape')
     arm_node = rd.mapping(robot['arm'], f'{field}.arm', ['mount', 'links', 'joints'])
-    mount = rd.vector(arm_node['mount'], f'{field}.arm.mount', 3)
+    mount = rd.pose(arm_node['mount'], f'{field}.arm.mount')
     links_node = rd.sequence(arm_node['links'], f'{field}.arm.links')
     if len(links_node) < 2:
         rd.fail(f'{field}.arm.links', f'an arm needs at least 2 links, got {len(links_node)}')

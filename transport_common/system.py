@@ -53,10 +53,12 @@ def parameter_text(value: Any) -> str:
 
 def system_nodes(scenario_path: str, n_robots: int, mode: str = 'lockstep',
                  record: str = '', planner_parameters: dict | None = None,
-                 sim_parameters: dict | None = None) -> list[NodeSpec]:
+                 sim_parameters: dict | None = None,
+                 robot_parameters: dict | None = None) -> list[NodeSpec]:
     """The planner (with ``planner_parameters`` besides the scenario), the
     simulator (``mode``; recording to ``record`` if given; ``sim_parameters``)
-    and one robot per scenario robot, in namespace ``robot_<i>``."""
+    and one robot per scenario robot, in namespace ``robot_<i>`` (with
+    ``robot_parameters``)."""
     sim = {'scenario': scenario_path, 'mode': mode, **(sim_parameters or {})}
     if record:
         sim['record'] = record
@@ -64,6 +66,7 @@ def system_nodes(scenario_path: str, n_robots: int, mode: str = 'lockstep',
     nodes = [NodeSpec('planner', 'planner', '', planner),
              NodeSpec('sim', 'sim', '', sim, use_sim_time=False)]
     nodes += [NodeSpec('robot', 'robot', f'robot_{k}', {'scenario': scenario_path,
-                                                        'robot_id': k})
+                                                        'robot_id': k,
+                                                        **(robot_parameters or {})})
               for k in range(n_robots)]
     return nodes

@@ -57,7 +57,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from transport_common.footprint import components
+from transport_common.footprint import components, convex_pieces
 from transport_common.kinematics import robot_frames, se2
 from transport_common.scenario import Scenario
 
@@ -108,18 +108,6 @@ class VirtualRobot:
         return self.upper - self.lower
 
 
-def _convex_pieces(vertices: np.ndarray) -> list[np.ndarray]:
-    poly = Polygon(vertices)
-    poly = shapely.geometry.polygon.orient(poly, 1.0)
-    if math.isclose(poly.area, poly.convex_hull.area, rel_tol=1e-12, abs_tol=1e-15):
-        return [np.asarray(poly.exterior.coords)[:-1]]
-    pieces = []
-    for tri in shapely.constrained_delaunay_triangles(poly).geoms:
-        tri = shapely.geometry.polygon.orient(tri, 1.0)
-        pieces.append(np.asarray(tri.exterior.coords)[:-1])
-    return pieces
-
-
 def build_virtual_robot(scenario: Scenario) -> VirtualRobot:
     """The parts of the system with their chains and radius bounds."""
     offsets, n = [], 1
@@ -131,7 +119,7 @@ def build_virtual_robot(scenario: Scenario) -> VirtualRobot:
 
     parts = []
     for ci, comp in enumerate(components(scenario)):
-        for vertices in _convex_pieces(comp.shape):
+        for vertices in convex_pieces(comp.shape):
             radius = float(np.max(np.linalg.norm(vertices, axis=1)))
             if comp.robot is None:
                 parts.append(Part(comp.name, ci, None, None, vertices, (), radius, (), ()))

@@ -12,15 +12,17 @@ import sys
 import time
 from pathlib import Path
 
+from transport_common import exit_codes
 from transport_common.outputs import OutputError, check_output_file
 from transport_common.parameters import ParameterError, defaults, load_schema
-from transport_common.plan import CellPlan
+from transport_common.plan import CellPlan, PlanStatus
 from transport_common.resources import resolve_scenario, share_dir
 from transport_common.scenario import ScenarioError, load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 
-EXIT_CODES = {'found': 0, 'infeasible': 3, 'limit': 4}
-EXIT_INVALID_INPUT = 2
+EXIT_CODES = {PlanStatus.FOUND: exit_codes.OK, PlanStatus.INFEASIBLE: exit_codes.INFEASIBLE,
+              PlanStatus.LIMIT: exit_codes.LIMIT}
+EXIT_INVALID_INPUT = exit_codes.INVALID_INPUT
 
 # command-line flag -> planner parameter (config/parameters.yaml, node "planner")
 FLAGS = {'time_limit': '--time-limit', 'max_iterations': '--max-iterations',
@@ -115,12 +117,12 @@ def main(argv=None) -> int:
     print(f'plan: {scenario.name}: {scenario.n_robots} robots, joints '
           f'{list(scenario.joint_counts)}, limits: {limits_text(values)}',
           file=sys.stderr, flush=True)
-    plan, _, _, blocked = plan_scenario(scenario, planner_config(values),
-                                        Progress(args.quiet))
+    result = plan_scenario(scenario, planner_config(values), Progress(args.quiet))
+    plan = result.plan
     plan.write(args.out)
     if args.figure:
         from transport_planner.figure import draw_plan
-        draw_plan(scenario, plan, args.figure, blocked)
+        draw_plan(scenario, plan, args.figure, result.blocked)
     print(f'plan: {plan.status} after {time.monotonic() - t0:.1f} s; wrote {args.out}'
           + (f' and {args.figure}' if args.figure else ''), file=sys.stderr)
     print(plan_summary(plan))

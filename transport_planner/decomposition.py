@@ -33,24 +33,36 @@ refine along the chain of over cells (Algorithm 2) and repeat.
 """
 from __future__ import annotations
 
+import enum
 import heapq
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Point, Polygon
 
 from transport_common.footprint import collision_pairs
-from transport_common.plan import TWO_PI, CellPlan, PlanCell, PlanStats
+from transport_common.plan import TWO_PI, CellPlan, PlanCell, PlanStats, PlanStatus
 from transport_common.scenario import Scenario
-from transport_planner.approximation import (InscribedDisk, VirtualRobot, build_virtual_robot,
-                                             disk_centre_hull, inscribed_disk, over_part,
-                                             over_part_union, under_part)
-from transport_planner.freespace import (boundary_edges, dilate_by_convex, erode_by_convex,
-                                         polygons_of)
+from transport_planner.approximation import (
+    InscribedDisk,
+    VirtualRobot,
+    build_virtual_robot,
+    disk_centre_hull,
+    inscribed_disk,
+    over_part,
+    over_part_union,
+    under_part,
+)
+from transport_planner.freespace import (
+    boundary_edges,
+    dilate_by_convex,
+    erode_by_convex,
+    polygons_of,
+)
 from transport_planner.guide import CollisionChecker, Guide, GuideConfig
 
 GUIDE_SPACING = 0.1       # m of footprint motion between the guide's waypoints
@@ -62,8 +74,25 @@ GUIDE_MAX_REPAIRS = 6     # splits spent on joining two consecutive waypoints' c
 # today's controller executes poorly (the warehouse's guided plan left a cell
 # by 0.7 mrad at a transition), so it serves only where the plain search is lost.
 GUIDE_AFTER_ITERATIONS = 1000
-ADMISSIBLE, OBSCURE, EXCLUDED = 'admissible', 'obscure', 'excluded'
-UNDER, OVER = 'under', 'over'
+
+
+class LeafStatus(enum.StrEnum):
+    """A slice's classification (paper Section 5)."""
+
+    ADMISSIBLE = 'admissible'   # its under-approximation is not empty
+    OBSCURE = 'obscure'         # only its over-approximation is not empty
+    EXCLUDED = 'excluded'       # its over-approximation is empty: no free configuration
+
+
+class CellKind(enum.StrEnum):
+    """A cell of a slice's under- or over-approximation."""
+
+    UNDER = 'under'
+    OVER = 'over'
+
+
+ADMISSIBLE, OBSCURE, EXCLUDED = LeafStatus
+UNDER, OVER = CellKind
 
 
 def _schema_defaults() -> dict:
@@ -109,7 +138,7 @@ class Leaf:
     alo: np.ndarray
     ahi: np.ndarray
     depth: int
-    status: str = OBSCURE
+    status: LeafStatus = LeafStatus.OBSCURE
     under: list = field(default_factory=list)       # under cells (Polygons)
     over: list = field(default_factory=list)        # over cells (Polygons)
     under_over: list = field(default_factory=list)  # over cell index holding each under cell
@@ -118,17 +147,21 @@ class Leaf:
     neighbours: set = field(default_factory=set)
 
 
-CellId = tuple[int, str, int]  # (leaf id, UNDER | OVER, index)
+class CellId(NamedTuple):
+    """One cell: its leaf slice, its kind, its index among the leaf's cells."""
+
+    leaf: int
+    kind: CellKind
+    number: int   # among the leaf's cells of this kind
 
 
 @dataclass(frozen=True)
 class SearchResult:
-    """What CONNECTCONFIGS ended with. ``path``: the under cells (found);
-    ``reachable``: over cells reachable from the start (infeasible)."""
+    """What CONNECTCONFIGS ended with. ``reachable``: the cells reachable from
+    the start (over cells for infeasible, under cells for limit)."""
 
-    status: str
+    status: PlanStatus
     reason: str
-    path: list
     reachable: list
     iterations: int
     seconds: float
@@ -407,7 +440,7 @@ class Decomposition:
                                                      leaf.lo, leaf.hi, 0.0, with_theta=False)
         return self._self_under_cache[key]
 
-    def self_collision_status(self, leaf: Leaf) -> str:
+    def self_collision_status(self, leaf: Leaf) -> LeafStatus:
         """EXCLUDED when two parts that must not overlap overlap for every
         configuration of the ideal box; ADMISSIBLE when no such pair can overlap
         anywhere in the augmented box; OBSCURE otherwise."""
@@ -470,9 +503,9 @@ class Decomposition:
         leaf = self.leaves[cell[0]]
         return (leaf.under if cell[1] == UNDER else leaf.over)[cell[2]]
 
-    def cells_of(self, leaf: Leaf, kind: str) -> list[CellId]:
+    def cells_of(self, leaf: Leaf, kind: CellKind) -> list[CellId]:
         n = len(leaf.under if kind == UNDER else leaf.over)
-        return [(leaf.id, kind, k) for k in range(n)]
+        return [CellId(leaf.id, kind, k) for k in range(n)]
 
     def adjacent(self, a: CellId, b: CellId) -> bool:
         """Cell adjacency: slices adjacent and planar projections intersecting.
@@ -584,7 +617,7 @@ class Decomposition:
                 return leaf
         return None
 
-    def goal_cells(self, kind: str) -> list[CellId]:
+    def goal_cells(self, kind: CellKind) -> list[CellId]:
         """Cells that hold the goal object pose (any joint values).
 
         The goal orientation must lie in the leaf's own (ideal) interval: the
@@ -592,7 +625,7 @@ class Decomposition:
         slice_overlap inside its plan interval, room for the controller's
         final orientation funnel. Only the leaves holding the goal orientation
         are looked at, each once (its cells never change)."""
-        out = []
+        out: list[CellId] = []
         for lid in sorted(self._goal_leaves):
             key = (lid, kind)
             hit = self._goal_cell_cache.get(key)
@@ -666,7 +699,7 @@ class Decomposition:
                    for c in self.reachable([self.start_cell]))
 
     def n_cells(self) -> int:
-        return sum(len(l.under) + len(l.over) for l in self.leaves.values())
+        return sum(len(leaf.under) + len(leaf.over) for leaf in self.leaves.values())
 
 
 # ---------------------------------------------------------------------------
@@ -687,6 +720,8 @@ def find_start_cell(dec: Decomposition) -> CellId:
     p = Point(s.start_object[0], s.start_object[1])
     while True:
         leaf = dec.leaf_containing(s.start_object[2], q)
+        if leaf is None:   # the start's orientation or joints outside their domain
+            raise ValueError('the start configuration lies outside the joint limits')
         for c in dec.cells_of(leaf, UNDER):
             if dec.region(c).covers(p):
                 return c
@@ -772,13 +807,13 @@ def refine(dec: Decomposition, over_path: list[CellId], src: list[CellId],
     Returns False when nothing can be subdivided any more."""
     if len(over_path) == 1:
         return dec.split(dec.leaves[over_path[0][0]])
-    dst = set(dst)
+    targets = set(dst)
     chosen: dict[int, int] = {}   # leaf id -> dimension to bisect
     for k in range(len(over_path) - 1):
         o0, o1 = over_path[k], over_path[k + 1]
         leaf1 = dec.leaves[o1[0]]
         if k == len(over_path) - 2:
-            candidates = [u for u in sorted(dst)
+            candidates = [u for u in sorted(targets)
                           if u[0] == leaf1.id and leaf1.under_over[u[2]] == o1[2]]
         else:
             candidates = [c for c in dec.cells_of(leaf1, UNDER)
@@ -805,8 +840,8 @@ def connect_configs(dec: Decomposition,
 
     best = None  # the cells of the last solution found, before widening them
 
-    def result(status, reason, path=(), reachable=(), cells=None):
-        return SearchResult(status, reason, list(path), list(reachable), iteration,
+    def result(status, reason, reachable=(), cells=None):
+        return SearchResult(status, reason, list(reachable), iteration,
                             time.monotonic() - t0, cells)
 
     try:
@@ -824,14 +859,14 @@ def connect_configs(dec: Decomposition,
             try:
                 u_init = find_start_cell(dec)
             except ValueError as exc:
-                return result('infeasible', str(exc))
+                return result(PlanStatus.INFEASIBLE, str(exc))
             dec.start_cell = u_init
             leaf = dec.leaves[u_init[0]]
-            o_init = (leaf.id, OVER, leaf.under_over[u_init[2]])
+            o_init = CellId(leaf.id, OVER, leaf.under_over[u_init.number])
             o_goal = dec.goal_cells(OVER)
             if not o_goal:
                 gx, gy, gt = dec.scenario.goal_object
-                return result('infeasible',
+                return result(PlanStatus.INFEASIBLE,
                               f'no over-approximation cell holds the goal pose ({gx}, {gy}, '
                               f'{gt}): at the goal every joint configuration collides or '
                               'violates the safety margin')
@@ -842,25 +877,25 @@ def connect_configs(dec: Decomposition,
                     best = plan_cells(dec, path)
                     narrow = {c[0] for c in narrow_cells(dec, path)}
                     if not narrow:
-                        return result('found', '', path=path, cells=best)
+                        return result(PlanStatus.FOUND, '', cells=best)
                     for leaf_id in sorted(narrow):  # every narrow cell's slice at once
                         dec.split(dec.leaves[leaf_id])
                     iteration += 1
                     continue
             over_path = dec.search([o_init], set(o_goal))
             if over_path is None:
-                return result('infeasible', '', reachable=dec.reachable([o_init]))
+                return result(PlanStatus.INFEASIBLE, '', reachable=dec.reachable([o_init]))
             if not refine(dec, over_path, [u_init], u_goal):
                 raise LimitReached('the minimum slice size was reached along the chain of '
                                    'over-approximation cells')
             iteration += 1
     except LimitReached as exc:
         if best is not None:  # a solution exists; the limit only stopped widening it
-            return result('found', '', cells=best)
+            return result(PlanStatus.FOUND, '', cells=best)
         # How far the search got: the under cells proved reachable from the start.
         start = dec.start_cell if dec.start_cell is not None and \
             dec.start_cell[0] in dec.leaves else None
-        return result('limit', str(exc), reachable=dec.reachable([start]) if start else ())
+        return result(PlanStatus.LIMIT, str(exc), reachable=dec.reachable([start]) if start else ())
 
 
 # ---------------------------------------------------------------------------
@@ -947,24 +982,35 @@ def explain_infeasible(dec: Decomposition, reachable: list[CellId]) -> tuple[str
     return 'no chain of over-approximation cells joins the start to the goal: ' + text, region
 
 
+@dataclass(frozen=True)
+class PlanningResult:
+    """What ``plan_scenario`` returns: the plan; the decomposition and the
+    search's raw result (for figures and diagnostics); ``blocked``, the planar
+    region reachable from the start when the answer is not found (or None)."""
+
+    plan: CellPlan
+    decomposition: Decomposition
+    search: SearchResult
+    blocked: object = None
+
+
 def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
-                  progress=None) -> tuple[CellPlan, Decomposition, SearchResult, object]:
-    """Plan ``scenario``: the plan, the decomposition, the raw result and (for
-    infeasible) the planar region reachable from the start."""
+                  progress=None) -> PlanningResult:
+    """Plan ``scenario`` (see PlanningResult)."""
     t0 = time.monotonic()
     dec = Decomposition(scenario, config)
     res = connect_configs(dec, progress)
     seconds = time.monotonic() - t0
     reason, blocked = res.reason, None
     cells: tuple[PlanCell, ...] = ()
-    if res.status == 'found':
+    if res.status == PlanStatus.FOUND and res.cells is not None:
         cells = res.cells
-    elif res.status == 'infeasible' and res.reachable:
+    elif res.status == PlanStatus.INFEASIBLE and res.reachable:
         reason, blocked = explain_infeasible(dec, res.reachable)
-    elif res.status == 'limit' and res.reachable:
+    elif res.status == PlanStatus.LIMIT and res.reachable:
         text, blocked = explain_reach(dec, res.reachable, 'under-approximation')
         reason = f'{res.reason}; so far {text}'
-    elif res.status == 'limit':
+    elif res.status == PlanStatus.LIMIT:
         reason = f'{res.reason}; no under-approximation cell holds the start yet' \
             if dec.start_cell is None else res.reason
     stats = PlanStats(seconds=round(seconds, 3), iterations=res.iterations,
@@ -972,4 +1018,4 @@ def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
                       unclassified_volume=round(dec.unclassified_volume(), 6))
     plan = CellPlan(scenario=scenario.name, status=res.status, stats=stats, cells=cells,
                     reason=reason)
-    return plan, dec, res, blocked
+    return PlanningResult(plan, dec, res, blocked)

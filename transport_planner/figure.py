@@ -9,9 +9,8 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
-from transport_common.drawing import (draw_footprint, draw_workspace, polygon_patch,  # noqa: E402
-                                      save_figure)
-from transport_common.plan import CellPlan, transition_point  # noqa: E402
+from transport_common.drawing import draw_footprint, draw_workspace, polygon_patch, save_figure  # noqa: E402
+from transport_common.plan import CellPlan, PlanStatus, transition_point  # noqa: E402
 from transport_common.scenario import Configuration, Scenario  # noqa: E402
 
 
@@ -28,7 +27,7 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
     """Write the plan's figure (PNG) to ``path`` atomically."""
     n = len(plan.cells)
     fig = plt.figure(figsize=(13, 8))
-    ax = fig.add_axes([0.05, 0.08, 0.5, 0.84])
+    ax = fig.add_axes((0.05, 0.08, 0.5, 0.84))
     draw_workspace(ax, scenario)
     cmap = plt.get_cmap('viridis')
     for i, cell in enumerate(plan.cells):
@@ -49,7 +48,7 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
         for poly in getattr(blocked, 'geoms', [blocked]):
             ax.add_patch(polygon_patch(poly, facecolor='tab:red', alpha=0.25,
                                        edgecolor='tab:red', hatch='//', label=None))
-        kind = 'over' if plan.status == 'infeasible' else 'under'
+        kind = 'over' if plan.status == PlanStatus.INFEASIBLE else 'under'
         ax.plot([], [], color='tab:red', lw=6, alpha=0.3,
                 label=f'reachable from start ({kind} cells)')
     start = Configuration(*scenario.start_object, joints=scenario.start_joints)
@@ -59,7 +58,7 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
                  f'{plan.stats.slices} slices')
     ax.legend(loc='lower right', fontsize=7)
 
-    tab = fig.add_axes([0.58, 0.08, 0.4, 0.84])
+    tab = fig.add_axes((0.58, 0.08, 0.4, 0.84))
     tab.axis('off')
     if plan.cells:
         header = ['cell', 'theta_l', 'theta_u']

@@ -62,7 +62,7 @@ class CollisionChecker:
         R = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)   # (n, 2, 2)
         out = []
         for part in self.vr.parts:
-            q = np.zeros((len(x), 0))
+            q: np.ndarray = np.zeros((len(x), 0))
             if part.robot is not None:     # the robot's own joints (x skips theta's slot)
                 off = 2 + self.vr.joint_offsets[part.robot]
                 q = x[:, off:off + self.vr.scenario.robots[part.robot].n_joints]

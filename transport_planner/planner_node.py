@@ -12,16 +12,18 @@ import threading
 import time
 
 from rclpy.node import Node
-from transport_msgs.msg import CellPlan as CellPlanMsg
 from visualization_msgs.msg import MarkerArray
 
+from transport_common.plan import PlanStatus
 from transport_common.resources import resolve_scenario
+from transport_common.ros import interfaces as topics
 from transport_common.ros.node_params import declare_parameters
 from transport_common.ros.plan_markers import plan_markers
 from transport_common.ros.plan_msgs import plan_to_msg
 from transport_common.ros.qos import PLAN_QOS
 from transport_common.ros.runner import run_node
 from transport_common.scenario import load_scenario
+from transport_msgs.msg import CellPlan as CellPlanMsg
 from transport_planner.cli import limits_text, planner_config, progress_text
 from transport_planner.decomposition import plan_scenario
 
@@ -33,8 +35,8 @@ class PlannerNode(Node):
         super().__init__('planner')
         self.params = declare_parameters(self, 'planner')
         self.scenario = load_scenario(resolve_scenario(self.params['scenario']))
-        self.plan_pub = self.create_publisher(CellPlanMsg, '/plan', PLAN_QOS)
-        self.marker_pub = self.create_publisher(MarkerArray, '/plan_markers', PLAN_QOS)
+        self.plan_pub = self.create_publisher(CellPlanMsg, topics.PLAN, PLAN_QOS)
+        self.marker_pub = self.create_publisher(MarkerArray, topics.PLAN_MARKERS, PLAN_QOS)
         self._last_log = 0.0
         self.get_logger().info(
             f'planning scenario {self.scenario.name!r}: {self.scenario.n_robots} robots, '
@@ -50,8 +52,7 @@ class PlannerNode(Node):
 
     def _plan(self) -> None:
         t0 = time.monotonic()
-        plan, _, _, _ = plan_scenario(self.scenario, planner_config(self.params),
-                                      self._progress)
+        plan = plan_scenario(self.scenario, planner_config(self.params), self._progress).plan
         msg = plan_to_msg(plan, self.scenario, self.params['frame_id'])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.plan_pub.publish(msg)
@@ -60,7 +61,7 @@ class PlannerNode(Node):
         summary = (f'plan {plan.status}: {len(plan.cells)} cells, {s.slices} slices, '
                    f'{s.iterations} iterations, {time.monotonic() - t0:.1f} s; published on '
                    '/plan and /plan_markers (latched)')
-        if plan.status == 'found':
+        if plan.status == PlanStatus.FOUND:
             self.get_logger().info(summary)
         else:
             self.get_logger().warning(f'{summary}; reason: {plan.reason}')

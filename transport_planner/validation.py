@@ -11,14 +11,14 @@ import numpy as np
 import shapely
 
 from transport_common.footprint import configuration_problems
-from transport_common.plan import CellPlan, PlanCell, angle_in_interval, plan_problems
+from transport_common.plan import CellPlan, PlanCell, PlanStatus, plan_problems
 from transport_common.scenario import Configuration, Scenario
 
 
 def points_in(region, n: int, rng) -> list[tuple[float, float]]:
     """``n`` random points of ``region`` plus its boundary vertices."""
     minx, miny, maxx, maxy = region.bounds
-    pts = []
+    pts: list[tuple[float, float]] = []
     while len(pts) < n:
         x, y = rng.uniform(minx, maxx), rng.uniform(miny, maxy)
         if region.covers(shapely.Point(x, y)):
@@ -60,7 +60,7 @@ def plan_violations(scenario: Scenario, plan: CellPlan, n_random: int = 60,
     of a cell that is not free, consecutive cells that do not overlap, the
     start outside the first cell or the goal pose outside the last."""
     rng = np.random.default_rng(seed)
-    if plan.status != 'found' or not plan.cells:
+    if plan.status != PlanStatus.FOUND or not plan.cells:
         return [f'no cells (status {plan.status})']
     out = list(plan_problems(plan, scenario.joint_counts, min_overlap=1e-6))
     for i, cell in enumerate(plan.cells):
@@ -73,6 +73,6 @@ def plan_violations(scenario: Scenario, plan: CellPlan, n_random: int = 60,
         out.append('the start configuration is not in the first cell')
     gx, gy, gt = scenario.goal_object
     last = plan.cells[-1]
-    if not (angle_in_interval(gt, last.theta) and last.region.covers(shapely.Point(gx, gy))):
+    if not last.contains_states([[gx, gy, gt]], {})[0]:
         out.append('the goal pose is not in the last cell')
     return out

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from transport_common.plan import CellPlan, plan_problems
+from transport_common.plan import CellPlan, PlanStatus, plan_problems
 from transport_common.scenario import Scenario
 from transport_robot.controller import ControlGains, RobotController
 from transport_robot.ppc import OutsideFunnel
@@ -147,6 +147,7 @@ class RobotAgent:
         self.latest_ready: dict[int, tuple[int, float]] = {}   # robot -> (cell, stamp s)
         self.answered: float | None = None
         self.cell = -1
+        self.waiting_reason = ''   # why the first step waits (for the node's log)
         self._last_valid: MeasuredState | None = None
         self._issued: deque[_Issued] = deque()
         self._lock = threading.RLock()
@@ -157,14 +158,14 @@ class RobotAgent:
         """What ``plan`` means now, and a sentence saying so. A plan to
         prepare is remembered; call ``prepare`` and ``adopt`` next."""
         with self._lock:
-            if self.plan is not None and self.plan.status == 'found':
+            if self.plan is not None and self.plan.status == PlanStatus.FOUND:
                 # A restarted planner publishes again; the execution must not restart.
                 if plan.same_route(self.plan):
                     return PlanVerdict.SAME, ('the same plan again (planner restarted?): '
                                               'continuing the current execution')
                 return PlanVerdict.DIFFERENT, ('a different plan arrived while executing one: '
                                                'ignored (restart the robots to adopt it)')
-            if plan.status != 'found':
+            if plan.status != PlanStatus.FOUND:
                 self.plan, self.hold_still = plan, True
                 return PlanVerdict.HOLD, (f'plan status {plan.status}: holding still'
                                           + (f' ({plan.reason})' if plan.reason else ''))
@@ -222,7 +223,8 @@ class RobotAgent:
         with self._lock:
             if not (self.hold_still or self.controller is not None):
                 return None  # no usable plan yet: let a lock-step simulation wait
-            if self.waits_for_announcements and not announcements_settled:
+            if self.waits_for_announcements and not (
+                    announcements_settled and self._fits_a_cell(state)):
                 return None  # the first step decides the cell: it needs the others' news
             if state.stamp == self.answered:
                 return None
@@ -241,6 +243,22 @@ class RobotAgent:
                                     f'{self.max_state_age * 1000:.1f} ms'), age)
             return self._control(state, age, t)
 
+    def _fits_a_cell(self, state: MeasuredState) -> bool:
+        """Whether the first step can start: the state lies in the cell the
+        announcements heard so far point to. A robot restarted mid-run whose
+        state is past cell 0 waits for the announcements that say so (late
+        under load) instead of starting in the wrong cell; ``waiting_reason``
+        says why for the node's log."""
+        assert self.controller is not None
+        if not state.is_valid(self.n_joints):
+            return True   # answered (with a brake) by answer()
+        if self.controller.can_start(state.pose, state.z[3:]):
+            self.waiting_reason = ''
+            return True
+        self.waiting_reason = ('this robot\'s state lies in none of the cells the '
+                               'announcements heard so far allow: waiting for more')
+        return False
+
     def stale(self, detail: str) -> Command:
         """The command when no state has arrived for too long."""
         with self._lock:
@@ -251,6 +269,7 @@ class RobotAgent:
 
     def _control(self, state: MeasuredState, age: float, t: float | None) -> Answer:
         c = self.controller
+        assert c is not None   # answer() only controls with a prepared plan
         pose, twist, z, dz = self._predict(state, age)
         t_law = (state.stamp if t is None else t) + age
         before = c.started

@@ -38,8 +38,13 @@ from shapely.geometry import Point, Polygon
 
 from transport_common.dynamics import robot_dynamics
 from transport_common.kinematics import rotation
-from transport_common.plan import (TWO_PI, CellPlan, angle_in_interval, largest_polygon,
-                                   lift_angle, transition_point)
+from transport_common.plan import (
+    TWO_PI,
+    CellPlan,
+    largest_polygon,
+    lift_angle,
+    transition_point,
+)
 from transport_common.scenario import Scenario
 from transport_robot.governor import GovernorGains, PositionLaw
 from transport_robot.ppc import Funnel, funnel_coordinate, ppc_acceleration
@@ -246,11 +251,7 @@ class RobotController:
     def _inside_own(self, index: int, pose, q) -> bool:
         """Whether the object's pose and this robot's joints lie in cell ``index``
         (the part of the cell this robot can check alone)."""
-        cell = self.plan.cells[index]
-        own = cell.joints[self.robot_id]
-        return (angle_in_interval(pose[2], cell.theta)
-                and all(lo <= v <= hi for v, (lo, hi) in zip(q, own))
-                and cell.region.covers(Point(pose[0], pose[1])))
+        return bool(self.plan.cells[index].contains_states(pose, {self.robot_id: [q]})[0])
 
     def resume_cell(self, pose, q) -> tuple[int, bool]:
         """The cell to start executing in, and whether to announce it.
@@ -270,6 +271,11 @@ class RobotController:
         if self._inside_own(c, pose, q):
             return c, True
         return c - 1, False
+
+    def can_start(self, pose, q) -> bool:
+        """Whether the state lies in the cell ``resume_cell`` picks: if not, the
+        others' announcements that would explain it have not arrived yet."""
+        return self._inside_own(self.resume_cell(pose, q)[0], pose, q)
 
     def _lift(self, theta: float) -> float:
         if self.theta_prev is None:
@@ -302,6 +308,7 @@ class RobotController:
         if self.cell + 1 < len(self.tasks) and self._all_ready_for(self.cell + 1, stamp):
             self._start_cell(self.cell + 1, t, p)
         task = self.tasks[self.cell]
+        assert self.t_switch is not None   # set with p_gov, by _start_cell
         tau = t - self.t_switch
         dt = 0.0 if self.t_last is None else max(0.0, t - self.t_last)
         self.t_last, self.stamp_last = t, stamp
@@ -312,8 +319,8 @@ class RobotController:
         force = task.position.force(obj.mass, self.p_gov, p, v)            # Eq. 14a
         g = self.gains
         q, dq = z[3:], dz[3:]
-        theta_funnel = Funnel(*task.theta, *task.theta_goal, g.lambda_theta)
-        joint_funnels = [Funnel(*box, *goal, g.lambda_q)
+        theta_funnel = Funnel.between(task.theta, task.theta_goal, g.lambda_theta)
+        joint_funnels = [Funnel.between(box, goal, g.lambda_q)
                          for box, goal in zip(task.joints, task.joint_goals)]
         if self.z1_start is None:   # where each funnel coordinate starts (docs/method.md)
             self.z1_start = (funnel_coordinate(theta, theta_funnel, tau),
@@ -377,7 +384,8 @@ class RobotController:
             ok = ok and jlo <= q[j] <= jhi
         ok = ok and float(np.linalg.norm(v)) < g.ready_speed and abs(omega) < g.ready_speed
         # The next cell's energy margin at p_G = p_L must be positive (docs/method.md).
-        ok = ok and task.next_position.energy_margin(p, p, v) > 0.0
+        ok = ok and task.next_position is not None and \
+            task.next_position.energy_margin(p, p, v) > 0.0
         if not ok:
             return None
         self.announced.add(nxt)

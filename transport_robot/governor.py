@@ -10,9 +10,9 @@ Arslan and Koditschek, paper ref. [41]; docs/method.md).
 
 ΔE >= 0 keeps |p_L - p_G| <= d(p_G, ∂F), so the object stays in the ball
 around p_G that lies inside the cell's region F. The cap v_max is ours
-(docs/method.md): it only slows the governor, so the argument is unchanged. We use the spec's option B:
+(docs/method.md): it only slows the governor, so the argument is unchanged.
 F is the cell's region itself and q_G = T(p*) for a point p* well inside the
-goal set. Units: m, s, kg; world frame.
+goal set (docs/method.md, transition point). Units: m, s, kg; world frame.
 """
 from __future__ import annotations
 

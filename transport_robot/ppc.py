@@ -57,6 +57,12 @@ class Funnel:
         return (self.goal_lo + dl * shape, self.goal_hi + du * shape, dl * dshape, du * dshape,
                 dl * ddshape, du * ddshape)
 
+    @classmethod
+    def between(cls, interval: tuple[float, float], goal: tuple[float, float],
+                rate: float) -> 'Funnel':
+        """The funnel from ``interval`` to ``goal`` at ``rate`` (1/s)."""
+        return cls(interval[0], interval[1], goal[0], goal[1], rate)
+
     def contains(self, x: float, t: float) -> bool:
         rl, ru, *_ = self.at(t)
         return rl < x < ru

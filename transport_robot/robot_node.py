@@ -33,37 +33,30 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
-from transport_msgs.msg import CellPlan as CellPlanMsg, Ready
 
-from transport_common.kinematics import quaternion_xyzw_to_yaw
 from transport_common.parameters import ParameterError
 from transport_common.plan import PlanError
 from transport_common.resources import resolve_scenario
+from transport_common.ros import interfaces as topics
+from transport_common.ros.interfaces import odometry_pose_twist, stamp_ns, stamp_seconds
 from transport_common.ros.node_params import checked_override, declare_parameters
 from transport_common.ros.plan_msgs import plan_from_msg
 from transport_common.ros.qos import PLAN_QOS, READY_PUB_QOS, STATE_QOS, ready_sub_qos
 from transport_common.ros.runner import run_node
 from transport_common.scenario import load_scenario
+from transport_msgs.msg import CellPlan as CellPlanMsg
+from transport_msgs.msg import Ready
 from transport_robot.agent import Answer, Command, MeasuredState, PlanVerdict, Reason, RobotAgent
 from transport_robot.controller import ControlGains
 
-
 ANNOUNCEMENT_SETTLE = 0.5  # s of wall time for latched announcements to arrive after matching
-
-
-def _stamp_ns(stamp) -> int:
-    return Time.from_msg(stamp).nanoseconds
 
 
 def measured_state(odom: Odometry, joints: JointState) -> MeasuredState:
     """The agent's input from the object's odometry (twist in the world
     frame) and this robot's joint states, of the joint states' stamp."""
-    q = odom.pose.pose.orientation
-    pose = np.array([odom.pose.pose.position.x, odom.pose.pose.position.y,
-                     quaternion_xyzw_to_yaw(q.x, q.y, q.z, q.w)])
-    twist = np.array([odom.twist.twist.linear.x, odom.twist.twist.linear.y,
-                      odom.twist.twist.angular.z])
-    return MeasuredState(_stamp_ns(joints.header.stamp) * 1e-9, pose, twist,
+    pose, twist = odometry_pose_twist(odom)
+    return MeasuredState(stamp_seconds(joints.header.stamp), pose, twist,
                          np.array(joints.position, float), np.array(joints.velocity, float))
 
 
@@ -71,7 +64,7 @@ class RobotNode(Node):
     """Runs one robot's agent on the object's state and its own."""
 
     def __init__(self, robot_id: int):
-        super().__init__('robot', namespace=f'robot_{robot_id}')
+        super().__init__('robot', namespace=topics.robot_namespace(robot_id))
         params = declare_parameters(self, 'robot')
         self.robot_id = params['robot_id']
         self.state_timeout = params['state_timeout']
@@ -87,16 +80,17 @@ class RobotNode(Node):
         self.odom: Odometry | None = None
         self.joints: JointState | None = None
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
-        self.last_state_wall = None
+        self.last_state_wall: Time | None = None
 
-        self.create_subscription(CellPlanMsg, '/plan', self._on_plan, PLAN_QOS)
-        self.ready_sub = self.create_subscription(Ready, '/ready', self._on_ready,
+        self.create_subscription(CellPlanMsg, topics.PLAN, self._on_plan, PLAN_QOS)
+        self.ready_sub = self.create_subscription(Ready, topics.READY, self._on_ready,
                                                   ready_sub_qos(self.scenario.n_robots))
-        self._ready_publishers = (-1, None)   # (count, wall time it last changed)
-        self.create_subscription(Odometry, '/object/odom', self._on_odom, STATE_QOS)
-        self.create_subscription(JointState, 'joint_states', self._on_joints, STATE_QOS)
-        self.effort_pub = self.create_publisher(JointState, 'effort_command', STATE_QOS)
-        self.ready_pub = self.create_publisher(Ready, '/ready', READY_PUB_QOS)
+        # (count, wall time it last changed)
+        self._ready_publishers: tuple[int, Time] = (-1, self.wall.now())
+        self.create_subscription(Odometry, topics.OBJECT_ODOM, self._on_odom, STATE_QOS)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joints, STATE_QOS)
+        self.effort_pub = self.create_publisher(JointState, topics.EFFORT_COMMAND, STATE_QOS)
+        self.ready_pub = self.create_publisher(Ready, topics.READY, READY_PUB_QOS)
         self.create_timer(0.1, self._watchdog, clock=self.wall)
         self.get_logger().info(
             f'robot_{self.robot_id} of scenario {self.scenario.name!r} '
@@ -136,7 +130,7 @@ class RobotNode(Node):
     # ------------------------------------------------------------ inputs
 
     def _on_ready(self, msg: Ready) -> None:
-        stamp = _stamp_ns(msg.stamp) * 1e-9
+        stamp = stamp_seconds(msg.stamp)
         new, late = self.agent.receive_ready(msg.robot_id, msg.cell_index, stamp)
         if new:
             self.get_logger().info(f'robot_{msg.robot_id} is ready for cell '
@@ -158,7 +152,7 @@ class RobotNode(Node):
     def _complete_state(self) -> tuple[Odometry, JointState] | None:
         odom, joints = self.odom, self.joints
         if odom is None or joints is None or \
-                _stamp_ns(odom.header.stamp) != _stamp_ns(joints.header.stamp):
+                stamp_ns(odom.header.stamp) != stamp_ns(joints.header.stamp):
             return None
         return odom, joints
 
@@ -185,13 +179,15 @@ class RobotNode(Node):
         answer = self.agent.answer(measured_state(odom, joints), now=self._now(),
                                    announcements_settled=self._announcements_settled())
         if answer is None:
+            if self.agent.waiting_reason:
+                self.get_logger().warning(self.agent.waiting_reason, throttle_duration_sec=2.0)
             return
         self._report(answer)
         if answer.announce is not None:
             self.ready_pub.publish(Ready(robot_id=self.robot_id, cell_index=answer.announce,
                                          stamp=joints.header.stamp))
             self.get_logger().info(f'ready for cell {answer.announce} at t = '
-                                   f'{_stamp_ns(joints.header.stamp) * 1e-9:.3f} s')
+                                   f'{stamp_seconds(joints.header.stamp):.3f} s')
         self._publish(answer.command, joints.header.stamp)
 
     def _report(self, answer: Answer) -> None:
@@ -205,7 +201,7 @@ class RobotNode(Node):
         elif command.reason is Reason.INVALID:
             self.get_logger().warning('state with NaN or wrong size: braking',
                                       throttle_duration_sec=2.0)
-        if answer.cell_changed:
+        if answer.cell_changed and self.agent.plan is not None:
             n = len(self.agent.plan.cells)
             if answer.resumed:
                 self.get_logger().warning(
@@ -239,7 +235,7 @@ class RobotNode(Node):
         self._try_answer()  # a state held back while the announcements settled
         if self.last_state_wall is None or self.joints is None:
             return
-        if _stamp_ns(self.joints.header.stamp) * 1e-9 != self.agent.answered:
+        if stamp_seconds(self.joints.header.stamp) != self.agent.answered:
             return  # the latest state is not answered yet: a stop now would be its answer
         age = (self.wall.now() - self.last_state_wall).nanoseconds * 1e-9
         if age > self.state_timeout:

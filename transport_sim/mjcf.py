@@ -29,12 +29,20 @@ import math
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
-import shapely
 from shapely.geometry import Polygon, box
-from shapely.geometry.polygon import orient
 
 from transport_common.bodies import link_inertia, origin_inertia, spatial_inertia_diag
-from transport_common.footprint import collision_pairs, components
+from transport_common.footprint import (
+    WALL,
+    base_name,
+    collision_pairs,
+    components,
+    convex_pieces,
+    geom_name,
+    link_name,
+    object_name,
+    obstacle_name,
+)
 from transport_common.kinematics import se2, se2_inv
 from transport_common.scenario import Scenario
 
@@ -58,17 +66,6 @@ def joint_names(scenario: Scenario, k: int) -> list[str]:
     robot = scenario.robots[k]
     return [robot_joint_name(k, b) for b in BASE_JOINTS] + \
         [robot_joint_name(k, j) for j in range(robot.n_joints)]
-
-
-def _convex_pieces(poly: Polygon) -> list[np.ndarray]:
-    poly = orient(poly, 1.0)
-    if abs(poly.area - poly.convex_hull.area) < 1e-12 and not poly.interiors:
-        return [np.asarray(poly.exterior.coords)[:-1]]
-    out = []
-    for tri in shapely.constrained_delaunay_triangles(poly).geoms:
-        if tri.area > 1e-9:
-            out.append(np.asarray(orient(tri, 1.0).exterior.coords)[:-1])
-    return out
 
 
 def _prism_vertices(pts: np.ndarray) -> str:
@@ -97,8 +94,8 @@ class _Builder:
 
     def geoms(self, name: str, shape: np.ndarray, cls: str, rgba: str) -> list[str]:
         out = []
-        for i, piece in enumerate(_convex_pieces(Polygon(shape))):
-            out.append(f'<geom name={quoteattr(f"{name}/geom_{i}")} type="mesh" '
+        for i, piece in enumerate(convex_pieces(shape)):
+            out.append(f'<geom name={quoteattr(geom_name(name, i))} type="mesh" '
                        f'mesh="{self.mesh(piece)}" class="{cls}" rgba="{rgba}"/>')
         return out
 
@@ -118,21 +115,21 @@ def generate_mjcf(scenario: Scenario) -> str:
     minx, miny, maxx, maxy = boundary.bounds
     walls = box(minx - WALL_MARGIN, miny - WALL_MARGIN, maxx + WALL_MARGIN,
                 maxy + WALL_MARGIN).difference(boundary)
-    for i, piece in enumerate(_convex_pieces(walls)):
-        world.append(f'<geom name="wall/geom_{i}" type="mesh" mesh="{b.mesh(piece)}" '
+    for i, piece in enumerate(convex_pieces(walls)):
+        world.append(f'<geom name="{geom_name(WALL, i)}" type="mesh" mesh="{b.mesh(piece)}" '
                      'class="static" rgba=".45 .45 .5 1"/>')
     for i, obs in enumerate(ws.obstacles):
-        world += b.geoms(f'obstacle_{i}', obs, 'static', '.6 .4 .3 1')
+        world += b.geoms(obstacle_name(i), obs, 'static', '.6 .4 .3 1')
 
     # The object, free in the plane.
     obj = scenario.object
     oi = origin_inertia(obj.mass, obj.inertia)
-    body = ['<body name="object">',
+    body = [f'<body name="{object_name()}">',
             '<joint name="object/x" type="slide" axis="1 0 0"/>',
             '<joint name="object/y" type="slide" axis="0 1 0"/>',
             '<joint name="object/yaw" type="hinge" axis="0 0 1"/>',
             _inertial(oi.mass, oi.com, oi.izz)]
-    body += b.geoms('object', obj.shape, 'part', '.9 .7 .1 1')
+    body += b.geoms(object_name(), obj.shape, 'part', '.9 .7 .1 1')
     body.append('</body>')
     world += body
 
@@ -140,30 +137,30 @@ def generate_mjcf(scenario: Scenario) -> str:
     for k, robot in enumerate(scenario.robots):
         names = joint_names(scenario, k)
         bi = origin_inertia(robot.base.mass, robot.base.inertia)
-        xml = [f'<body name="robot_{k}/base">',
+        xml = [f'<body name="{base_name(k)}">',
                f'<joint name="{names[0]}" type="slide" axis="1 0 0"/>',
                f'<joint name="{names[1]}" type="slide" axis="0 1 0"/>',
                f'<joint name="{names[2]}" type="hinge" axis="0 0 1"/>',
                _inertial(bi.mass, bi.com, bi.izz)]
-        xml += b.geoms(f'robot_{k}/base', robot.base.shape, 'part', '.2 .4 .8 1')
+        xml += b.geoms(base_name(k), robot.base.shape, 'part', '.2 .4 .8 1')
         mx, my, myaw = robot.arm.mount
         closing = 0
         for j, link in enumerate(robot.arm.links):
             if j == 0:
-                xml.append(f'<body name="robot_{k}/link_1" pos="{_fmt(mx, my, 0)}" '
+                xml.append(f'<body name="{link_name(k, 0)}" pos="{_fmt(mx, my, 0)}" '
                            f'quat="{_quat_z(myaw)}">')
             else:
                 prev = robot.arm.links[j - 1]
                 joint = robot.arm.joints[j - 1]
                 kind = 'hinge" axis="0 0 1' if joint.revolute else 'slide" axis="1 0 0'
                 lo, hi = joint.limits
-                xml.append(f'<body name="robot_{k}/link_{j + 1}" pos="{_fmt(prev.length, 0, 0)}">')
+                xml.append(f'<body name="{link_name(k, j)}" pos="{_fmt(prev.length, 0, 0)}">')
                 xml.append(f'<joint name="{names[3 + j - 1]}" type="{kind}" limited="true" '
                            f'range="{_fmt(lo, hi)}"/>')
             closing += 1
             li = link_inertia(link)
             xml.append(_inertial(li.mass, li.com, li.izz))
-            xml += b.geoms(f'robot_{k}/link_{j + 1}', link.shape, 'part', '.3 .6 .9 1')
+            xml += b.geoms(link_name(k, j), link.shape, 'part', '.3 .6 .9 1')
         last = robot.arm.links[-1]
         xml.append(f'<site name="robot_{k}/ee" pos="{_fmt(last.length, 0, 0)}"/>')
         xml += ['</body>'] * closing
@@ -173,16 +170,16 @@ def generate_mjcf(scenario: Scenario) -> str:
         rel = se2(last.length, 0.0, 0.0) @ se2_inv(se2(*robot.grasp))
         ryaw = math.atan2(rel[1, 0], rel[0, 0])
         equalities.append(
-            f'<weld name="robot_{k}/grasp" body1="robot_{k}/link_{len(robot.arm.links)}" '
-            f'body2="object" relpose="{_fmt(rel[0, 2], rel[1, 2], 0)} {_quat_z(ryaw)}" '
+            f'<weld name="robot_{k}/grasp" body1="{link_name(k, len(robot.arm.links) - 1)}" '
+            f'body2="{object_name()}" relpose="{_fmt(rel[0, 2], rel[1, 2], 0)} {_quat_z(ryaw)}" '
             f'solref="{WELD_SOLREF}" solimp="{WELD_SOLIMP}"/>')
         for name in names:
             actuators.append(f'<motor name="{name}/effort" joint="{name}" gear="1"/>')
 
     comps = components(scenario)
     pairs = []
-    piece_names = {c.name: [f'{c.name}/geom_{i}' for i in range(len(_convex_pieces(
-        Polygon(c.shape))))] for c in comps}
+    piece_names = {c.name: [geom_name(c.name, i) for i in range(len(convex_pieces(c.shape)))]
+                   for c in comps}
     for a, bb in collision_pairs(scenario):
         for ga in piece_names[comps[a].name]:
             for gb in piece_names[comps[bb].name]:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from transport_common.footprint import joined_pairs
+from transport_common.footprint import body_of_geom, joined_pairs
 from transport_common.kinematics import base_pose, pose_of, se2
 from transport_common.scenario import Configuration, Scenario
 from transport_sim.mjcf import generate_mjcf, joint_names
@@ -49,10 +49,6 @@ class ContactReport:
     position: tuple[float, float, float]
 
 
-def _body_of_geom(name: str) -> str:
-    return name.rsplit('/geom_', 1)[0]
-
-
 class Simulation:
     """The scenario's world in MuJoCo, started at the scenario's start."""
 
@@ -72,7 +68,7 @@ class Simulation:
                          for names in self.joint_names]
         self._ee_site = [m.site(f'robot_{k}/ee').id for k in range(scenario.n_robots)]
         self._weld = [m.equality(f'robot_{k}/grasp').id for k in range(scenario.n_robots)]
-        self._geom_body = [_body_of_geom(m.geom(i).name) for i in range(m.ngeom)]
+        self._geom_body = [body_of_geom(m.geom(i).name) for i in range(m.ngeom)]
         joined = joined_pairs(scenario)
         self._allowed = {frozenset(p) for p in joined}
         self.reset(Configuration(*scenario.start_object, joints=scenario.start_joints))
@@ -180,7 +176,8 @@ class Simulation:
             a, b = self._geom_body[c.geom1], self._geom_body[c.geom2]
             if frozenset((a, b)) in self._allowed or a == b:
                 continue
-            out.append(ContactReport(a, b, float(c.dist), tuple(float(v) for v in c.pos)))
+            x, y, z = (float(v) for v in c.pos)
+            out.append(ContactReport(a, b, float(c.dist), (x, y, z)))
         return out
 
 
@@ -206,8 +203,8 @@ class CommandBuffer:
 
     def __init__(self, sizes: list[int], timeout: float):
         self.timeout = timeout
-        self._effort = [np.zeros(n) for n in sizes]
-        self._stamp = [None] * len(sizes)   # state time the command answers
+        self._effort: list[np.ndarray] = [np.zeros(n) for n in sizes]
+        self._stamp: list[float | None] = [None] * len(sizes)   # state time it answers
         self._arrival = [-math.inf] * len(sizes)
 
     def put(self, k: int, effort: np.ndarray, stamp: float, now: float) -> bool:
@@ -235,7 +232,8 @@ class CommandBuffer:
 
     def answered_by(self, k: int, stamp: float) -> bool:
         """Whether robot k has already sent its command for the state at ``stamp``."""
-        return self._stamp[k] is not None and abs(self._stamp[k] - stamp) < 1e-9
+        answered = self._stamp[k]
+        return answered is not None and abs(answered - stamp) < 1e-9
 
     def answered(self, stamp: float) -> bool:
         """Whether every robot has sent its command for the state at ``stamp``."""

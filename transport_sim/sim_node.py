@@ -36,34 +36,29 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from transport_msgs.msg import CellPlan, Contact, Ready, SafetyStatus
 from visualization_msgs.msg import MarkerArray
 
-from transport_common.kinematics import yaw_to_quaternion_xyzw
 from transport_common.parameters import ParameterError
 from transport_common.plan import write_atomic
-from transport_common.ros.footprint_markers import footprint_markers, workspace_markers
 from transport_common.resources import resolve_scenario
+from transport_common.ros import interfaces as topics
+from transport_common.ros.footprint_markers import footprint_markers, workspace_markers
+from transport_common.ros.interfaces import odometry_message, stamp_from_seconds, stamp_seconds
 from transport_common.ros.node_params import declare_parameters
 from transport_common.ros.qos import PLAN_QOS, STATE_QOS, ready_sub_qos
 from transport_common.ros.recorder import McapRecorder
 from transport_common.ros.runner import run_node
 from transport_common.scenario import Configuration, load_scenario
+from transport_msgs.msg import CellPlan, Contact, Ready, SafetyStatus
 from transport_sim.mjcf import TIMESTEP
 from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
-
 
 FOOTPRINT_PERIOD = 0.05  # s of simulated time between /footprint marker arrays
 # s: control_period 0 means the mode's own (config/parameters.yaml): 1 kHz in
 # lock-step, 100 Hz in real time (what the nodes sustain on two cores).
 MODE_PERIOD = {'lockstep': 0.001, 'realtime': 0.01}
-
-
-def _stamp(t: float):
-    return Time(seconds=t).to_msg()
 
 
 class SimNode(Node):
@@ -91,29 +86,29 @@ class SimNode(Node):
             self._resume(self.checkpoint)
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
-        self.odom_pub = self.create_publisher(Odometry, '/object/odom', STATE_QOS)
-        self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
-        self.safety_pub = self.create_publisher(SafetyStatus, '/safety', STATE_QOS)
+        self.odom_pub = self.create_publisher(Odometry, topics.OBJECT_ODOM, STATE_QOS)
+        self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, 10)
+        self.safety_pub = self.create_publisher(SafetyStatus, topics.SAFETY, STATE_QOS)
         self.joint_pubs, self.wrench_pubs = [], []
         for k in range(n):
             self.joint_pubs.append(self.create_publisher(
-                JointState, f'/robot_{k}/joint_states', STATE_QOS))
+                JointState, topics.robot_topic(k, topics.JOINT_STATES), STATE_QOS))
             self.wrench_pubs.append(self.create_publisher(
-                WrenchStamped, f'/robot_{k}/grasp_wrench', STATE_QOS))
-            self.create_subscription(JointState, f'/robot_{k}/effort_command',
+                WrenchStamped, topics.robot_topic(k, topics.GRASP_WRENCH), STATE_QOS))
+            self.create_subscription(JointState, topics.robot_topic(k, topics.EFFORT_COMMAND),
                                      lambda msg, k=k: self._on_command(k, msg), STATE_QOS)
         # For RViz: the walls once (latched), the footprint at 20 Hz of simulated time.
-        self.footprint_pub = self.create_publisher(MarkerArray, '/footprint', STATE_QOS)
-        self.create_publisher(MarkerArray, '/workspace_markers', PLAN_QOS).publish(
+        self.footprint_pub = self.create_publisher(MarkerArray, topics.FOOTPRINT, STATE_QOS)
+        self.create_publisher(MarkerArray, topics.WORKSPACE_MARKERS, PLAN_QOS).publish(
             workspace_markers(self.scenario, self.frame_id))
         self._next_footprint = 0.0
         self.recorder = McapRecorder(p['record']) if p['record'] else None
         if self.recorder is not None:
             # Everything else the system says, for the recording.
-            self.create_subscription(CellPlan, '/plan', lambda m: self._record('/plan', m),
-                                     PLAN_QOS)
-            self.create_subscription(Ready, '/ready', lambda m: self._record('/ready', m),
-                                     ready_sub_qos(n))
+            self.create_subscription(CellPlan, topics.PLAN,
+                                     lambda m: self._record(topics.PLAN, m), PLAN_QOS)
+            self.create_subscription(Ready, topics.READY,
+                                     lambda m: self._record(topics.READY, m), ready_sub_qos(n))
         self._last_publish = -1.0
         # Real time starts once every robot has answered the first state: a robot
         # still preparing its plan must not be dragged by the others.
@@ -167,7 +162,7 @@ class SimNode(Node):
         return super().destroy_node()
 
     def _on_command(self, k: int, msg: JointState) -> None:
-        self._record(f'/robot_{k}/effort_command', msg)
+        self._record(topics.robot_topic(k, topics.EFFORT_COMMAND), msg)
         effort = list(msg.effort)
         if msg.name:
             index = {name: i for i, name in enumerate(msg.name)}
@@ -177,7 +172,7 @@ class SimNode(Node):
                     f'{self.joint_labels[k]}; ignored', throttle_duration_sec=2.0)
                 return
             effort = [effort[index[name]] for name in self.joint_labels[k]]
-        stamp = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
+        stamp = stamp_seconds(msg.header.stamp)
         if self.mode == 'lockstep' and self.commands.answered_by(k, stamp):
             return  # the first answer to a state counts (a robot's later stop command must
             # not change a step that another robot is still answering: reproducibility)
@@ -228,20 +223,11 @@ class SimNode(Node):
 
     def _publish_state(self) -> None:
         t = self.sim.time
-        stamp = _stamp(t)
+        stamp = stamp_from_seconds(t)
         obj = self.sim.object_state()
-        odom = Odometry()
-        odom.header.stamp = stamp
-        odom.header.frame_id = self.frame_id
-        odom.child_frame_id = 'object'
-        odom.pose.pose.position.x, odom.pose.pose.position.y = float(obj.pose[0]), float(obj.pose[1])
-        q = yaw_to_quaternion_xyzw(float(obj.pose[2]))
-        o = odom.pose.pose.orientation
-        o.x, o.y, o.z, o.w = q
-        odom.twist.twist.linear.x, odom.twist.twist.linear.y = float(obj.twist[0]), float(obj.twist[1])
-        odom.twist.twist.angular.z = float(obj.twist[2])
+        odom = odometry_message(obj.pose, obj.twist, stamp, self.frame_id)
         self.odom_pub.publish(odom)
-        self._record('/object/odom', odom)
+        self._record(topics.OBJECT_ODOM, odom)
         for k in range(self.scenario.n_robots):
             rs = self.sim.robot_state(k)
             js = JointState(name=self.joint_labels[k], position=rs.position.tolist(),
@@ -249,27 +235,27 @@ class SimNode(Node):
                             effort=self.sim.applied_effort(k).tolist())
             js.header.stamp = stamp
             self.joint_pubs[k].publish(js)
-            self._record(f'/robot_{k}/joint_states', js)
+            self._record(topics.robot_topic(k, topics.JOINT_STATES), js)
             w = self.sim.grasp_wrench(k)
             ws = WrenchStamped()
             ws.header.stamp = stamp
             ws.header.frame_id = self.frame_id
             ws.wrench.force.x, ws.wrench.force.y, ws.wrench.torque.z = (float(v) for v in w)
             self.wrench_pubs[k].publish(ws)
-            self._record(f'/robot_{k}/grasp_wrench', ws)
+            self._record(topics.robot_topic(k, topics.GRASP_WRENCH), ws)
         self._publish_safety(stamp)
         if t >= self._next_footprint - 1e-9:
             self._next_footprint = t + FOOTPRINT_PERIOD
             joints = tuple(tuple(self.sim.robot_state(k).position[3:])
                            for k in range(self.scenario.n_robots))
             self.footprint_pub.publish(footprint_markers(
-                self.scenario, Configuration(*obj.pose, joints=joints), self.frame_id, stamp))
+                self.scenario, Configuration.at(obj.pose, joints), self.frame_id, stamp))
         if self.checkpoint is not None and t >= self._next_checkpoint - 1e-9:
             self._next_checkpoint = t + self.checkpoint_period
             self._save_checkpoint()
         clock = ClockMsg(clock=stamp)
         self.clock_pub.publish(clock)  # state first, then the clock tick
-        self._record('/clock', clock)
+        self._record(topics.CLOCK, clock)
         self._last_publish = time.monotonic()
 
     def _publish_safety(self, stamp) -> None:
@@ -289,7 +275,7 @@ class SimNode(Node):
             m.position.x, m.position.y, m.position.z = c.position
             msg.contacts.append(m)
         self.safety_pub.publish(msg)
-        self._record('/safety', msg)
+        self._record(topics.SAFETY, msg)
 
 
 def main(args=None) -> None:

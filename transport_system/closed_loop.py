@@ -24,7 +24,6 @@ from transport_sim.mjcf import TIMESTEP
 from transport_sim.physics import SafetyMonitor, Simulation
 from transport_system.metrics import at_goal, internal_force
 
-
 DIVERGED = 1e4  # N of internal force: the run has blown up, stop it
 
 
@@ -82,7 +81,7 @@ def _measure(sim: Simulation, n: int) -> _Measurement:
 
 
 def _internal_force(sim: Simulation, n: int) -> float:
-    return float(internal_force([sim.grasp_wrench(k)[:2] for k in range(n)]).max())
+    return float(internal_force(np.array([sim.grasp_wrench(k)[:2] for k in range(n)])).max())
 
 
 def _agents(scenario: Scenario, plan: CellPlan, gains: ControlGains,
@@ -173,7 +172,8 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
         cells = [a.cell for a in agents]
         now = history[-1]
         joints = tuple(tuple(now.z[k][3:]) for k in range(n))
-        if len(set(cells)) == 1 and not plan.cells[cells[0]].contains(*now.pose, joints):
+        x, y, theta = now.pose
+        if len(set(cells)) == 1 and not plan.cells[cells[0]].contains(x, y, theta, joints):
             trace.violations.append((t, cells[0], tuple(now.pose), joints))
         trace.t.append(t)
         trace.pose.append(now.pose)

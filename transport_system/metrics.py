@@ -16,7 +16,6 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-import shapely
 
 from transport_common.plan import TWO_PI, CellPlan, write_atomic
 from transport_common.scenario import Scenario
@@ -73,21 +72,25 @@ class Metrics:
 def command_timing(rec: RunRecording, until: float) -> tuple[float, dict]:
     """The achieved control rate (Hz: distinct states answered per robot per
     simulated second, mean over robots) and the age of the states the robots
-    acted on: for each command, the simulator's time when it arrived minus the
-    stamp of the state it answers (s; 0 in lock-step, where the world waits),
-    as median, p99 and max; both up to simulated time ``until``."""
-    rates, ages = [], []
+    acted on: for each state's first answer, the simulator's time when it
+    arrived minus the state's stamp (s; 0 in lock-step, where the world waits;
+    in real time a multiple of the control period), as median, p99 and max;
+    over the states stamped before ``until`` (s), every one of which a
+    lock-step run has answered, so the figures repeat exactly."""
+    rates, per_robot = [], []
     for c in rec.commands:
-        c = c[c[:, 0] <= until + _EPS]
+        c = c[c[:, 1] < until - _EPS]
+        # The first answer to each stamp: a later one (a stop command) changed nothing.
+        stamps, first = np.unique(c[:, 1], return_index=True)
         if until > 0.0:
-            rates.append(len(np.unique(c[:, 1])) / until)
-        ages.append(c[:, 0] - c[:, 1])
-    ages = np.concatenate(ages) if ages else np.zeros(0)
+            rates.append(len(stamps) / until)
+        per_robot.append(c[first, 0] - stamps)
+    rate = float(np.mean(rates)) if rates else 0.0
+    ages = np.concatenate(per_robot) if per_robot else np.zeros(0)
     if not ages.size:
-        return (float(np.mean(rates)) if rates else 0.0), {}
-    return float(np.mean(rates)), {'median': float(np.median(ages)),
-                                   'p99': float(np.percentile(ages, 99)),
-                                   'max': float(ages.max())}
+        return rate, {}
+    return rate, {'median': float(np.median(ages)), 'p99': float(np.percentile(ages, 99)),
+                  'max': float(ages.max())}
 
 
 # --------------------------------------------------------------------- cells
@@ -114,24 +117,13 @@ def executing_cell(t: np.ndarray, starts: np.ndarray) -> np.ndarray:
 
 
 def outside_cell(plan: CellPlan, rec: RunRecording, cell: np.ndarray) -> np.ndarray:
-    """(n,) boolean: the state left the bounds of its executing cell
-    (object position outside the region, orientation or a joint outside its
-    interval; closed sets)."""
+    """(n,) boolean: the state left its executing cell (PlanCell.contains_states)."""
     bad = np.zeros(len(rec.t), bool)
     for c, pc in enumerate(plan.cells):
         idx = np.flatnonzero(cell == c)
-        if idx.size == 0:
-            continue
-        x, y, th = rec.pose[idx, 0], rec.pose[idx, 1], rec.pose[idx, 2]
-        lo, hi = pc.theta
-        out = ~shapely.intersects_xy(pc.region, x, y)
-        if hi - lo < TWO_PI:
-            out |= np.mod(th - lo, TWO_PI) > hi - lo + _EPS
-        for k, box in enumerate(pc.joints):
-            q = rec.joints[k][idx, 3:]
-            for j, (jlo, jhi) in enumerate(box):
-                out |= (q[:, j] < jlo - _EPS) | (q[:, j] > jhi + _EPS)
-        bad[idx] = out
+        if idx.size:
+            joints = {k: rec.joints[k][idx, 3:] for k in range(rec.n_robots)}
+            bad[idx] = ~pc.contains_states(rec.pose[idx], joints)
     return bad
 
 
@@ -158,8 +150,10 @@ def at_goal(pose: np.ndarray, twist: np.ndarray, goal) -> np.ndarray:
 def goal_index(rec: RunRecording, scenario: Scenario, cell: np.ndarray,
                n_cells: int) -> int | None:
     """The first state at the goal while executing the last cell, or None."""
+    if not n_cells:
+        return None
     hits = np.flatnonzero(at_goal(rec.pose, rec.twist, scenario.goal_object)
-                          & (cell == n_cells - 1)) if n_cells else []
+                          & (cell == n_cells - 1))
     return int(hits[0]) if len(hits) else None
 
 

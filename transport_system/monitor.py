@@ -16,13 +16,14 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.time import Time
-from transport_msgs.msg import CellPlan as CellPlanMsg, Ready
 
-from transport_common.kinematics import quaternion_xyzw_to_yaw
 from transport_common.plan import CellPlan, PlanError
+from transport_common.ros import interfaces as topics
+from transport_common.ros.interfaces import odometry_pose_twist, stamp_seconds
 from transport_common.ros.plan_msgs import plan_from_msg
 from transport_common.ros.qos import PLAN_QOS, ready_sub_qos
+from transport_msgs.msg import CellPlan as CellPlanMsg
+from transport_msgs.msg import Ready
 from transport_system.recording import ReadyRecord
 
 OBSERVER_STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
@@ -37,15 +38,15 @@ class RunMonitor(Node):
     def __init__(self, context: Context, n_robots: int):
         super().__init__('transport_run_monitor', context=context)
         self.plan: CellPlan | None = None
-        self.plan_msg: CellPlanMsg | None = None
         self.plan_error = ''
         self.ready: list[ReadyRecord] = []
         self.t: float | None = None
         self.pose = np.zeros(3)
         self.twist = np.zeros(3)
-        self.create_subscription(CellPlanMsg, '/plan', self._on_plan, PLAN_QOS)
-        self.create_subscription(Ready, '/ready', self._on_ready, ready_sub_qos(n_robots))
-        self.create_subscription(Odometry, '/object/odom', self._on_odom, OBSERVER_STATE_QOS)
+        self.create_subscription(CellPlanMsg, topics.PLAN, self._on_plan, PLAN_QOS)
+        self.create_subscription(Ready, topics.READY, self._on_ready, ready_sub_qos(n_robots))
+        self.create_subscription(Odometry, topics.OBJECT_ODOM, self._on_odom,
+                                 OBSERVER_STATE_QOS)
         self.executor_ = SingleThreadedExecutor(context=context)
         self.executor_.add_node(self)
 
@@ -65,18 +66,14 @@ class RunMonitor(Node):
         self.executor_.spin_once(timeout_sec=seconds)
 
     def _on_plan(self, msg: CellPlanMsg) -> None:
-        self.plan_msg = msg
         try:
             self.plan = plan_from_msg(msg)
         except PlanError as exc:
             self.plan_error = str(exc)
 
     def _on_ready(self, msg: Ready) -> None:
-        self.ready.append(ReadyRecord(msg.robot_id, msg.cell_index,
-                                      Time.from_msg(msg.stamp).nanoseconds * 1e-9))
+        self.ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp)))
 
     def _on_odom(self, msg: Odometry) -> None:
-        p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-        self.t = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
-        self.pose = np.array([p.x, p.y, quaternion_xyzw_to_yaw(q.x, q.y, q.z, q.w)])
-        self.twist = np.array([v.linear.x, v.linear.y, v.angular.z])
+        self.t = stamp_seconds(msg.header.stamp)
+        self.pose, self.twist = odometry_pose_twist(msg)

@@ -16,8 +16,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from transport_common.drawing import (draw_footprint, draw_workspace, polygon_patch,  # noqa: E402
-                                      save_figure)
+from transport_common.drawing import draw_footprint, draw_workspace, polygon_patch, save_figure  # noqa: E402
 from transport_common.plan import CellPlan, lift_angle  # noqa: E402
 from transport_common.scenario import Configuration, Scenario  # noqa: E402
 from transport_system.metrics import internal_forces, object_wrench  # noqa: E402
@@ -65,7 +64,7 @@ def draw_path(scenario: Scenario, plan: CellPlan, rec: RunRecording, stop: int, 
     idx = _subsample(rec, stop)
     for j, i in enumerate(np.linspace(0, stop - 1, instants).astype(int)):
         joints = tuple(tuple(rec.joints[k][i, 3:]) for k in range(rec.n_robots))
-        draw_footprint(ax, scenario, Configuration(*rec.pose[i], joints=joints),
+        draw_footprint(ax, scenario, Configuration.at(rec.pose[i], joints),
                        plt.get_cmap('autumn')(j / max(1, instants - 1)),
                        label='footprint' if j == 0 else None, alpha=0.55)
     ax.plot(rec.pose[idx, 0], rec.pose[idx, 1], color='tab:blue', lw=1.5, label='object path')

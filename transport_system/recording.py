@@ -15,9 +15,22 @@ from mcap.reader import make_reader
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
-from transport_msgs.msg import CellPlan as CellPlanMsg, Ready, SafetyStatus
 
-from transport_common.kinematics import quaternion_xyzw_to_yaw
+from transport_common.ros.interfaces import (
+    EFFORT_COMMAND,
+    GRASP_WRENCH,
+    JOINT_STATES,
+    OBJECT_ODOM,
+    PLAN,
+    READY,
+    SAFETY,
+    odometry_pose_twist,
+    robot_topics,
+    stamp_ns,
+    stamp_seconds,
+)
+from transport_msgs.msg import CellPlan as CellPlanMsg
+from transport_msgs.msg import Ready, SafetyStatus
 
 
 class RecordingError(ValueError):
@@ -64,14 +77,8 @@ class RunRecording:
         return len(self.joints)
 
 
-def _ns(stamp) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
 def _odom_row(msg: Odometry) -> tuple[float, ...]:
-    p, q, v = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-    return (p.x, p.y, quaternion_xyzw_to_yaw(q.x, q.y, q.z, q.w),
-            v.linear.x, v.linear.y, v.angular.z)
+    return tuple(np.concatenate(odometry_pose_twist(msg)))
 
 
 def read_recording(path: str | Path, n_robots: int) -> RunRecording:
@@ -79,39 +86,40 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f'{path}: no recording (the simulator did not write it)')
-    topics = {'/object/odom': Odometry, '/safety': SafetyStatus, '/ready': Ready,
-              '/plan': CellPlanMsg}
-    for k in range(n_robots):
-        topics[f'/robot_{k}/joint_states'] = JointState
-        topics[f'/robot_{k}/grasp_wrench'] = WrenchStamped
-        topics[f'/robot_{k}/effort_command'] = JointState
+    own = robot_topics(n_robots)
+    own_types = {JOINT_STATES: JointState, GRASP_WRENCH: WrenchStamped,
+                 EFFORT_COMMAND: JointState}
+    types = {OBJECT_ODOM: Odometry, SAFETY: SafetyStatus, READY: Ready, PLAN: CellPlanMsg,
+             **{topic: own_types[name] for topic, (_, name) in own.items()}}
     odom: dict[int, tuple] = {}
     safety: dict[int, tuple[int, float]] = {}
-    joints = [dict() for _ in range(n_robots)]
-    wrench = [dict() for _ in range(n_robots)]
-    ready, contacts, plan_msg = [], [], None
-    commands = [[] for _ in range(n_robots)]
+    joints: list[dict[int, tuple]] = [dict() for _ in range(n_robots)]
+    wrench: list[dict[int, tuple]] = [dict() for _ in range(n_robots)]
+    ready: list[ReadyRecord] = []
+    contacts: list[tuple[float, str, str]] = []
+    plan_msg = None
+    commands: list[list[tuple[float, float]]] = [[] for _ in range(n_robots)]
     with open(path, 'rb') as stream:
-        for _, channel, message in make_reader(stream).iter_messages(topics=list(topics)):
+        for _, channel, message in make_reader(stream).iter_messages(topics=list(types)):
             topic = channel.topic
-            msg = deserialize_message(message.data, topics[topic])
-            if topic == '/object/odom':
-                odom.setdefault(_ns(msg.header.stamp), _odom_row(msg))
-            elif topic == '/safety':
-                ns = _ns(msg.header.stamp)
+            msg = deserialize_message(message.data, types[topic])
+            if topic == OBJECT_ODOM:
+                odom.setdefault(stamp_ns(msg.header.stamp), _odom_row(msg))
+            elif topic == SAFETY:
+                ns = stamp_ns(msg.header.stamp)
                 if ns not in safety:
                     safety[ns] = (msg.collision_count, msg.max_grasp_violation)
                     contacts += [(ns * 1e-9, c.body1, c.body2) for c in msg.contacts]
-            elif topic == '/ready':
-                ready.append(ReadyRecord(msg.robot_id, msg.cell_index, _ns(msg.stamp) * 1e-9))
-            elif topic == '/plan':
+            elif topic == READY:
+                ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp)))
+            elif topic == PLAN:
                 plan_msg = msg
             else:
-                k = int(topic.split('/')[1].split('_')[1])
-                ns = _ns(msg.header.stamp)
-                if topic.endswith('effort_command'):
+                k, name = own[topic]
+                ns = stamp_ns(msg.header.stamp)
+                if name == EFFORT_COMMAND:
                     commands[k].append((message.log_time * 1e-9, ns * 1e-9))
-                elif topic.endswith('joint_states'):
+                elif name == JOINT_STATES:
                     joints[k].setdefault(ns, tuple(msg.position))
                 else:
                     w = msg.wrench

@@ -16,25 +16,32 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import enum
 import math
 import os
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+import yaml
+
+from transport_common import exit_codes
 from transport_common.outputs import RUN_MARKER, OutputError, check_run_directory
 from transport_common.parameters import ParameterError, load_schema
-from transport_common.plan import CellPlan
+from transport_common.plan import CellPlan, PlanStatus
 from transport_common.resources import resolve_scenario, share_dir
 from transport_common.scenario import Scenario, ScenarioError, load_scenario
 from transport_common.system import NodeSpec, system_nodes
 from transport_planner.cli import FLAGS as PLANNER_CLI_FLAGS
 from transport_robot.controller import ControlGains
 
-EXIT_REACHED, EXIT_FAILED, EXIT_INVALID_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
+EXIT_REACHED, EXIT_FAILED = exit_codes.OK, exit_codes.FAILED
+EXIT_INVALID_INPUT, EXIT_INFEASIBLE = exit_codes.INVALID_INPUT, exit_codes.INFEASIBLE
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
            'forces.png')
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
@@ -50,13 +57,25 @@ def _say(text: str) -> None:
     print(f'run: {text}', file=sys.stderr, flush=True)
 
 
+class OutcomeKind(enum.StrEnum):
+    """metrics.json's ``outcome`` values (README, "metrics.json")."""
+
+    GOAL = 'goal'
+    INFEASIBLE = 'infeasible'    # the planner proved there is no route
+    LIMIT = 'limit'              # the planner's work limit
+    TIME_LIMIT = 'time_limit'    # not at the goal within --time-limit
+    STALLED = 'stalled'          # no progress, or simulated time stuck
+    CRASHED = 'crashed'          # a node exited
+    BAD_PLAN = 'bad_plan'        # the plan on /plan was malformed
+    INTERRUPTED = 'interrupted'  # Ctrl-C or a signal
+
+
 @dataclass
 class Outcome:
-    """How the watched run ended: ``goal``, ``infeasible``, ``limit`` (the
-    planner's), ``time_limit``, ``stalled``, ``crashed``, ``bad_plan`` or
-    ``interrupted``; ``detail`` says more in words."""
+    """How the watched run ended (``kind``, metrics.json's ``outcome``);
+    ``detail`` says more in words."""
 
-    kind: str
+    kind: OutcomeKind
     detail: str = ''
 
 
@@ -166,7 +185,7 @@ class Progress:
               file=sys.stderr, flush=True)
 
 
-def _planner_progress(procs: list[NodeProcess]) -> str:
+def _planner_progress(procs: Sequence[NodeProcess]) -> str:
     """The planner's latest progress line from its log (iterations, slices,
     unclassified volume, how close to the goal the start reaches so far)."""
     for p in procs:
@@ -178,15 +197,15 @@ def _planner_progress(procs: list[NodeProcess]) -> str:
 
 
 def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float,
-                   procs: list[NodeProcess] = ()) -> str:
+                   procs: Sequence[NodeProcess] = ()) -> str:
     from transport_system.metrics import cell_starts, executing_cell, goal_errors
     plan = monitor.plan
     if plan is None or monitor.t is None:
         return f'{_planner_progress(procs)} ({wall:.0f} s wall)' if plan is None else \
             f'plan {plan.status} with {len(plan.cells)} cells; waiting for the first state'
     n = len(plan.cells)
-    cell = int(executing_cell(
-        [monitor.t], cell_starts(monitor.ready, scenario.n_robots, n, ready_delay))[0]) if n else 0
+    cell = int(executing_cell(np.array([monitor.t]), cell_starts(
+        monitor.ready, scenario.n_robots, n, ready_delay))[0]) if n else 0
     pos, ori = goal_errors(monitor.pose, scenario.goal_object)
     return (f'cell {cell + 1}/{n}  sim t = {monitor.t:7.2f} s  to goal {pos[0]:.3f} m, '
             f'{ori[0]:.3f} rad  ({wall:.0f} s wall)')
@@ -226,7 +245,7 @@ class ProgressWatch:
 def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outcome:
     """Spin the observer until the run is over; say how it ended."""
     from transport_system.metrics import at_goal, cell_starts, executing_cell
-    ready_delay = ControlGains().ready_delay
+    ready_delay = args.ready_delay
     t0 = time.monotonic()
     last_t, last_change = None, time.monotonic()
     hold_from = None
@@ -237,43 +256,45 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
         progress.show(_progress_text(monitor, scenario, ready_delay, wall, procs))
         for p in procs:
             if not p.alive():
-                return Outcome('crashed', f'{p.spec.label} exited with code '
+                return Outcome(OutcomeKind.CRASHED, f'{p.spec.label} exited with code '
                                           f'{p.popen.returncode}: {p.last_line()}')
         if monitor.plan_error:
-            return Outcome('bad_plan', monitor.plan_error)
+            return Outcome(OutcomeKind.BAD_PLAN, monitor.plan_error)
         plan = monitor.plan
         if plan is None:
             # The planner's own limits end its search (work limits by default;
             # a crashed planner is caught above): wait for its answer.
             if 0.0 < args.planner_time_limit and wall > args.planner_time_limit + 60.0:
-                return Outcome('stalled', f'no plan after {wall:.0f} s')
+                return Outcome(OutcomeKind.STALLED, f'no plan after {wall:.0f} s')
             continue
         if monitor.t != last_t:
             last_t, last_change = monitor.t, time.monotonic()
         elif time.monotonic() - last_change > args.stall_timeout:
-            return Outcome('stalled', f'simulated time stuck at {last_t} s for '
-                                      f'{args.stall_timeout:.0f} s (see {procs[0].log_path.parent})')
+            return Outcome(OutcomeKind.STALLED, f'simulated time stuck at {last_t} s for '
+                                      f'{args.stall_timeout:.0f} s '
+                                      f'(see {procs[0].log_path.parent})')
         if monitor.t is None:
             continue
-        if plan.status != 'found':
+        if plan.status != PlanStatus.FOUND:
             hold_from = monitor.t if hold_from is None else hold_from
             if monitor.t - hold_from >= HOLD_STILL_CHECK:
-                return Outcome('infeasible' if plan.status == 'infeasible' else 'limit',
+                return Outcome(OutcomeKind.INFEASIBLE if plan.status == PlanStatus.INFEASIBLE
+                               else OutcomeKind.LIMIT,
                                plan.reason)
             continue
         n = len(plan.cells)
-        cell = executing_cell([monitor.t], cell_starts(monitor.ready, scenario.n_robots, n,
-                                                       ready_delay))[0]
+        cell = executing_cell(np.array([monitor.t]), cell_starts(
+            monitor.ready, scenario.n_robots, n, ready_delay))[0]
         if cell == n - 1 and at_goal(monitor.pose, monitor.twist, scenario.goal_object)[0]:
-            return Outcome('goal')
+            return Outcome(OutcomeKind.GOAL)
         if watcher is None:
             watcher = ProgressWatch(plan, scenario, args.no_progress_time)
         stalled = watcher.update(monitor.t, int(cell), monitor.pose)
         if stalled:
-            return Outcome('stalled', stalled)
+            return Outcome(OutcomeKind.STALLED, stalled)
         if monitor.t >= args.time_limit:
-            return Outcome('time_limit', f'not at the goal after {args.time_limit} s '
-                                         'of simulated time')
+            return Outcome(OutcomeKind.TIME_LIMIT,
+                           f'not at the goal after {args.time_limit} s of simulated time')
 
 
 # ------------------------------------------------------------------ main
@@ -303,6 +324,12 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
         parser.add_argument(flag, dest=f'planner_{name}', type=kinds[spec.type],
                             default=spec.default,
                             help=f'the planner\'s {name} parameter (default {spec.default})')
+    parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
+                        help='a robot node parameter for every robot (repeatable), e.g. '
+                             '--robot-param damping=0.5; see config/parameters.yaml')
+    parser.add_argument('--control-period', type=float, default=None, metavar='S',
+                        help='the simulator\'s control_period, s (default: the mode\'s own, '
+                             '0.001 lock-step, 0.01 real time)')
     parser.add_argument('--no-progress-time', type=float, default=60.0,
                         help='simulated seconds with neither a transition nor the object '
                              f'coming {PROGRESS_STEP * 100:.0f} cm closer to its current target '
@@ -314,6 +341,38 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
                         help='ROS domain to run in (default: a free one, reserved)')
     parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
     return parser
+
+
+ROBOT_FIXED = ('scenario', 'robot_id', 'use_sim_time')   # set by the runner itself
+
+
+def robot_parameters(args) -> dict:
+    """The robot nodes' parameters from --robot-param NAME=VALUE, checked
+    against config/parameters.yaml."""
+    specs = {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml', 'robot')}
+    values = {}
+    for item in args.robot_param:
+        name, sep, text = item.partition('=')
+        if not sep or name not in specs or name in ROBOT_FIXED:
+            allowed = ', '.join(n for n in specs if n not in ROBOT_FIXED)
+            raise ParameterError(f'--robot-param: {item!r}: expected NAME=VALUE with NAME one '
+                                 f'of {allowed}')
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError:
+            value = text
+        values[name] = specs[name].check(value)
+    return values
+
+
+def sim_parameters(args) -> dict:
+    if args.control_period is None:
+        return {}
+    specs = {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml', 'sim')}
+    try:
+        return {'control_period': specs['control_period'].check(args.control_period)}
+    except ParameterError as exc:
+        raise ParameterError(f'--control-period: {exc}') from None
 
 
 def planner_parameters(args, specs: dict) -> dict:
@@ -358,6 +417,10 @@ def main(argv=None) -> int:
     try:
         _check_args(args, specs['time_limit'])
         args.planner_parameters = planner_parameters(args, specs)
+        args.robot_parameters = robot_parameters(args)
+        # Cells start ready_delay after the last announcement: the metrics follow the robots.
+        args.ready_delay = ControlGains.from_parameters(args.robot_parameters).ready_delay
+        args.sim_parameters = sim_parameters(args)
         scenario_path = resolve_scenario(args.scenario).resolve()
         scenario = load_scenario(scenario_path)
     except (ScenarioError, ParameterError, OutputError) as exc:
@@ -383,7 +446,9 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
 
     specs = system_nodes(str(scenario_path), scenario.n_robots, mode=args.mode,
                          record=str((out / 'run.mcap').resolve()),
-                         planner_parameters=args.planner_parameters)
+                         planner_parameters=args.planner_parameters,
+                         robot_parameters=args.robot_parameters,
+                         sim_parameters=args.sim_parameters)
     progress = Progress(args.quiet)
     t0 = time.monotonic()
     with contextlib.ExitStack() as domains:
@@ -415,7 +480,7 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
              f'(to look: ROS_DOMAIN_ID={did} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ros2 topic '
              f'list); logs in {out / "logs"}')
         procs = []
-        outcome = Outcome('interrupted', 'stopped by Ctrl-C')
+        outcome = Outcome(OutcomeKind.INTERRUPTED, 'stopped by Ctrl-C')
         try:
             for sig in (signal.SIGTERM, signal.SIGHUP):
                 signal.signal(sig, _on_terminate)
@@ -424,10 +489,10 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
         except KeyboardInterrupt:
             pass
         except Terminated as exc:
-            outcome = Outcome('interrupted', f'stopped by {exc}')
+            outcome = Outcome(OutcomeKind.INTERRUPTED, f'stopped by {exc}')
         finally:
             _ignore_stop_signals()
-            progress.show(_progress_text(monitor, scenario, ControlGains().ready_delay,
+            progress.show(_progress_text(monitor, scenario, args.ready_delay,
                                          time.monotonic() - t0, procs), final=True)
             _say(f'{outcome.kind}: stopping the nodes')
             stop_all(procs)
@@ -436,16 +501,18 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
             monitor.destroy_node()
             rclpy.try_shutdown(context=context)
     wall = time.monotonic() - t0
-    return _report(scenario, plan, outcome, ready_messages, wall, args.mode, out)
+    return _report(scenario, plan, outcome, ready_messages, wall, args.mode, out,
+                   args.ready_delay)
 
 
 def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_messages: int,
-            wall: float, mode: str, out: Path) -> int:
+            wall: float, mode: str, out: Path, ready_delay: float) -> int:
     from transport_system.metrics import compute_metrics, measured_span
     from transport_system.plots import draw_all
     from transport_system.recording import RecordingError, read_recording
 
-    if outcome.kind not in ('goal', 'time_limit', 'infeasible', 'limit'):
+    if outcome.kind not in (OutcomeKind.GOAL, OutcomeKind.TIME_LIMIT, OutcomeKind.INFEASIBLE,
+                            OutcomeKind.LIMIT):
         _say(f'failed: {outcome.kind}: {outcome.detail}')
     if plan is None:
         _say('no plan was received; nothing to measure')
@@ -456,7 +523,7 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
     except RecordingError as exc:
         _say(f'cannot measure the run: {exc}')
         return EXIT_FAILED
-    span = measured_span(rec, plan, scenario, ControlGains().ready_delay)
+    span = measured_span(rec, plan, scenario, ready_delay)
     metrics = compute_metrics(rec, plan, scenario, span, ready_messages=ready_messages,
                               wall_time=wall, mode=mode)
     metrics.outcome, metrics.outcome_detail = outcome.kind, outcome.detail
@@ -467,10 +534,10 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
         from transport_planner.figure import draw_plan
         draw_plan(scenario, plan, str(out / 'path.png'))
     _say(summary(metrics, outcome, out))
-    if plan.status == 'infeasible':
+    if plan.status == PlanStatus.INFEASIBLE:
         return EXIT_INFEASIBLE
     ok = metrics.reached_goal and metrics.collisions == 0 and metrics.invariance_violations == 0
-    return EXIT_REACHED if ok and outcome.kind == 'goal' else EXIT_FAILED
+    return EXIT_REACHED if ok and outcome.kind == OutcomeKind.GOAL else EXIT_FAILED
 
 
 def summary(m, outcome: Outcome, out: Path) -> str:

@@ -9,8 +9,18 @@ from __future__ import annotations
 import sys
 
 from geometry_msgs.msg import Point, Pose2D
-from transport_msgs.msg import (Cell, CellPlan, Contact, Interval, PlannerStats,
-                                PolygonWithHoles, Ready, Ring, SafetyStatus)
+
+from transport_msgs.msg import (
+    Cell,
+    CellPlan,
+    Contact,
+    Interval,
+    PlannerStats,
+    PolygonWithHoles,
+    Ready,
+    Ring,
+    SafetyStatus,
+)
 
 
 def samples() -> dict:
@@ -43,6 +53,7 @@ def main() -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.node import Node
+
     from transport_common.ros.qos import PLAN_QOS
 
     rclpy.init()

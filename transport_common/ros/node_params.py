@@ -3,8 +3,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.node import Node
 
 from transport_common.parameters import ParameterError, ParamSpec, load_schema

@@ -6,15 +6,15 @@ import math
 from geometry_msgs.msg import Pose2D
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
-from transport_msgs.msg import Cell, CellPlan as CellPlanMsg, Interval, PlannerStats, \
-    PolygonWithHoles, Ring
 
-from transport_common.plan import CellPlan, PlanCell, PlanError, PlanStats
+from transport_common.plan import CellPlan, PlanCell, PlanError, PlanStats, PlanStatus
 from transport_common.scenario import Scenario
+from transport_msgs.msg import Cell, Interval, PlannerStats, PolygonWithHoles, Ring
+from transport_msgs.msg import CellPlan as CellPlanMsg
 
-STATUS_TO_MSG = {'found': CellPlanMsg.STATUS_FOUND,
-                 'infeasible': CellPlanMsg.STATUS_INFEASIBLE,
-                 'limit': CellPlanMsg.STATUS_LIMIT}
+STATUS_TO_MSG = {PlanStatus.FOUND: CellPlanMsg.STATUS_FOUND,
+                 PlanStatus.INFEASIBLE: CellPlanMsg.STATUS_INFEASIBLE,
+                 PlanStatus.LIMIT: CellPlanMsg.STATUS_LIMIT}
 STATUS_FROM_MSG = {v: k for k, v in STATUS_TO_MSG.items()}
 
 

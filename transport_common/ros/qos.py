@@ -1,6 +1,6 @@
 """The QoS profiles of every topic. Publishers and subscribers import these,
 so a mismatch cannot happen silently (see the README's topic table)."""
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 #: /plan and /plan_markers: published once, kept for late joiners (latched).
 PLAN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,

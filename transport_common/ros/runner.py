@@ -1,8 +1,10 @@
 """The Jazzy node life cycle shared by every executable: init, build the node,
-spin, and exit 0 on SIGINT/SIGTERM; exit 2 with one logged line for a refused
-parameter or scenario (no traceback)."""
+spin, and exit 0 on SIGINT/SIGTERM (further ones while shutting down are
+ignored); exit 2 with one logged line for a refused parameter or scenario
+(no traceback)."""
 from __future__ import annotations
 
+import signal
 from typing import Callable
 
 import rclpy
@@ -10,12 +12,11 @@ from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
+from transport_common.exit_codes import INVALID_INPUT as EXIT_INVALID_INPUT
+from transport_common.exit_codes import OK as EXIT_OK
 from transport_common.parameters import ParameterError
 from transport_common.plan import PlanError
 from transport_common.scenario import ScenarioError
-
-EXIT_OK = 0
-EXIT_INVALID_INPUT = 2
 
 
 def _spin(node: Node) -> None:
@@ -58,7 +59,19 @@ def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
         rclpy.logging.get_logger(name).error(str(exc))
         code = EXIT_INVALID_INPUT
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        # Ctrl-C in a terminal reaches the whole process group and ros2 launch
+        # forwards one more: a second SIGINT (or a SIGTERM) while the node tears
+        # down must not interrupt it with a KeyboardInterrupt traceback.
+        _ignore_stop_signals()
+        try:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        except KeyboardInterrupt:   # raised before the handlers were replaced
+            pass
     return code
+
+
+def _ignore_stop_signals() -> None:
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)

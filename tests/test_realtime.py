@@ -1,0 +1,93 @@
+"""Real-time mode with the real nodes (`./transport run --mode realtime`,
+100 Hz): the transport completes with no collision and no state outside its
+cell, metrics.json reports the achieved control rate and the state ages; and
+a robot or the simulator frozen (SIGSTOP) for 300 ms mid-transport, then
+continued, leaves it safe and complete."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from domain_coordinator import domain_id
+
+from scenario_fixtures import SCENARIOS
+
+SCENARIO = SCENARIOS / 'open_room.yaml'
+FREEZE = 0.3   # s
+
+
+def _node_pid(did: int, label: str) -> int | None:
+    """The PID of node ``label`` (sim, robot_1, ...) running in ROS domain ``did``."""
+    want = b'__ns:=/' + label.encode() if label.startswith('robot_') else b'lib/coop_transport/sim'
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / 'cmdline').read_bytes()
+            environ = (entry / 'environ').read_bytes().split(b'\0')
+        except OSError:
+            continue
+        if b'lib/coop_transport/' in cmdline and want in cmdline and \
+                f'ROS_DOMAIN_ID={did}'.encode() in environ:
+            return int(entry.name)
+    return None
+
+
+def _run(tmp_path: Path, freeze: str | None = None) -> dict:
+    """One real-time run of open_room; with ``freeze``, that node is stopped
+    for FREEZE s of wall time 3 s after the robots started moving."""
+    out = tmp_path / 'out'
+    with domain_id() as did:
+        runner = subprocess.Popen(
+            [sys.executable, '-m', 'transport_system.run', str(SCENARIO), '--out', str(out),
+             '--mode', 'realtime', '--time-limit', '60', '--domain-id', str(did), '--quiet'],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env=dict(os.environ, PYTHONUNBUFFERED='1'))
+        try:
+            if freeze is not None:
+                sim_log = out / 'logs' / 'sim.log'
+                deadline = time.monotonic() + 120
+                while not (sim_log.exists() and 'running in real time' in sim_log.read_text()):
+                    assert time.monotonic() < deadline and runner.poll() is None, \
+                        'the real-time run did not start'
+                    time.sleep(0.05)
+                time.sleep(3.0)
+                pid = _node_pid(did, freeze)
+                assert pid is not None, f'no {freeze} process'
+                os.kill(pid, signal.SIGSTOP)
+                time.sleep(FREEZE)
+                os.kill(pid, signal.SIGCONT)
+            stdout, stderr = runner.communicate(timeout=600)
+        finally:
+            if runner.poll() is None:
+                runner.kill()
+    assert runner.returncode == 0, stderr
+    return json.loads((out / 'metrics.json').read_text())
+
+
+def _safe_and_done(metrics: dict, max_internal_force: float = 50.0) -> None:
+    assert metrics['reached_goal'] and metrics['outcome'] == 'goal'
+    assert metrics['collisions'] == 0 and metrics['invariance_violations'] == 0
+    assert metrics['max_internal_force'] < max_internal_force
+
+
+def test_realtime_reaches_the_goal_and_reports_its_timing(tmp_path):
+    metrics = _run(tmp_path)
+    _safe_and_done(metrics)
+    assert metrics['mode'] == 'realtime'
+    assert 50.0 < metrics['control_rate'] <= 100.0   # Hz: a state every 10 ms, most answered
+    ages = metrics['state_age']   # s, in steps of the 10 ms control period
+    assert 0.0 <= ages['median'] <= ages['p99'] <= ages['max'] < 0.1
+
+
+@pytest.mark.parametrize('frozen', ['robot_1', 'sim'])
+def test_a_node_frozen_for_300_ms_keeps_the_transport_safe(tmp_path, frozen):
+    # A frozen robot's drives brake while the other still pushes: the grasps
+    # carry more (74 N measured), but nothing leaves its cell.
+    _safe_and_done(_run(tmp_path, freeze=frozen), max_internal_force=500.0)

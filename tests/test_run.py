@@ -204,7 +204,7 @@ def test_robot_and_sim_flags_pass_through_to_every_robot_and_the_simulator():
 
 def _aligned_pillar(tmp_path):
     """open_room's team with a pillar exactly between start and goal, all on
-    one line: the position law stalls in front of the hole (a known limit)."""
+    one line: the straight line in the disk runs through the hole's puncture."""
     import yaml
     data = yaml.safe_load((SCENARIOS / 'open_room.yaml').read_text())
     data['name'] = 'aligned_pillar'
@@ -216,9 +216,23 @@ def _aligned_pillar(tmp_path):
     return path
 
 
-def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
+def test_a_pillar_exactly_between_start_and_goal_is_passed_over_dds(tmp_path):
+    """The route around the puncture (docs/method.md, "Holes"): the whole
+    system goes round the pillar instead of stalling in front of it."""
     out = tmp_path / 'run'
-    proc = _run(out, _aligned_pillar(tmp_path), '--no-progress-time', '5')
+    proc = _run(out, _aligned_pillar(tmp_path), '--no-progress-time', '10')
+    assert proc.returncode == 0, proc.stderr
+    metrics = json.loads((out / 'metrics.json').read_text())
+    assert metrics['outcome'] == 'goal' and metrics['reached_goal']
+    assert metrics['collisions'] == 0 and metrics['invariance_violations'] == 0
+    assert metrics['sim_time'] < 30.0
+
+
+def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
+    """A governor slowed to 1 mm/s makes no 1 cm of progress in 5 s."""
+    out = tmp_path / 'run'
+    proc = _run(out, _aligned_pillar(tmp_path), '--no-progress-time', '5',
+                '--robot-param', 'governor_max_speed=0.001')
     assert proc.returncode == 1, proc.stderr
     metrics = json.loads((out / 'metrics.json').read_text())
     assert metrics['outcome'] == 'stalled' and not metrics['reached_goal']

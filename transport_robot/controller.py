@@ -142,14 +142,16 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
     regions = [largest_polygon(c.region) for c in plan.cells]
     tasks = []
     goal = np.array(scenario.goal_object[:2])
-    positions = []
+    positions: list[PositionLaw] = []
     for i, cell in enumerate(plan.cells):
         last = i == len(plan.cells) - 1
         if last:
             target = goal
         else:
             target = np.array(transition_point(cell, plan.cells[i + 1]))
-        positions.append(PositionLaw(regions[i], target, gains.governor))
+        # Where the object enters the cell: the previous transition point, or the start.
+        entry = positions[-1].target if positions else np.array(scenario.start_object[:2])
+        positions.append(PositionLaw(regions[i], target, gains.governor, entry=entry))
     for i, cell in enumerate(plan.cells):
         last = i == len(plan.cells) - 1
         own = plan.cells[i].joints[robot_id]

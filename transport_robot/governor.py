@@ -22,7 +22,12 @@ import numpy as np
 import shapely
 from shapely.geometry import Point, Polygon
 
+from transport_robot.disk_route import disk_route, target_on_route
 from transport_robot.harmonic_map import HarmonicMap
+
+# Disk units: a waypoint of the route counts as passed this close (the field
+# vanishes at the point it aims at, so the governor would only creep onto it).
+WAYPOINT_REACHED = 0.02
 
 
 @dataclass(frozen=True)
@@ -45,7 +50,7 @@ class PositionLaw:
     arrives)."""
 
     def __init__(self, region: Polygon, target: np.ndarray, gains: GovernorGains,
-                 hmap: HarmonicMap | None = None):
+                 hmap: HarmonicMap | None = None, entry: np.ndarray | None = None):
         self.region = region
         self.boundary = region.boundary
         shapely.prepare(self.boundary)
@@ -53,10 +58,18 @@ class PositionLaw:
         self.target = np.asarray(target, float)
         self.q_goal = self.map.value(self.target)
         self.gains = gains
+        # The route around the holes' punctures from the cell's entry point
+        # (docs/method.md, "Holes"); without holes or entry, Eq. 13's straight line.
+        self.q_entry = self.q_goal if entry is None else self.map.value(np.asarray(entry, float))
+        self.route = [self.q_goal] if entry is None or not len(self.map.punctures) else \
+            disk_route(self.q_entry, self.q_goal, self.map.punctures)
 
     def field(self, p: np.ndarray) -> np.ndarray:
-        """v(p) of Eq. 13 (m/s per unit gain)."""
-        return np.linalg.solve(self.map.jacobian(p), self.q_goal - self.map.value(p))
+        """v(p) of Eq. 13 (m/s per unit gain), towards the next point of the
+        route in the disk (the target's image once past every hole)."""
+        q = self.map.value(p)
+        aim = target_on_route(q, self.q_entry, self.route, WAYPOINT_REACHED)
+        return np.linalg.solve(self.map.jacobian(p), aim - q)
 
     def clearance(self, p: np.ndarray) -> float:
         """d(p, ∂F), m (0 outside F)."""

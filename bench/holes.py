@@ -1,0 +1,205 @@
+"""Convergence of the position law in cells with holes (docs/method.md, "Holes").
+
+    ./transport env -- python bench/holes.py [--cases 48] [--starts 4] [--closed-loop 8]
+
+Two generated families, seeded (the same cases on every machine):
+
+* **position law**: a 10 x 8 m region minus one to three rectangular holes of
+  random size and position, the target sampled in it; starts sampled over the
+  region, a quarter exactly aligned with a hole's centre and the target, a
+  quarter nearly (1 cm off), a quarter a hand's width (0.1 m) from a hole,
+  the rest anywhere. The object is a point mass under the law itself
+  (PositionLaw: harmonic map, route round the punctures, reference governor,
+  Eq. 14a's force), integrated at 1 ms. A case succeeds when the object comes
+  within 1 cm of the target, at rest, within the time limit, never leaving
+  the region.
+* **closed loop**: open_room's team (two robots, a 1.2 m object) in that room
+  with one to three pillars between start and goal, the first exactly on
+  their line: planned, then run by the robots' agents on MuJoCo at 100 Hz
+  (transport_system/closed_loop.py); success is the goal reached with no
+  state outside its cell and no collision.
+
+Prints the number of cases, the successes and the worst time to the target.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from shapely.geometry import Point, Polygon, box
+
+REPO = Path(__file__).resolve().parent.parent
+ROOM = (0.0, 0.0, 10.0, 8.0)
+DT = 0.001            # s, integration step of the point-mass family
+REACH = 0.01          # m
+HAND = 0.1            # m: "a hand's width from a hole"
+
+
+@dataclass(frozen=True)
+class HoleCase:
+    """A region with holes, a target and a start (m, world frame)."""
+
+    region: Polygon
+    target: tuple[float, float]
+    start: tuple[float, float]
+    kind: str
+
+
+def _holes(rng, k: int) -> list[Polygon]:
+    holes: list[Polygon] = []
+    while len(holes) < k:
+        w, h = rng.uniform(0.3, 1.2, 2)
+        x, y = rng.uniform(1.5, 8.5), rng.uniform(1.5, 6.5)
+        hole = box(x - w / 2, y - h / 2, x + w / 2, y + h / 2)
+        if all(hole.distance(o) > 0.6 for o in holes):
+            holes.append(hole)
+    return holes
+
+
+def _start(rng, kind: str, region: Polygon, holes, target) -> tuple[float, float] | None:
+    t = np.asarray(target)
+    if kind in ('aligned', 'nearly'):
+        c = np.asarray(holes[0].centroid.coords[0])
+        d = (c - t) / max(np.linalg.norm(c - t), 1e-9)
+        minx, miny, maxx, maxy = holes[0].bounds
+        extent = max(maxx - minx, maxy - miny)
+        s = c + d * (extent + rng.uniform(0.3, 1.5))       # beyond the hole, seen from the target
+        if kind == 'nearly':
+            s = s + 0.01 * np.array([-d[1], d[0]])
+    elif kind == 'hand':
+        ring = holes[0].buffer(HAND).exterior
+        p = ring.interpolate(rng.uniform(0.0, ring.length))
+        s = np.array([p.x, p.y])
+    else:
+        minx, miny, maxx, maxy = region.bounds
+        s = np.array([rng.uniform(minx, maxx), rng.uniform(miny, maxy)])
+    p = Point(*s)
+    if not region.contains(p) or region.exterior.distance(p) < HAND or \
+            np.linalg.norm(s - t) < 0.5:
+        return None
+    return float(s[0]), float(s[1])
+
+
+def position_cases(n: int, starts: int, seed: int = 7) -> list[HoleCase]:
+    """``n`` regions with ``starts`` starts each (fewer where a kind does not fit)."""
+    rng = np.random.default_rng(seed)
+    kinds = ('aligned', 'nearly', 'hand', 'anywhere')
+    cases = []
+    for i in range(n):
+        holes = _holes(rng, 1 + i % 3)
+        region = box(*ROOM).difference(holes[0])
+        for h in holes[1:]:
+            region = region.difference(h)
+        while True:
+            target = (rng.uniform(1.0, 9.0), rng.uniform(1.0, 7.0))
+            tp = Point(*target)
+            if region.contains(tp) and region.boundary.distance(tp) > 0.4:
+                break
+        for j in range(starts):
+            kind = kinds[(i + j) % len(kinds)]
+            for _ in range(20):
+                start = _start(rng, kind, region, holes, target)
+                if start is not None:
+                    cases.append(HoleCase(region, target, start, kind))
+                    break
+    return cases
+
+
+def run_position_case(case: HoleCase, duration: float = 60.0) -> tuple[bool, float, str]:
+    """(reached, time to reach s, why not) of one case under the position law."""
+    from transport_robot.controller import ControlGains
+    from transport_robot.governor import PositionLaw
+    law = PositionLaw(case.region, np.array(case.target), ControlGains().governor,
+                      entry=np.array(case.start))
+    p: np.ndarray = np.array(case.start, float)
+    v: np.ndarray = np.zeros(2)
+    gov = p.copy()
+    for i in range(int(duration / DT)):
+        gov = gov + DT * law.governor_rate(gov, p, v)
+        a = law.force(1.0, gov, p, v)
+        v = v + DT * a
+        p = p + DT * v
+        if i % 10 == 0 and not case.region.covers(Point(*p)):
+            return False, i * DT, f'left the region at {p.round(3).tolist()}'
+        if np.linalg.norm(p - case.target) < REACH and np.linalg.norm(v) < REACH:
+            return True, (i + 1) * DT, ''
+    return False, duration, f'{np.linalg.norm(p - case.target):.3f} m from the target'
+
+
+def closed_loop_scenarios(n: int, seed: int = 11) -> list[dict]:
+    """open_room variants: start (2, 4), goal (8, 4), one to three pillars,
+    the first centred on the line between them (odd cases 2 cm off it)."""
+    import yaml
+    rng = np.random.default_rng(seed)
+    base = yaml.safe_load((REPO / 'config' / 'scenarios' / 'open_room.yaml').read_text())
+    out = []
+    for i in range(n):
+        data = dict(base)
+        data['name'] = f'holes_{i}'
+        w, h = rng.uniform(0.4, 1.0, 2)
+        cx, cy = rng.uniform(4.2, 5.8), 4.0 + (0.02 if i % 2 else 0.0)
+        pillars = [[[cx - w / 2, cy - h / 2], [cx + w / 2, cy - h / 2], [cx + w / 2, cy + h / 2],
+                    [cx - w / 2, cy + h / 2]]]
+        for _ in range(i % 3):
+            px, py = rng.uniform(3.0, 7.0), rng.choice([rng.uniform(0.8, 1.6),
+                                                       rng.uniform(6.4, 7.2)])
+            pillars.append([[px - 0.25, py - 0.25], [px + 0.25, py - 0.25],
+                            [px + 0.25, py + 0.25], [px - 0.25, py + 0.25]])
+        data['workspace'] = {'boundary': base['workspace']['boundary'], 'obstacles': pillars}
+        data['start'] = {**base['start'], 'object': [2.0, 4.0, 0.0]}
+        data['goal'] = {'object': [8.0, 4.0, 0.0]}
+        out.append(data)
+    return out
+
+
+def run_closed_loop(data: dict, duration: float = 90.0) -> tuple[bool, float | None, str]:
+    from transport_common.scenario import scenario_from_dict
+    from transport_planner.decomposition import PlannerConfig, plan_scenario
+    from transport_system.closed_loop import run
+    scenario = scenario_from_dict(data, data['name'])
+    plan = plan_scenario(scenario, PlannerConfig()).plan
+    if plan.status != 'found':
+        return False, None, f'plan {plan.status}: {plan.reason}'
+    trace, _, _ = run(scenario, plan, duration, period=0.01, stop_at_goal=True)
+    ok = trace.goal_time is not None and not trace.violations and trace.collisions == 0
+    why = '' if ok else (f'goal {trace.goal_time}, {len(trace.violations)} violations, '
+                         f'{trace.collisions} collisions')
+    return ok, trace.goal_time, why
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--cases', type=int, default=48, help='regions of the position family')
+    parser.add_argument('--starts', type=int, default=4, help='starts per region')
+    parser.add_argument('--closed-loop', type=int, default=8, help='closed-loop scenarios')
+    args = parser.parse_args(argv)
+    t0 = time.time()
+    cases = position_cases(args.cases, args.starts)
+    results = [run_position_case(c) for c in cases]
+    times = [t for ok, t, _ in results if ok]
+    print(f'position law: {len(cases)} cases (regions with 1-3 holes; starts aligned, nearly '
+          f'aligned, a hand\'s width from a hole, anywhere), {len(times)} reached the target; '
+          f'worst time {max(times):.1f} s ({time.time() - t0:.0f} s wall)')
+    for case, (ok, _, why) in zip(cases, results):
+        if not ok:
+            print(f'  FAILED {case.kind}: start {case.start}, target {case.target}: {why}')
+    t1 = time.time()
+    loops = [run_closed_loop(d) for d in closed_loop_scenarios(args.closed_loop)]
+    goal_times = [t for ok, t, _ in loops if ok and t is not None]
+    print(f'closed loop: {len(loops)} scenarios (a pillar on the start-goal line, 1-3 '
+          f'pillars), {len(goal_times)} reached the goal safely; worst time '
+          f'{max(goal_times) if goal_times else math.nan:.1f} s ({time.time() - t1:.0f} s wall)')
+    for i, (ok, _, why) in enumerate(loops):
+        if not ok:
+            print(f'  FAILED holes_{i}: {why}')
+    return 0 if len(times) == len(cases) and len(goal_times) == len(loops) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -181,6 +181,11 @@ sim:
     default: 0.1
     range: [0.001, 10.0]
     description: In realtime mode, a robot whose latest command is older than this (wall time, s) is braked by its drives (each joint's velocity damped at drive_brake_rate), as a motor driver's command watchdog would.
+  effort_limit:
+    type: double
+    default: 1000.0
+    range: [0.0, 1000000000.0]
+    description: Largest effort a drive applies, N or N m per joint (a command beyond it is clipped, with a throttled warning naming the robot); 0 is none. The shipped scenarios' controllers command at most about 100 N.
   drive_brake_rate:
     type: double
     default: 10.0

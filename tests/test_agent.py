@@ -166,3 +166,17 @@ def test_a_state_outside_the_cell_brakes(open_room):
     assert answer.command.reason is Reason.OUTSIDE and 'outside the funnel' in \
         answer.command.detail
 
+
+
+def test_implausible_announcements_are_refused(open_room):
+    """A forged /ready must not move the team (docs/robustness.md)."""
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    assert agent.answer(_start_state(scenario, 2.0)).cell == 0
+    assert 'no robot_5' in agent.receive_ready(5, 1, 2.0).refused
+    assert 'no cell 7' in agent.receive_ready(1, 7, 2.0).refused
+    assert 'ahead of the latest state' in agent.receive_ready(1, 1, 60.0).refused
+    assert agent.receive_ready(0, 1, 2.0) == agent.receive_ready(0, 1, 2.0)   # own echo: ignored
+    assert agent.latest_ready == {}
+    news = agent.receive_ready(1, 1, 2.0)
+    assert news.new and not news.refused and agent.latest_ready == {1: (1, 2.0)}

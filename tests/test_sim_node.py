@@ -135,3 +135,16 @@ def test_recording_holds_every_topic_and_replays(ros_domain, tmp_path):
             '/robot_1/grasp_wrench', '/robot_0/effort_command'} <= topics
     assert len(odom) >= 40
     assert odom[-1].pose.pose.position.x > odom[0].pose.pose.position.x  # pushed along +x
+
+
+def test_a_rogue_effort_is_clipped_to_the_effort_limit(ros_domain, tmp_path):
+    """1e6 N on both bases for 0.1 s: clipped to 1000 N (effort_limit), the
+    team moves at most 1000 N x 0.1 s / its mass, and the simulator says so."""
+    rogue = [[1e6, 0.0, 0.0, 0.0], [1e6, 0.0, 0.0, 0.0]]
+    by_time, driver = _run_lockstep(ros_domain, tmp_path, 'rogue', rogue, until=0.1)
+    t = sorted(by_time)
+    moved, elapsed = by_time[t[-1]][0] - by_time[t[0]][0], t[-1] - t[0]
+    team_mass = 44.0   # kg: object 1, two bases 20, links 0.5 and 1
+    # At most 2 x 1000 N on the team (1e6 N would have moved it tens of metres).
+    assert 0.0 < moved < 1.2 * 0.5 * 2000.0 / team_mass * elapsed ** 2
+    assert 'beyond effort_limit 1000: clipped' in (tmp_path / 'sim_rogue.log').read_text()

@@ -47,6 +47,10 @@ from transport_common.scenario import Scenario
 from transport_robot.controller import ControlGains, RobotController
 from transport_robot.ppc import OutsideFunnel
 
+# s: an announcement stamped this far past the latest state is refused (a
+# forged one; real ones carry the stamp of a state the robots have seen).
+FUTURE_STAMP = 1.0
+
 
 class PlanVerdict(enum.Enum):
     """What a received plan means to a robot."""
@@ -115,6 +119,17 @@ class Answer:
     cell_changed: bool
     resumed: bool
     age: float
+
+
+@dataclass(frozen=True)
+class ReadyNews:
+    """What an announcement changed: ``new`` (a higher cell than known for
+    that robot), ``late`` (it arrived after it should have taken effect: this
+    robot switches later than the others), ``refused`` (why it was ignored)."""
+
+    new: bool = False
+    late: bool = False
+    refused: str = ''
 
 
 @dataclass(frozen=True)
@@ -189,18 +204,39 @@ class RobotAgent:
 
     # ------------------------------------------------------------ announcements
 
-    def receive_ready(self, robot_id: int, cell_index: int, stamp: float) -> tuple[bool, bool]:
+    def receive_ready(self, robot_id: int, cell_index: int, stamp: float) -> ReadyNews:
         """``robot_id`` is ready for ``cell_index`` (announced at ``stamp``).
-        Returns (new: a higher cell than known for that robot, late: it arrived
-        after it should have taken effect, so this robot switches later than
-        the others)."""
+        This robot's own announcements are its controller's business (the
+        echo from /ready is ignored); an implausible one is refused with the
+        reason (docs/robustness.md, "Hostile inputs"): no such robot or cell,
+        a cell more than two ahead of the one executed (no robot can be: it
+        needs this robot's announcement for the one before), or a stamp in
+        the future of the states seen."""
         with self._lock:
+            if robot_id == self.robot_id:
+                return ReadyNews()
+            refused = self._implausible(robot_id, cell_index, stamp)
+            if refused:
+                return ReadyNews(refused=refused)
             new = cell_index > self.latest_ready.get(robot_id, (-1, 0.0))[0]
             if new:
                 self.latest_ready[robot_id] = (cell_index, stamp)
             late = self.controller is not None and \
                 not self.controller.receive_ready(robot_id, cell_index, stamp)
-            return new, late
+            return ReadyNews(new=new, late=late)
+
+    def _implausible(self, robot_id: int, cell_index: int, stamp: float) -> str:
+        if not 0 <= robot_id < self.scenario.n_robots:
+            return f'no robot_{robot_id} in this scenario'
+        if self.plan is not None and self.plan.cells and \
+                not 1 <= cell_index < len(self.plan.cells):
+            return f'no cell {cell_index} to be ready for (the plan has {len(self.plan.cells)})'
+        if self.controller is not None and self.controller.started and \
+                cell_index > self.cell + 2:
+            return f'cell {cell_index} is more than two ahead of the executed {self.cell}'
+        if self.answered is not None and stamp > self.answered + FUTURE_STAMP:
+            return f'stamp {stamp:.3f} s is ahead of the latest state ({self.answered:.3f} s)'
+        return ''
 
     @property
     def waits_for_announcements(self) -> bool:

@@ -131,11 +131,15 @@ class RobotNode(Node):
 
     def _on_ready(self, msg: Ready) -> None:
         stamp = stamp_seconds(msg.stamp)
-        new, late = self.agent.receive_ready(msg.robot_id, msg.cell_index, stamp)
-        if new:
+        news = self.agent.receive_ready(msg.robot_id, msg.cell_index, stamp)
+        if news.refused:
+            self.get_logger().warning(f'ignored an announcement "robot_{msg.robot_id} ready for '
+                                      f'cell {msg.cell_index}": {news.refused}',
+                                      throttle_duration_sec=2.0)
+        if news.new:
             self.get_logger().info(f'robot_{msg.robot_id} is ready for cell '
                                    f'{msg.cell_index} (announced at t = {stamp:.3f} s)')
-        if late:
+        if news.late:
             self.get_logger().warning(
                 f'the announcement of robot_{msg.robot_id} for cell {msg.cell_index} '
                 'arrived after it should have taken effect: switching late '

@@ -74,6 +74,7 @@ class SimNode(Node):
         period = p['control_period'] or MODE_PERIOD[self.mode]
         self.steps_per_period = max(1, int(round(period / TIMESTEP)))
         self.drive_brake_rate = p['drive_brake_rate']
+        self.effort_limit = p['effort_limit']
         n = self.scenario.n_robots
         self.joint_labels = [[name.split('/', 1)[1] for name in self.sim.joint_names[k]]
                              for k in range(n)]
@@ -172,6 +173,7 @@ class SimNode(Node):
                     f'{self.joint_labels[k]}; ignored', throttle_duration_sec=2.0)
                 return
             effort = [effort[index[name]] for name in self.joint_labels[k]]
+        effort = self._limited(k, effort)
         stamp = stamp_seconds(msg.header.stamp)
         if self.mode == 'lockstep' and self.commands.answered_by(k, stamp):
             return  # the first answer to a state counts (a robot's later stop command must
@@ -190,10 +192,29 @@ class SimNode(Node):
             self.get_logger().info(f'every robot answered the state of t = {self.sim.time:.3f} s:'
                                    ' running in real time')
 
+    def _limited(self, k: int, effort: list[float]) -> list[float]:
+        """The effort each drive can apply: clipped to ±effort_limit (a rogue
+        or broken command must not put kN through the grasps)."""
+        values = np.asarray(effort, float)
+        if self.effort_limit <= 0.0 or not np.all(np.isfinite(values)):
+            return effort   # (a non-finite command is refused whole, by CommandBuffer.put)
+        limited = np.clip(values, -self.effort_limit, self.effort_limit)
+        if np.any(np.abs(values) > self.effort_limit):
+            self.get_logger().warning(
+                f'robot_{k}: effort command beyond effort_limit {self.effort_limit:g}: clipped',
+                throttle_duration_sec=2.0)
+        return limited.tolist()
+
     # ------------------------------------------------------------ stepping
 
     def _advance(self, efforts) -> None:
-        self.sim.step(efforts, self.steps_per_period)
+        """One control period: the physics step by step, each state checked by
+        the safety monitor and recorded (so metrics.json sees every 1 ms state
+        whatever the control period), the last one published to the robots."""
+        for i in range(self.steps_per_period):
+            self.sim.step(efforts, 1)
+            if i < self.steps_per_period - 1:
+                self._emit_state(publish=False)
         self._publish_state()
 
     def _realtime_tick(self) -> None:
@@ -222,11 +243,20 @@ class SimNode(Node):
     # ------------------------------------------------------------ publishing
 
     def _publish_state(self) -> None:
+        self._emit_state(publish=True)
+
+    def _emit_state(self, publish: bool) -> None:
+        """The current state: checked by the safety monitor, recorded, and,
+        with ``publish``, sent to the robots (then /clock)."""
         t = self.sim.time
         stamp = stamp_from_seconds(t)
+        if not publish and self.recorder is None:
+            self._check_safety()   # nothing to build messages for
+            return
         obj = self.sim.object_state()
         odom = odometry_message(obj.pose, obj.twist, stamp, self.frame_id)
-        self.odom_pub.publish(odom)
+        if publish:
+            self.odom_pub.publish(odom)
         self._record(topics.OBJECT_ODOM, odom)
         for k in range(self.scenario.n_robots):
             rs = self.sim.robot_state(k)
@@ -234,16 +264,20 @@ class SimNode(Node):
                             velocity=rs.velocity.tolist(),
                             effort=self.sim.applied_effort(k).tolist())
             js.header.stamp = stamp
-            self.joint_pubs[k].publish(js)
+            if publish:
+                self.joint_pubs[k].publish(js)
             self._record(topics.robot_topic(k, topics.JOINT_STATES), js)
             w = self.sim.grasp_wrench(k)
             ws = WrenchStamped()
             ws.header.stamp = stamp
             ws.header.frame_id = self.frame_id
             ws.wrench.force.x, ws.wrench.force.y, ws.wrench.torque.z = (float(v) for v in w)
-            self.wrench_pubs[k].publish(ws)
+            if publish:
+                self.wrench_pubs[k].publish(ws)
             self._record(topics.robot_topic(k, topics.GRASP_WRENCH), ws)
-        self._publish_safety(stamp)
+        self._publish_safety(stamp, publish)
+        if not publish:
+            return
         if t >= self._next_footprint - 1e-9:
             self._next_footprint = t + FOOTPRINT_PERIOD
             joints = tuple(tuple(self.sim.robot_state(k).position[3:])
@@ -258,7 +292,8 @@ class SimNode(Node):
         self._record(topics.CLOCK, clock)
         self._last_publish = time.monotonic()
 
-    def _publish_safety(self, stamp) -> None:
+    def _check_safety(self) -> list:
+        """The safety monitor on the current state; a new contact is logged."""
         before = self.monitor.count
         contacts = self.monitor.update(self.sim.contacts())
         if self.monitor.count > before:
@@ -266,6 +301,10 @@ class SimNode(Node):
                 f'collision at t = {self.sim.time:.3f} s: ' + '; '.join(
                     f'{c.body1} with {c.body2} ({c.distance * 1000:.1f} mm)' for c in contacts)
                 + f' (total {self.monitor.count})')
+        return contacts
+
+    def _publish_safety(self, stamp, publish: bool = True) -> None:
+        contacts = self._check_safety()
         msg = SafetyStatus(collision_count=self.monitor.count,
                            max_grasp_violation=self.sim.grasp_violation())
         msg.header.stamp = stamp
@@ -274,7 +313,8 @@ class SimNode(Node):
             m = Contact(body1=c.body1, body2=c.body2, distance=c.distance)
             m.position.x, m.position.y, m.position.z = c.position
             msg.contacts.append(m)
-        self.safety_pub.publish(msg)
+        if publish:
+            self.safety_pub.publish(msg)
         self._record(topics.SAFETY, msg)
 
 

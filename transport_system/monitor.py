@@ -39,6 +39,7 @@ class RunMonitor(Node):
         super().__init__('transport_run_monitor', context=context)
         self.plan: CellPlan | None = None
         self.plan_error = ''
+        self.ignored_plans = 0     # plans published after the run's
         self.ready: list[ReadyRecord] = []
         self.t: float | None = None
         self.pose = np.zeros(3)
@@ -66,8 +67,15 @@ class RunMonitor(Node):
         self.executor_.spin_once(timeout_sec=seconds)
 
     def _on_plan(self, msg: CellPlanMsg) -> None:
+        # The first plan is the run's: the robots keep executing it whatever is
+        # published later (a restarted planner's copy, or anybody's forgery), so
+        # a later plan, malformed or not, changes nothing here either.
+        if self.plan is not None:
+            self.ignored_plans += 1
+            return
         try:
             self.plan = plan_from_msg(msg)
+            self.plan_error = ''
         except PlanError as exc:
             self.plan_error = str(exc)
 

@@ -258,7 +258,7 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
             if not p.alive():
                 return Outcome(OutcomeKind.CRASHED, f'{p.spec.label} exited with code '
                                           f'{p.popen.returncode}: {p.last_line()}')
-        if monitor.plan_error:
+        if monitor.plan_error and monitor.plan is None:
             return Outcome(OutcomeKind.BAD_PLAN, monitor.plan_error)
         plan = monitor.plan
         if plan is None:

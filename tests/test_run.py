@@ -25,7 +25,7 @@ METRIC_FIELDS = {'reached_goal': bool, 'position_error': float, 'orientation_err
                  'collisions': int, 'invariance_violations': int, 'ready_messages': int,
                  'robots': int, 'cells': int, 'sim_time': float, 'wall_time': float,
                  'planner_seconds': float, 'max_grasp_violation': float,
-                 'max_internal_force': float}
+                 'max_internal_force': float, 'control_rate': float, 'state_age': dict}
 PLOTS = ('path.png', 'object.png', 'joints.png', 'forces.png')
 
 
@@ -73,6 +73,10 @@ def test_run_transports_to_the_goal_safely(first_run):
     for name in PLOTS:
         assert (out / name).stat().st_size > 10_000, name
     assert (out / 'run.mcap').stat().st_size > 0 and not list(out.glob('*.part'))
+    video = (out / 'run.mp4').read_bytes()
+    assert len(video) > 10_000 and video[4:8] == b'ftyp'   # an MP4 container
+    assert metrics['control_rate'] == pytest.approx(1000.0, rel=0.01)   # lock-step, 1 kHz
+    assert metrics['state_age'] == {'median': 0.0, 'p99': 0.0, 'max': 0.0}
     assert 'cell 2/2' in proc.stderr  # progress was shown
     assert 'reached the goal' in proc.stderr
 

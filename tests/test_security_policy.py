@@ -17,8 +17,8 @@ def _grants() -> dict[str, dict[str, set[str]]]:
         for block in enclave.iter('topics'):
             for kind in grants:
                 if block.get(kind) == 'ALLOW':
-                    grants[kind] |= {t.text for t in block.iter('topic')} - HOUSEKEEPING
-        out[enclave.get('path').rsplit('/', 1)[1]] = grants
+                    grants[kind] |= {t.text or '' for t in block.iter('topic')} - HOUSEKEEPING
+        out[str(enclave.get('path')).rsplit('/', 1)[1]] = grants
     return out
 
 

@@ -43,7 +43,7 @@ from transport_robot.controller import ControlGains
 EXIT_REACHED, EXIT_FAILED = exit_codes.OK, exit_codes.FAILED
 EXIT_INVALID_INPUT, EXIT_INFEASIBLE = exit_codes.INVALID_INPUT, exit_codes.INFEASIBLE
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
-           'forces.png')
+           'forces.png', 'run.mp4', 'run.gif')
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
 PROGRESS_STEP = 0.01    # m closer to the current target that counts as progress
 DISCOVERY_WAIT = 1.0    # s of wall time to see whether a domain has live participants
@@ -505,6 +505,15 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
                    args.ready_delay)
 
 
+def _write_video(scenario: Scenario, plan: CellPlan, rec, span, out: Path) -> None:
+    """run.mp4 from the recording; a failure to encode costs the video only."""
+    from transport_system.video import write_video
+    try:
+        write_video(scenario, plan, rec, span.cell, span.stop, out)
+    except Exception as exc:   # the run's results are already written
+        _say(f'no video: {exc}')
+
+
 def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_messages: int,
             wall: float, mode: str, out: Path, ready_delay: float) -> int:
     from transport_system.metrics import compute_metrics, measured_span
@@ -530,6 +539,7 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
     metrics.write(out / 'metrics.json')
     if plan.cells:
         draw_all(scenario, plan, rec, span.cell, span.stop, out)
+        _write_video(scenario, plan, rec, span, out)
     else:
         from transport_planner.figure import draw_plan
         draw_plan(scenario, plan, str(out / 'path.png'))

@@ -130,6 +130,16 @@ robot:
     default: 10.0
     range: [0.1, 1000.0]
     description: Exponential rate at which a brake drives the object's and the joints' velocities to rest, 1/s (docs/method.md, Safe stop).
+  filter_position_time:
+    type: double
+    default: 0.05
+    range: [0.0, 10.0]
+    description: Time constant with which a measured position, orientation or joint position corrects the robot's own prediction of it, s, beyond the paper (docs/method.md, Noise); 0 takes every measurement as it is.
+  filter_velocity_time:
+    type: double
+    default: 0.05
+    range: [0.0, 10.0]
+    description: Likewise for the measured velocities, s.
   ready_margin_p:
     type: double
     default: 0.02

@@ -180,3 +180,21 @@ def test_implausible_announcements_are_refused(open_room):
     assert agent.latest_ready == {}
     news = agent.receive_ready(1, 1, 2.0)
     assert news.new and not news.refused and agent.latest_ready == {1: (1, 2.0)}
+
+
+def test_the_filter_attenuates_noise_and_believes_a_jump(open_room):
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    rng = np.random.default_rng(0)
+    rest = _start_state(scenario, 0.0)
+    agent._estimate(rest)
+    errors = []
+    for i in range(1, 400):   # 1 ms apart, 2 mm / 2 mrad of noise, nothing commanded
+        noisy = dataclasses.replace(rest, stamp=i * 0.001, pose=rest.pose + rng.normal(0, 0.002, 3),
+                                    z=rest.z + rng.normal(0, 0.002, rest.z.shape))
+        est = agent._estimate(noisy)
+        if i > 100:
+            errors.append(np.concatenate([est.pose - rest.pose, est.z - rest.z]))
+    assert np.std(errors) < 0.3 * 0.002
+    jump = dataclasses.replace(rest, stamp=0.4, pose=rest.pose + [0.2, 0.0, 0.0])
+    assert np.allclose(agent._estimate(jump).pose, jump.pose)   # beyond the gate: believed

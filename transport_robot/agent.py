@@ -50,6 +50,11 @@ from transport_robot.ppc import OutsideFunnel
 # s: an announcement stamped this far past the latest state is refused (a
 # forged one; real ones carry the stamp of a state the robots have seen).
 FUTURE_STAMP = 1.0
+# s: a measurement this long after the last estimate restarts the filter from it.
+FILTER_RESET = 0.1
+# m or rad: a measurement this far from the prediction is believed at once (a
+# jump the filter would otherwise hide, e.g. a state outside the cell).
+FILTER_GATE = 0.05
 
 
 class PlanVerdict(enum.Enum):
@@ -164,6 +169,7 @@ class RobotAgent:
         self.cell = -1
         self.waiting_reason = ''   # why the first step waits (for the node's log)
         self._last_valid: MeasuredState | None = None
+        self._estimate_at: MeasuredState | None = None   # the filtered state (_estimate)
         self._issued: deque[_Issued] = deque()
         self._lock = threading.RLock()
 
@@ -306,7 +312,7 @@ class RobotAgent:
     def _control(self, state: MeasuredState, age: float, t: float | None) -> Answer:
         c = self.controller
         assert c is not None   # answer() only controls with a prepared plan
-        pose, twist, z, dz = self._predict(state, age)
+        pose, twist, z, dz = self._predict(self._estimate(state), age)
         t_law = (state.stamp if t is None else t) + age
         before = c.started
         try:
@@ -319,6 +325,32 @@ class RobotAgent:
         self.cell = out.cell
         return Answer(Command(out.effort, Reason.CONTROL), out.announce, out.cell, changed,
                       resumed, age)
+
+    def _estimate(self, state: MeasuredState) -> MeasuredState:
+        """The measurement fused with the previous estimate predicted to its
+        stamp from this robot's own commands (docs/method.md, "Noise"): each
+        robot measures independently, and in the narrow funnels of a long plan
+        2 mrad of noise, amplified by the funnels' stiffness, set the robots'
+        torques against each other. First-order blending with the time
+        constants filter_position_time and filter_velocity_time (0: none)."""
+        g, est = self.gains, self._estimate_at
+        h = state.stamp - est.stamp if est is not None else 0.0
+        if est is None or not 0.0 < h <= FILTER_RESET:
+            self._estimate_at = state
+            return state
+        pose, twist, z, dz = self._predict(est, h)
+        ap = 1.0 - math.exp(-h / g.filter_position_time) if g.filter_position_time > 0 else 1.0
+        av = 1.0 - math.exp(-h / g.filter_velocity_time) if g.filter_velocity_time > 0 else 1.0
+        d_pose, d_z = state.pose - pose, state.z - z
+        d_pose[2] = math.remainder(float(d_pose[2]), 2.0 * math.pi)   # angles: the short way
+        d_z[2] = math.remainder(float(d_z[2]), 2.0 * math.pi)
+        if max(float(np.abs(d_pose).max()), float(np.abs(d_z).max(initial=0.0))) > FILTER_GATE:
+            self._estimate_at = state   # a real jump, not noise: believe the measurement
+            return state
+        fused = MeasuredState(state.stamp, pose + ap * d_pose, twist + av * (state.twist - twist),
+                              z + ap * d_z, dz + av * (state.dz - dz))
+        self._estimate_at = fused
+        return fused
 
     def _predict(self, state: MeasuredState, age: float):
         """The state ``age`` s after its stamp, integrating this robot's own

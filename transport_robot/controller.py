@@ -82,6 +82,8 @@ class ControlGains:
     # transition and fails from 2 ms of delay; any positive K2 keeps Eq. 44.
     damping: float = _DEFAULTS['damping']
     brake_rate: float = _DEFAULTS['brake_rate']    # 1/s (docs/method.md, "Safe stop")
+    filter_position_time: float = _DEFAULTS['filter_position_time']   # s (docs/method.md, "Noise")
+    filter_velocity_time: float = _DEFAULTS['filter_velocity_time']   # s
     ready_margin_p: float = _DEFAULTS['ready_margin_p']            # m
     ready_margin_theta: float = _DEFAULTS['ready_margin_theta']    # rad
     ready_margin_q: float = _DEFAULTS['ready_margin_q']            # rad or m
@@ -102,7 +104,10 @@ class ControlGains:
                                           p['governor_max_speed']),
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
-                   brake_rate=p['brake_rate'], ready_margin_p=p['ready_margin_p'],
+                   brake_rate=p['brake_rate'],
+                   filter_position_time=p['filter_position_time'],
+                   filter_velocity_time=p['filter_velocity_time'],
+                   ready_margin_p=p['ready_margin_p'],
                    ready_margin_theta=p['ready_margin_theta'],
                    ready_margin_q=p['ready_margin_q'], ready_speed=p['ready_speed'],
                    final_theta_half_width=p['final_theta_half_width'],

@@ -1,0 +1,58 @@
+"""Real-time mode, repeated: the whole system (`./transport run --mode
+realtime`, real nodes over DDS, 100 Hz) on the shipped scenarios.
+
+    ./transport env -- python bench/realtime.py [--runs 5] [--scenarios warehouse open_room]
+
+Runs one after the other (they must have the machine to themselves; run
+nothing else meanwhile) and prints a markdown table: per run the outcome,
+collisions, states outside their cell, the achieved control rate and the
+state ages the robots acted on (metrics.json's control_rate and state_age),
+the peak internal force, simulated and wall time.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+
+def _run(scenario: str, out: Path) -> dict:
+    subprocess.run([sys.executable, '-m', 'transport_system.run', scenario, '--out', str(out),
+                    '--mode', 'realtime', '--time-limit', '300', '--quiet'],
+                   env=dict(os.environ, PYTHONUNBUFFERED='1'), capture_output=True, text=True)
+    return json.loads((out / 'metrics.json').read_text())
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--runs', type=int, default=5)
+    parser.add_argument('--scenarios', nargs='+', default=['warehouse', 'open_room'])
+    args = parser.parse_args(argv)
+    print('| scenario | run | outcome | collisions | invariance violations | control rate (Hz) '
+          '| state age median / p99 / max (ms) | peak internal force (N) | sim time (s) '
+          '| wall time (s) |')
+    print('|---|---|---|---|---|---|---|---|---|---|')
+    bad = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for scenario in args.scenarios:
+            for i in range(args.runs):
+                m = _run(scenario, Path(tmp) / f'{scenario}_{i}')
+                age = m.get('state_age', {})
+                ages = ' / '.join(f'{1000 * age.get(k, float("nan")):.0f}'
+                                  for k in ('median', 'p99', 'max'))
+                print(f'| {scenario} | {i + 1} | {m["outcome"]} | {m["collisions"]} | '
+                      f'{m["invariance_violations"]} | {m["control_rate"]:.1f} | {ages} | '
+                      f'{m["max_internal_force"]:.1f} | {m["sim_time"]:.1f} | '
+                      f'{m["wall_time"]:.0f} |', flush=True)
+                bad += not (m['reached_goal'] and m['collisions'] == 0
+                            and m['invariance_violations'] == 0)
+    return 1 if bad else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

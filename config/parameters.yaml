@@ -185,7 +185,7 @@ sim:
     type: double
     default: 0.0
     range: [0.0, 0.1]
-    description: Simulated time between published states (and command updates), s; a multiple of the 1 ms physics step. 0 (the default) is the mode's own, 0.001 in lockstep (1 kHz) and 0.01 in realtime (100 Hz, what four Python nodes sustain on two cores; docs/robustness.md).
+    description: Simulated time between published states (and command updates), s; a multiple of the 1 ms physics step, every one of which the simulator checks for contacts and records. 0 (the default) is the mode's own, 0.01 (100 Hz) in both modes, what four Python nodes sustain in real time on two cores and twice real time in lock-step (docs/benchmarks.md, docs/robustness.md); 0.001 is the paper's 1 kHz.
   command_timeout:
     type: double
     default: 0.1

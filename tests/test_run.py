@@ -73,12 +73,24 @@ def test_run_transports_to_the_goal_safely(first_run):
     for name in PLOTS:
         assert (out / name).stat().st_size > 10_000, name
     assert (out / 'run.mcap').stat().st_size > 0 and not list(out.glob('*.part'))
-    video = (out / 'run.mp4').read_bytes()
-    assert len(video) > 10_000 and video[4:8] == b'ftyp'   # an MP4 container
-    assert metrics['control_rate'] == pytest.approx(1000.0, rel=0.01)   # lock-step, 1 kHz
+    _assert_playable_video(out / 'run.mp4', metrics['sim_time'])
+    assert metrics['control_rate'] == pytest.approx(100.0, rel=0.01)   # lock-step, 100 Hz
     assert metrics['state_age'] == {'median': 0.0, 'p99': 0.0, 'max': 0.0}
     assert 'cell 2/2' in proc.stderr  # progress was shown
     assert 'reached the goal' in proc.stderr
+
+
+def _assert_playable_video(path, sim_time: float) -> None:
+    """Read the video back: 800 x 600 frames, one per SPEEDUP / FPS s of the run."""
+    import imageio_ffmpeg
+
+    from transport_system.video import FPS, SIZE, SPEEDUP
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    frames = sum(1 for _ in reader)
+    assert tuple(meta['size']) == (int(SIZE[0] * 100), int(SIZE[1] * 100))
+    assert meta['fps'] == pytest.approx(FPS)
+    assert frames == pytest.approx(sim_time * FPS / SPEEDUP, abs=2)
 
 
 def test_run_repeats_exactly_in_lockstep(first_run, tmp_path):

@@ -67,7 +67,7 @@ def test_lockstep_runs_are_identical(ros_domain, tmp_path):
     a, driver = _run_lockstep(ros_domain, tmp_path, 'a', efforts, until=0.5)
     b, _ = _run_lockstep(ros_domain, tmp_path, 'b', efforts, until=0.5)
     common = sorted(set(a) & set(b))
-    assert len(common) >= 90  # every 5 ms for 0.5 s
+    assert len(common) >= 45  # every 10 ms (the default period) for 0.5 s
     assert [a[t] for t in common] == [b[t] for t in common]
     assert a[common[-1]][0] > a[common[0]][0] + 1e-3  # it did move under the efforts
     # State first, then the clock: the last clock tick is not ahead of the last state.

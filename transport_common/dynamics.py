@@ -40,10 +40,6 @@ class RobotDynamics:
     data: pin.Data
     ee_frame: int
 
-    @property
-    def nv(self) -> int:
-        return self.model.nv
-
     def mass_matrix(self, z: np.ndarray) -> np.ndarray:
         """Joint-space inertia M(z), (3+n) x (3+n)."""
         M = pin.crba(self.model, self.data, np.asarray(z, float))

@@ -24,7 +24,9 @@ state this robot has; only before any valid state is it zero effort.
 Delay compensation (docs/method.md, "Delay"): a state ``age`` seconds old is
 predicted forward to now from this robot's own past commanded accelerations
 (its own model and its own commands; no other robot's state), up to
-``max_state_age``; an older state is braked on.
+``max_state_age``; an older state is braked on. Before that, each
+measurement is blended with the previous estimate predicted the same way
+(docs/method.md, "Noise").
 
 Thread safety: every method takes the agent's lock, so a state answered from
 the preparation thread and from the executor is answered once.

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import io
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -56,9 +55,11 @@ from transport_sim.mjcf import TIMESTEP
 from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
 
 FOOTPRINT_PERIOD = 0.05  # s of simulated time between /footprint marker arrays
-# s: control_period 0 means the mode's own (config/parameters.yaml): 1 kHz in
-# lock-step, 100 Hz in real time (what the nodes sustain on two cores).
-MODE_PERIOD = {'lockstep': 0.001, 'realtime': 0.01}
+# s: control_period 0 means the mode's own (config/parameters.yaml): 100 Hz in
+# both, what the nodes sustain in real time on two cores, and in lock-step
+# twice real time on the warehouse (0.4x at 1 kHz; docs/benchmarks.md). The
+# physics stays at 1 ms, every step checked and recorded.
+MODE_PERIOD = {'lockstep': 0.01, 'realtime': 0.01}
 
 
 class SimNode(Node):
@@ -178,7 +179,7 @@ class SimNode(Node):
         if self.mode == 'lockstep' and self.commands.answered_by(k, stamp):
             return  # the first answer to a state counts (a robot's later stop command must
             # not change a step that another robot is still answering: reproducibility)
-        now = self.wall.now().nanoseconds * 1e-9
+        now = self._wall_seconds()
         if not self.commands.put(k, np.array(effort, float), stamp, now):
             self.get_logger().error(f'robot_{k}: malformed effort command (size or NaN); '
                                     'ignored', throttle_duration_sec=2.0)
@@ -220,7 +221,7 @@ class SimNode(Node):
     def _realtime_tick(self) -> None:
         if not self.running:
             return  # the world starts once every robot is there (as drives are enabled)
-        now = self.wall.now().nanoseconds * 1e-9
+        now = self._wall_seconds()
         stale = self.commands.stale(now)
         if stale:
             self.get_logger().warning(
@@ -230,8 +231,12 @@ class SimNode(Node):
         self._advance([self.sim.drive_brake(k, self.drive_brake_rate) if e is None else e
                        for k, e in enumerate(efforts)])
 
+    def _wall_seconds(self) -> float:
+        """The node's one wall clock (steady), s: timers, timeouts, heartbeat."""
+        return self.wall.now().nanoseconds * 1e-9
+
     def _lockstep_heartbeat(self) -> None:
-        if time.monotonic() - self._last_publish < 0.5 or \
+        if self._wall_seconds() - self._last_publish < 0.5 or \
                 (self.mode == 'realtime' and self.running):
             return
         missing = self.commands.missing(self.sim.time)
@@ -290,7 +295,7 @@ class SimNode(Node):
         clock = ClockMsg(clock=stamp)
         self.clock_pub.publish(clock)  # state first, then the clock tick
         self._record(topics.CLOCK, clock)
-        self._last_publish = time.monotonic()
+        self._last_publish = self._wall_seconds()
 
     def _check_safety(self) -> list:
         """The safety monitor on the current state; a new contact is logged."""

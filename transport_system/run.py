@@ -537,6 +537,7 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
                               wall_time=wall, mode=mode)
     metrics.outcome, metrics.outcome_detail = outcome.kind, outcome.detail
     metrics.write(out / 'metrics.json')
+    _say('drawing the plots and the video')
     if plan.cells:
         draw_all(scenario, plan, rec, span.cell, span.stop, out)
         _write_video(scenario, plan, rec, span, out)

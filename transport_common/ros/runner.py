@@ -4,7 +4,6 @@ ignored); exit 2 with one logged line for a refused parameter or scenario
 (no traceback)."""
 from __future__ import annotations
 
-import os
 import signal
 from typing import Callable
 
@@ -20,19 +19,12 @@ from transport_common.plan import PlanError
 from transport_common.scenario import ScenarioError
 
 
-def _executor():
-    if os.environ.get('COOP_TRANSPORT_EXECUTOR', 'single') == 'events':
-        from rclpy.experimental import EventsExecutor
-        return EventsExecutor()
-    return SingleThreadedExecutor()
-
-
 def _spin(node: Node) -> None:
     """Spin until shutdown. A message the middleware fails to hand over (rclpy
     raises RuntimeError from the take, seen when a killed peer's participant
     is replaced) is dropped with an error: one lost sample must not bring a
     robot down."""
-    executor = _executor()
+    executor = SingleThreadedExecutor()
     executor.add_node(node)
     while rclpy.ok():
         try:

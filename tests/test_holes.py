@@ -13,7 +13,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'bench'))
 
 from holes import closed_loop_scenarios, position_cases, run_closed_loop, run_position_case  # noqa: E402
 
-CASES = position_cases(8, 3)          # 24 cases; the benchmark runs 192
+CASES = position_cases(8, 3)          # 24 cases; bench/holes.py runs more
 LIMIT = 60.0                          # s of simulated time
 
 

@@ -72,6 +72,9 @@ class SimNode(Node):
         self.mode = p['mode']
         self.scenario = load_scenario(resolve_scenario(p['scenario']))
         self.sim = Simulation(self.scenario)
+        if 0.0 < p['control_period'] < TIMESTEP:
+            raise ParameterError(f"parameter control_period: {p['control_period']!r} is outside "
+                                 f'the range [{TIMESTEP}, 0.1] (0 is the mode\'s own period)')
         period = p['control_period'] or MODE_PERIOD[self.mode]
         self.steps_per_period = max(1, int(round(period / TIMESTEP)))
         self.drive_brake_rate = p['drive_brake_rate']

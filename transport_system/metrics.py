@@ -71,19 +71,20 @@ class Metrics:
 
 def command_timing(rec: RunRecording, until: float) -> tuple[float, dict]:
     """The achieved control rate (Hz: distinct states answered per robot per
-    simulated second, mean over robots) and the age of the states the robots
-    acted on: for each state's first answer, the simulator's time when it
-    arrived minus the state's stamp (s; 0 in lock-step, where the world waits;
-    in real time a multiple of the control period), as median, p99 and max;
-    over the states stamped before ``until`` (s), every one of which a
-    lock-step run has answered, so the figures repeat exactly."""
+    simulated second between its first and last answer, mean over robots)
+    and the age of the states the robots acted on: for each state's first
+    answer, the simulator's time when it arrived minus the state's stamp (s;
+    0 in lock-step, where the world waits; in real time a multiple of the
+    control period), as median, p99 and max; over the states stamped before
+    ``until`` (s), every one of which a lock-step run has answered, so the
+    figures repeat exactly."""
     rates, per_robot = [], []
     for c in rec.commands:
         c = c[c[:, 1] < until - _EPS]
         # The first answer to each stamp: a later one (a stop command) changed nothing.
         stamps, first = np.unique(c[:, 1], return_index=True)
-        if until > 0.0:
-            rates.append(len(stamps) / until)
+        if len(stamps) > 1:   # answers per second between the first and the last answered
+            rates.append((len(stamps) - 1) / (stamps[-1] - stamps[0]))
         per_robot.append(c[first, 0] - stamps)
     rate = float(np.mean(rates)) if rates else 0.0
     ages = np.concatenate(per_robot) if per_robot else np.zeros(0)

@@ -329,7 +329,7 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
                              '--robot-param damping=0.5; see config/parameters.yaml')
     parser.add_argument('--control-period', type=float, default=None, metavar='S',
                         help='the simulator\'s control_period, s (default: the mode\'s own, '
-                             '0.001 lock-step, 0.01 real time)')
+                             '0.01 in both; 0.001 is the paper\'s 1 kHz)')
     parser.add_argument('--no-progress-time', type=float, default=60.0,
                         help='simulated seconds with neither a transition nor the object '
                              f'coming {PROGRESS_STEP * 100:.0f} cm closer to its current target '
@@ -369,8 +369,11 @@ def sim_parameters(args) -> dict:
     if args.control_period is None:
         return {}
     specs = {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml', 'sim')}
+    period = float(args.control_period)
     try:
-        return {'control_period': specs['control_period'].check(args.control_period)}
+        if 0.0 < period < 0.001:   # below the physics step (the simulator refuses it too)
+            raise ParameterError(f'{period!r} is below the 1 ms physics step')
+        return {'control_period': specs['control_period'].check(period)}
     except ParameterError as exc:
         raise ParameterError(f'--control-period: {exc}') from None
 

@@ -130,3 +130,20 @@ class NodeProcess:
                 self.popen.wait()
         self.returncode = self.popen.returncode
         return self.returncode
+
+
+def node_processes(did: int) -> dict[int, bytes]:
+    """The coop_transport node processes running in ROS domain ``did``:
+    PID -> command line (NUL-separated, as /proc has it)."""
+    out = {}
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / 'cmdline').read_bytes()
+            environ = (entry / 'environ').read_bytes().split(b'\0')
+        except OSError:
+            continue
+        if b'lib/coop_transport/' in cmdline and f'ROS_DOMAIN_ID={did}'.encode() in environ:
+            out[int(entry.name)] = cmdline
+    return out

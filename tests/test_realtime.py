@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 from domain_coordinator import domain_id
 
+from ros_harness import node_processes
 from scenario_fixtures import SCENARIOS
 
 SCENARIO = SCENARIOS / 'open_room.yaml'
@@ -25,18 +26,7 @@ FREEZE = 0.3   # s
 def _node_pid(did: int, label: str) -> int | None:
     """The PID of node ``label`` (sim, robot_1, ...) running in ROS domain ``did``."""
     want = b'__ns:=/' + label.encode() if label.startswith('robot_') else b'lib/coop_transport/sim'
-    for entry in Path('/proc').iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            cmdline = (entry / 'cmdline').read_bytes()
-            environ = (entry / 'environ').read_bytes().split(b'\0')
-        except OSError:
-            continue
-        if b'lib/coop_transport/' in cmdline and want in cmdline and \
-                f'ROS_DOMAIN_ID={did}'.encode() in environ:
-            return int(entry.name)
-    return None
+    return next((pid for pid, cmdline in node_processes(did).items() if want in cmdline), None)
 
 
 def _run(tmp_path: Path, freeze: str | None = None) -> dict:

@@ -8,11 +8,11 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 from domain_coordinator import domain_id
 
+from ros_harness import node_processes
 from scenario_fixtures import SCENARIOS
 
 SCENARIO = SCENARIOS / 'open_room.yaml'
@@ -20,18 +20,7 @@ SCENARIO = SCENARIOS / 'open_room.yaml'
 
 def _nodes_in_domain(did: int) -> list[int]:
     """PIDs of coop_transport node processes running in ROS domain ``did``."""
-    out = []
-    for entry in Path('/proc').iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            cmdline = (entry / 'cmdline').read_bytes()
-            environ = (entry / 'environ').read_bytes().split(b'\0')
-        except OSError:
-            continue
-        if b'lib/coop_transport/' in cmdline and f'ROS_DOMAIN_ID={did}'.encode() in environ:
-            out.append(int(entry.name))
-    return out
+    return list(node_processes(did))
 
 
 def _wait(condition, timeout: float, what: str) -> None:

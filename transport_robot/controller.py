@@ -329,7 +329,7 @@ class RobotController:
         theta_funnel = Funnel.between(task.theta, task.theta_goal, g.lambda_theta)
         joint_funnels = [Funnel.between(box, goal, g.lambda_q)
                          for box, goal in zip(task.joints, task.joint_goals)]
-        if self.z1_start is None:   # where each funnel coordinate starts (docs/method.md)
+        if self.z1_start is None:   # where each funnel coordinate starts ("Smooth funnels")
             self.z1_start = (funnel_coordinate(theta, theta_funnel, tau),
                              np.array([funnel_coordinate(q[j], f, tau)
                                        for j, f in enumerate(joint_funnels)]))

@@ -6,7 +6,8 @@ For each scenario (open_room: 2 robots, four_robots: 4 robots), in one run:
 
 * physics alone: MuJoCo steps (1 ms) with constant efforts, and the same with
   the safety monitor's contact scan and the grasp diagnostics every control
-  period (``--period``, default 1 ms, the node's default) as the node does them;
+  period (``--period``, default 1 ms, the paper's 1 kHz; the node's default is
+  10 ms) as the node does them;
 * with the ROS 2 node: the real ``sim`` executable in lock-step mode, every
   state answered by this script's effort commands over DDS (an isolated
   domain on localhost), so the figure includes the full message round trip.

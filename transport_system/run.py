@@ -5,7 +5,7 @@ one ``robot`` per scenario robot, exactly those of transport_common.system)
 in an isolated ROS domain, watches the object being transported, stops them
 all, and writes into DIR: ``metrics.json``, ``plan.json``, ``run.mcap`` (every
 topic), the plots ``path.png``, ``object.png``, ``joints.png``,
-``forces.png``, and each node's log in ``logs/``.
+``forces.png``, the video ``run.mp4``, and each node's log in ``logs/``.
 
 Exit codes: 0 the object reached the goal with no collision and no
 invariance violation; 1 it did not (or a node failed, or the run stalled);
@@ -563,8 +563,8 @@ def summary(m, outcome: Outcome, out: Path) -> str:
              f'  collisions {m.collisions}, invariance violations {m.invariance_violations}, '
              f'ready messages {m.ready_messages}, max internal force {m.max_internal_force:.2f} N, '
              f'max grasp violation {m.max_grasp_violation * 1000:.2f} mm',
-             f'  results in {out}/: metrics.json, plan.json, run.mcap, path.png, object.png, '
-             'joints.png, forces.png, logs/']
+             f'  results in {out}/: '
+             + ', '.join([name for name in OUTPUTS if (out / name).exists()] + ['logs/'])]
     return '\n'.join(lines)
 
 

@@ -118,7 +118,7 @@ class SimNode(Node):
         # Real time starts once every robot has answered the first state: a robot
         # still preparing its plan must not be dragged by the others.
         self.running = self.mode == 'lockstep'
-        self.create_timer(0.5, self._lockstep_heartbeat, clock=self.wall)
+        self.create_timer(0.5, self._waiting_heartbeat, clock=self.wall)
         if self.mode == 'realtime':
             self.create_timer(self.steps_per_period * TIMESTEP, self._realtime_tick,
                               clock=self.wall)
@@ -238,7 +238,9 @@ class SimNode(Node):
         """The node's one wall clock (steady), s: timers, timeouts, heartbeat."""
         return self.wall.now().nanoseconds * 1e-9
 
-    def _lockstep_heartbeat(self) -> None:
+    def _waiting_heartbeat(self) -> None:
+        """While the world waits for answers (lock-step, or real time before its
+        start), re-publish the state every 0.5 s and say whom it waits for."""
         if self._wall_seconds() - self._last_publish < 0.5 or \
                 (self.mode == 'realtime' and self.running):
             return

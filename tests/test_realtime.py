@@ -31,7 +31,7 @@ def _node_pid(did: int, label: str) -> int | None:
 
 def _run(tmp_path: Path, freeze: str | None = None) -> dict:
     """One real-time run of open_room; with ``freeze``, that node is stopped
-    for FREEZE s of wall time 3 s after the robots started moving."""
+    for FREEZE s of wall time when robot_0 announces the first transition."""
     out = tmp_path / 'out'
     with domain_id() as did:
         runner = subprocess.Popen(
@@ -41,13 +41,13 @@ def _run(tmp_path: Path, freeze: str | None = None) -> dict:
             env=dict(os.environ, PYTHONUNBUFFERED='1'))
         try:
             if freeze is not None:
-                sim_log = out / 'logs' / 'sim.log'
+                # Mid-transport: the moment robot_0 announces the first transition.
+                robot_log = out / 'logs' / 'robot_0.log'
                 deadline = time.monotonic() + 120
-                while not (sim_log.exists() and 'running in real time' in sim_log.read_text()):
+                while not (robot_log.exists() and 'ready for cell 1 at' in robot_log.read_text()):
                     assert time.monotonic() < deadline and runner.poll() is None, \
-                        'the real-time run did not start'
+                        'the real-time run reached no transition'
                     time.sleep(0.05)
-                time.sleep(3.0)
                 pid = _node_pid(did, freeze)
                 assert pid is not None, f'no {freeze} process'
                 os.kill(pid, signal.SIGSTOP)

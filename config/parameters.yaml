@@ -90,6 +90,11 @@ robot:
     default: 1.0
     range: [0.001, 100.0]
     description: Reference governor's speed cap, m/s, beyond the paper (docs/method.md); Eq. 14b's field speed grows with the distance to the target (4 m/s across a room), a slower governor is as safe.
+  governor_recovery_rate:
+    type: double
+    default: 5.0
+    range: [0.0, 1000.0]
+    description: Rate at which the reference governor moves towards the object while its energy margin (paper Eq. 15) is negative, 1/s, beyond the paper (docs/method.md, Governor recovery); 0 is the paper's law, under which two robots' governors, disagreeing after noise or loss, can stall the object for good in a narrow cell.
   lambda_theta:
     type: double
     default: 2.0

@@ -127,3 +127,34 @@ def test_harmonic_map_ignores_repeated_vertices():
     hmap = HarmonicMap(square, element_size=0.1)
     assert np.all(np.isfinite(hmap.value((1.0, 0.5))))
     assert np.all(np.isfinite(hmap.jacobian((1.0, 0.5))))
+
+
+def _two_governors(gains, steps=30000, dt=1e-3):
+    """A point mass (1 kg) in a 0.2 m wide corridor, driven by two robots'
+    position laws in equal shares, their governors 5 cm apart by the wall (as
+    noise and loss leave them): the object's path and its distance to the target."""
+    corridor = Polygon([(0, 0), (0.2, 0), (0.2, 3.0), (0, 3.0)])
+    law = PositionLaw(corridor, np.array([0.1, 2.8]), gains)
+    p, v = np.array([0.012, 0.3]), np.zeros(2)
+    govs = [np.array([0.012, 0.33]), np.array([0.012, 0.28])]
+    path = []
+    for _ in range(steps):
+        govs = [law.governor_step(g, p, v, dt) for g in govs]
+        a = 0.5 * sum(law.force(1.0, g, p, v) for g in govs)
+        v = v + a * dt
+        p = p + v * dt
+        path.append(p.copy())
+    return corridor, path, float(np.linalg.norm(p - law.target))
+
+
+def test_disagreeing_governors_stall_under_the_papers_law():
+    from dataclasses import replace
+    gains = replace(ControlGains().governor, recovery_rate=0.0)
+    _, path, miss = _two_governors(gains)
+    assert miss > 2.0   # neither governor's energy margin ever turns positive again
+
+
+def test_governor_recovery_brings_disagreeing_governors_back_to_the_goal():
+    corridor, path, miss = _two_governors(ControlGains().governor)
+    assert all(corridor.contains(Point(p)) for p in path[::10])
+    assert miss < 0.02

@@ -72,7 +72,8 @@ class ControlGains:
 
     governor: GovernorGains = GovernorGains(_DEFAULTS['governor_k_p'], _DEFAULTS['governor_xi'],
                                             _DEFAULTS['governor_k_g'],
-                                            _DEFAULTS['governor_max_speed'])
+                                            _DEFAULTS['governor_max_speed'],
+                                            _DEFAULTS['governor_recovery_rate'])
     lambda_theta: float = _DEFAULTS['lambda_theta']
     k_theta: tuple[float, float] = (_DEFAULTS['k1_theta'], _DEFAULTS['k2_theta'])
     lambda_q: float = _DEFAULTS['lambda_q']
@@ -101,7 +102,7 @@ class ControlGains:
         config/parameters.yaml); missing ones take the schema's defaults."""
         p = {**_DEFAULTS, **(values or {})}
         return cls(governor=GovernorGains(p['governor_k_p'], p['governor_xi'], p['governor_k_g'],
-                                          p['governor_max_speed']),
+                                          p['governor_max_speed'], p['governor_recovery_rate']),
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
                    brake_rate=p['brake_rate'],
@@ -320,8 +321,8 @@ class RobotController:
         dt = 0.0 if self.t_last is None else max(0.0, t - self.t_last)
         self.t_last, self.stamp_last = t, stamp
 
-        # Governor (Eq. 14b), integrated with this robot's control step.
-        self.p_gov = self.p_gov + dt * task.position.governor_rate(self.p_gov, p, v)
+        # Governor (Eq. 14b, and its recovery), integrated with this robot's control step.
+        self.p_gov = task.position.governor_step(self.p_gov, p, v, dt)
         obj = self.scenario.object
         force = task.position.force(obj.mass, self.p_gov, p, v)            # Eq. 14a
         g = self.gains

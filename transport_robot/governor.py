@@ -43,6 +43,7 @@ class GovernorGains:
     xi: float
     k_g: float
     max_speed: float = float('inf')   # m/s, the governor's speed cap (docs/method.md)
+    recovery_rate: float = 0.0        # 1/s, towards the object while ΔE < 0 (docs/method.md)
 
 
 class PositionLaw:
@@ -96,6 +97,25 @@ class PositionLaw:
         # Eq. 14b with a speed cap: the field's |v| grows with the distance to the
         # target (4 m/s across a room), and a slower governor is as safe (ΔE >= 0).
         return v / speed * min(speed, allowed, self.gains.max_speed)
+
+    def governor_step(self, p_gov, p_obj, v_obj, dt: float) -> np.ndarray:
+        """p_G after dt s (m, world frame). Where ΔE >= 0, Eq. 14b. Where a
+        disturbance (noise, delay, a teammate's disagreeing governor) has left
+        ΔE < 0, Eq. 14b stops the governor, and with the object outside the ball
+        about p_G it may never move again; the recovery (beyond the paper,
+        docs/method.md "Governor recovery") moves p_G towards p_L at
+        ``recovery_rate``, a step taken only if it raises ΔE, so that {ΔE >= 0}
+        is attractive as well as invariant."""
+        margin = self.energy_margin(p_gov, p_obj, v_obj)
+        if margin >= 0.0:
+            return p_gov + dt * self.governor_rate(p_gov, p_obj, v_obj)
+        gap = p_obj - p_gov
+        step = min(self.gains.recovery_rate * dt, 1.0) * gap
+        norm = float(np.linalg.norm(step))
+        if norm > self.gains.max_speed * dt:
+            step *= self.gains.max_speed * dt / norm
+        moved = p_gov + step
+        return moved if self.energy_margin(moved, p_obj, v_obj) > margin else p_gov
 
     def force(self, mass: float, p_gov, p_obj, v_obj) -> np.ndarray:
         """Desired total force on the object, N (Eq. 14a)."""

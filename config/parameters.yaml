@@ -145,6 +145,16 @@ robot:
     default: 0.05
     range: [0.0, 10.0]
     description: Likewise for the measured velocities, s.
+  mismatch_accel:
+    type: double
+    default: 5.0
+    range: [0.01, 10000.0]
+    description: The object's acceleration off what this robot commanded (its measured velocity against its own prediction, filtered over mismatch_time), m/s^2 or rad/s^2, beyond which it brakes with the team (a teammate that stopped following the law, whose drives brake), beyond the paper (docs/method.md, Team brake); it controls again below half of it.
+  mismatch_time:
+    type: double
+    default: 0.05
+    range: [0.001, 10.0]
+    description: Time constant of the filter on that acceleration mismatch, s.
   ready_margin_p:
     type: double
     default: 0.02

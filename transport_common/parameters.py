@@ -67,3 +67,15 @@ def load_schema(path: str | Path, node: str) -> tuple[ParamSpec, ...]:
 
 def defaults(specs: tuple[ParamSpec, ...]) -> dict[str, Any]:
     return {s.name: s.default for s in specs}
+
+
+def node_schema(node: str) -> dict[str, ParamSpec]:
+    """The installed schema of ``node`` (planner, robot, sim), name -> spec."""
+    from transport_common.resources import share_dir
+    return {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml', node)}
+
+
+def node_defaults(node: str) -> dict[str, Any]:
+    """``node``'s parameter defaults, name -> value: config/parameters.yaml is
+    their one source (the nodes, the CLIs, closed_loop.py and the benchmarks)."""
+    return {name: spec.default for name, spec in node_schema(node).items()}

@@ -14,9 +14,9 @@ from pathlib import Path
 
 from transport_common import exit_codes
 from transport_common.outputs import OutputError, check_output_file
-from transport_common.parameters import ParameterError, defaults, load_schema
+from transport_common.parameters import ParameterError, defaults, node_schema
 from transport_common.plan import CellPlan, PlanStatus
-from transport_common.resources import resolve_scenario, share_dir
+from transport_common.resources import resolve_scenario
 from transport_common.scenario import ScenarioError, load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 
@@ -83,8 +83,7 @@ class Progress:
 
 
 def main(argv=None) -> int:
-    specs = {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml',
-                                            'planner')}
+    specs = node_schema('planner')
     parser = argparse.ArgumentParser(prog='./transport plan', description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('scenario', help='scenario YAML file')

@@ -45,6 +45,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Point, Polygon
 
 from transport_common.footprint import collision_pairs
+from transport_common.parameters import node_defaults
 from transport_common.plan import TWO_PI, CellPlan, PlanCell, PlanStats, PlanStatus
 from transport_common.scenario import Scenario
 from transport_planner.approximation import (
@@ -95,15 +96,7 @@ ADMISSIBLE, OBSCURE, EXCLUDED = LeafStatus
 UNDER, OVER = CellKind
 
 
-def _schema_defaults() -> dict:
-    """The planner node's parameter defaults: config/parameters.yaml is their
-    one source (the node, ``./transport plan`` and ``./transport run`` too)."""
-    from transport_common.parameters import defaults, load_schema
-    from transport_common.resources import share_dir
-    return defaults(load_schema(share_dir() / 'config' / 'parameters.yaml', 'planner'))
-
-
-_DEFAULTS = _schema_defaults()
+_DEFAULTS = node_defaults('planner')   # the node, ./transport plan and run alike
 
 
 @dataclass(frozen=True)

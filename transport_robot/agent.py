@@ -77,6 +77,7 @@ class Reason(enum.Enum):
     TOO_OLD = 'state too old'            # older than max_state_age
     INVALID = 'invalid state'            # NaN or wrong size
     OUTSIDE = 'state outside the cell'   # the funnels are undefined there
+    MISMATCH = 'the object does not move as commanded'   # a teammate brakes ("Team brake")
     STALE = 'no state'                   # none for state_timeout
 
 
@@ -173,6 +174,10 @@ class RobotAgent:
         self._last_valid: MeasuredState | None = None
         self._estimate_at: MeasuredState | None = None   # the filtered state (_estimate)
         self._issued: deque[_Issued] = deque()
+        # The object's acceleration off this robot's commands, filtered (m/s², rad/s²),
+        # and whether it brakes with the team for it (docs/method.md, "Team brake").
+        self.mismatch = np.zeros(3)
+        self.team_braking = False
         self._lock = threading.RLock()
 
     # ------------------------------------------------------------ plan
@@ -284,7 +289,8 @@ class RobotAgent:
             if age > self.max_state_age:
                 return self._answer(self._brake(
                     Reason.TOO_OLD, f'{age * 1000:.1f} ms old, more than max_state_age '
-                                    f'{self.max_state_age * 1000:.1f} ms'), age)
+                                    f'{self.max_state_age * 1000:.1f} ms',
+                    state.stamp + age), age)
             return self._control(state, age, t)
 
     def _fits_a_cell(self, state: MeasuredState) -> bool:
@@ -314,13 +320,19 @@ class RobotAgent:
     def _control(self, state: MeasuredState, age: float, t: float | None) -> Answer:
         c = self.controller
         assert c is not None   # answer() only controls with a prepared plan
-        pose, twist, z, dz = self._predict(self._estimate(state), age)
+        estimate = self._estimate(state)
+        if self._team_brake():
+            return self._answer(self._brake(
+                Reason.MISMATCH, 'its acceleration is '
+                f'{float(np.abs(self.mismatch).max()):.1f} off the command (a teammate '
+                'not following the law?): braking with the team', state.stamp + age), age)
+        pose, twist, z, dz = self._predict(estimate, age)
         t_law = (state.stamp if t is None else t) + age
         before = c.started
         try:
             out = c.step(t_law, pose, twist, z, dz, stamp=state.stamp)
         except OutsideFunnel as exc:
-            return self._answer(self._brake(Reason.OUTSIDE, str(exc)), age)
+            return self._answer(self._brake(Reason.OUTSIDE, str(exc), state.stamp + age), age)
         self._issued.append(_Issued(state.stamp + age, out.object_accel, out.joint_accel))
         changed = out.cell != self.cell
         resumed = not before and out.cell > 0
@@ -339,8 +351,13 @@ class RobotAgent:
         h = state.stamp - est.stamp if est is not None else 0.0
         if est is None or not 0.0 < h <= FILTER_RESET:
             self._estimate_at = state
+            self.mismatch = np.zeros(3)   # nothing to compare with
+            # Back from a gap (lost states, a stopped process): the others may be
+            # braking; join them until the object is at rest ("Team brake").
+            self.team_braking = est is not None
             return state
         pose, twist, z, dz = self._predict(est, h)
+        self._update_mismatch((state.twist - twist) / h, h)
         ap = 1.0 - math.exp(-h / g.filter_position_time) if g.filter_position_time > 0 else 1.0
         av = 1.0 - math.exp(-h / g.filter_velocity_time) if g.filter_velocity_time > 0 else 1.0
         d_pose, d_z = state.pose - pose, state.z - z
@@ -353,6 +370,30 @@ class RobotAgent:
                               z + ap * d_z, dz + av * (state.dz - dz))
         self._estimate_at = fused
         return fused
+
+    def _update_mismatch(self, accel_error: np.ndarray, h: float) -> None:
+        """Low-pass the object's acceleration error (measured velocity minus
+        the prediction from this robot's commands, over h s) with the time
+        constant mismatch_time."""
+        tau = self.gains.mismatch_time
+        self.mismatch = self.mismatch + (1.0 - math.exp(-h / tau)) * (accel_error - self.mismatch)
+
+    def _team_brake(self) -> bool:
+        """Whether to brake with the team (docs/method.md, "Team brake"): the
+        robots all command the same object acceleration, so the object departs
+        from this robot's command only when another robot does not follow the
+        law (stopped, its drives braking). Brake above mismatch_accel, until
+        the object is at rest (ready_speed): every robot sees the same object,
+        so the robots stop braking together, whichever of them started."""
+        g, est = self.gains, self._estimate_at
+        if not self.team_braking:
+            self.team_braking = float(np.abs(self.mismatch).max()) > g.mismatch_accel
+        elif est is not None and float(np.abs(est.twist).max()) < g.ready_speed:
+            self.team_braking = False
+            self.mismatch = np.zeros(3)   # what the brakes left in the filter is past
+            if self.controller is not None:
+                self.controller.restart_cell()
+        return self.team_braking
 
     def _predict(self, state: MeasuredState, age: float):
         """The state ``age`` s after its stamp, integrating this robot's own
@@ -377,11 +418,15 @@ class RobotAgent:
             dz = dz + h * cmd.ddz
         return pose, twist, z, dz
 
-    def _brake(self, reason: Reason, detail: str) -> Command:
+    def _brake(self, reason: Reason, detail: str, now: float | None = None) -> Command:
         """Drive the object and this robot's joints to rest, from the freshest
-        valid state (docs/method.md, "Safe stop"); zero effort before any."""
+        valid state (docs/method.md, "Safe stop"); zero effort before any.
+        ``now`` (s, when known): the brake's accelerations are remembered from
+        then, for the prediction, as the law's are."""
         s = self._last_valid
         if s is None or self.controller is None:
             return Command(np.zeros(self.n_joints), reason, detail)
-        effort = self.controller.brake(s.pose, s.twist, s.z, s.dz)
+        effort, a_obj, ddz = self.controller.brake(s.pose, s.twist, s.z, s.dz)
+        if now is not None:
+            self._issued.append(_Issued(now, a_obj, ddz))
         return Command(effort, reason, detail)

@@ -38,6 +38,7 @@ from shapely.geometry import Point, Polygon
 
 from transport_common.dynamics import robot_dynamics
 from transport_common.kinematics import rotation
+from transport_common.parameters import node_defaults
 from transport_common.plan import (
     TWO_PI,
     CellPlan,
@@ -47,21 +48,13 @@ from transport_common.plan import (
 )
 from transport_common.scenario import Scenario
 from transport_robot.governor import GovernorGains, PositionLaw
-from transport_robot.ppc import Funnel, funnel_coordinate, ppc_acceleration
+from transport_robot.ppc import Funnel, OutsideFunnel, funnel_coordinate, ppc_acceleration
 from transport_robot.wrench import share_of_wrench
 
 S = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
-def _schema_defaults() -> dict:
-    """The robot node's parameter defaults: config/parameters.yaml is the one
-    source of every gain (the node, closed_loop.py and the benchmarks too)."""
-    from transport_common.parameters import defaults, load_schema
-    from transport_common.resources import share_dir
-    return defaults(load_schema(share_dir() / 'config' / 'parameters.yaml', 'robot'))
-
-
-_DEFAULTS = _schema_defaults()
+_DEFAULTS = node_defaults('robot')   # every gain's one source: the node, closed loop, benchmarks
 ROBOT_PARAMETERS = dict(_DEFAULTS)   # the robot node's parameter defaults, name -> value
 
 
@@ -85,6 +78,8 @@ class ControlGains:
     brake_rate: float = _DEFAULTS['brake_rate']    # 1/s (docs/method.md, "Safe stop")
     filter_position_time: float = _DEFAULTS['filter_position_time']   # s (docs/method.md, "Noise")
     filter_velocity_time: float = _DEFAULTS['filter_velocity_time']   # s
+    mismatch_accel: float = _DEFAULTS['mismatch_accel']   # m/s², rad/s² ("Team brake")
+    mismatch_time: float = _DEFAULTS['mismatch_time']     # s
     ready_margin_p: float = _DEFAULTS['ready_margin_p']            # m
     ready_margin_theta: float = _DEFAULTS['ready_margin_theta']    # rad
     ready_margin_q: float = _DEFAULTS['ready_margin_q']            # rad or m
@@ -108,6 +103,7 @@ class ControlGains:
                    brake_rate=p['brake_rate'],
                    filter_position_time=p['filter_position_time'],
                    filter_velocity_time=p['filter_velocity_time'],
+                   mismatch_accel=p['mismatch_accel'], mismatch_time=p['mismatch_time'],
                    ready_margin_p=p['ready_margin_p'],
                    ready_margin_theta=p['ready_margin_theta'],
                    ready_margin_q=p['ready_margin_q'], ready_speed=p['ready_speed'],
@@ -222,6 +218,15 @@ class RobotController:
         self.stamp_last: float | None = None
         self.theta_prev: float | None = None
         self.grasp = np.array(self.robot.grasp[:2])
+        self.restart_pending = False
+
+    def restart_cell(self) -> None:
+        """Begin the current cell afresh at the next step, from the state then
+        (p_G <- p_L, funnel time 0, as at a cell's start): after a team brake
+        (docs/method.md, "Team brake") the robots, all seeing the object come to
+        rest, start again together and gently instead of from where the
+        governor and the funnels had run on."""
+        self.restart_pending = True
 
     @property
     def started(self) -> bool:
@@ -252,6 +257,7 @@ class RobotController:
         self.cell = index
         self.p_gov = p_obj.copy()
         self.t_switch = t
+        self.restart_pending = False
         self.z1_start: tuple[float, np.ndarray] | None = None   # set by the cell's first step
 
     # ------------------------------------------------------------ the law
@@ -315,18 +321,44 @@ class RobotController:
         theta, omega = self._lift(float(obj_pose[2])), float(obj_twist[2])
         if self.cell + 1 < len(self.tasks) and self._all_ready_for(self.cell + 1, stamp):
             self._start_cell(self.cell + 1, t, p)
+        elif self.restart_pending:
+            self._start_cell(self.cell, t, p)
+            self.t_last = None   # the governor starts from the object, not from the pause
         task = self.tasks[self.cell]
         assert self.t_switch is not None   # set with p_gov, by _start_cell
         tau = t - self.t_switch
         dt = 0.0 if self.t_last is None else max(0.0, t - self.t_last)
         self.t_last, self.stamp_last = t, stamp
 
+        q, dq = z[3:], dz[3:]
+        try:
+            alpha, ddq = self._funnel_laws(task, theta, omega, q, dq, tau)
+        except OutsideFunnel:
+            # A pause (a brake, a stopped process) let the funnels contract past a
+            # state still inside the cell: begin the cell afresh from here, as at
+            # its start (docs/method.md, "Team brake"), instead of braking for ever.
+            if not self._inside_own(self.cell, obj_pose, q):
+                raise
+            self._start_cell(self.cell, t, p)
+            dt = 0.0
+            alpha, ddq = self._funnel_laws(task, theta, omega, q, dq, 0.0)
         # Governor (Eq. 14b, and its recovery), integrated with this robot's control step.
         self.p_gov = task.position.governor_step(self.p_gov, p, v, dt)
         obj = self.scenario.object
         force = task.position.force(obj.mass, self.p_gov, p, v)            # Eq. 14a
+        a_obj = np.array([force[0] / obj.mass, force[1] / obj.mass, alpha])
+        effort, ddz = self._torque(z, dz, obj_pose, obj_twist, a_obj, ddq)
+        announce = self._ready_check(task, stamp, p, v, theta, omega, q, dq)
+        if resumed is not None:
+            announce = resumed
+        return ControlOutput(effort, announce, self.cell, a_obj, ddz)
+
+    def _funnel_laws(self, task: CellTask, theta, omega, q, dq, tau: float
+                     ) -> tuple[float, np.ndarray]:
+        """The orientation's (Eq. 18) and this robot's joints' (Eq. 36) desired
+        accelerations, each in its funnel from the cell's box to the goal box,
+        at funnel time tau (s). OutsideFunnel where a state is not inside."""
         g = self.gains
-        q, dq = z[3:], dz[3:]
         theta_funnel = Funnel.between(task.theta, task.theta_goal, g.lambda_theta)
         joint_funnels = [Funnel.between(box, goal, g.lambda_q)
                          for box, goal in zip(task.joints, task.joint_goals)]
@@ -336,28 +368,24 @@ class RobotController:
                                        for j, f in enumerate(joint_funnels)]))
         alpha = ppc_acceleration(theta, omega, theta_funnel, tau, *g.k_theta, g.damping,
                                  self.z1_start[0])                          # Eq. 18
-        a_obj = np.array([force[0] / obj.mass, force[1] / obj.mass, alpha])
-
-        # Joints (Eq. 36), each in its funnel from the cell's box to the goal box.
         ddq = np.array([ppc_acceleration(q[j], dq[j], f, tau, *g.k_q, g.damping,
                                          self.z1_start[1][j])
-                        for j, f in enumerate(joint_funnels)])
-        effort, ddz = self._torque(z, dz, obj_pose, obj_twist, a_obj, ddq)
-        announce = self._ready_check(task, stamp, p, v, theta, omega, q, dq)
-        if resumed is not None:
-            announce = resumed
-        return ControlOutput(effort, announce, self.cell, a_obj, ddz)
+                        for j, f in enumerate(joint_funnels)])            # Eq. 36
+        return alpha, ddq
 
-    def brake(self, obj_pose, obj_twist, z, dz) -> np.ndarray:
+    def brake(self, obj_pose, obj_twist, z, dz) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The effort that brings the object and this robot's joints to rest
         at the rate ``gains.brake_rate`` (docs/method.md, "Safe stop"): the same
         exact decoupling as the law, with ẍ_L = -k ẋ_L and q̈ = -k q̇, so that
-        robots braking on the same state push consistently."""
+        robots braking on the same state push consistently. Returns the effort,
+        the object's acceleration it commands and this robot's z̈ (what the
+        delay prediction integrates)."""
         obj_twist, dz = np.asarray(obj_twist, float), np.asarray(dz, float)
         k = self.gains.brake_rate
-        effort, _ = self._torque(np.asarray(z, float), dz, np.asarray(obj_pose, float),
-                                 obj_twist, -k * obj_twist, -k * dz[3:])
-        return effort
+        a_obj = -k * obj_twist
+        effort, ddz = self._torque(np.asarray(z, float), dz, np.asarray(obj_pose, float),
+                                   obj_twist, a_obj, -k * dz[3:])
+        return effort, a_obj, ddz
 
     def _torque(self, z, dz, obj_pose, obj_twist, a_obj, ddq) -> tuple[np.ndarray, np.ndarray]:
         """τ = M z̈_des + C ż + G + J_Rᵀ τ_e (docs/method.md), and z̈_des."""

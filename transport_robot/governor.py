@@ -16,6 +16,7 @@ goal set (docs/method.md, transition point). Units: m, s, kg; world frame.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +29,11 @@ from transport_robot.harmonic_map import HarmonicMap
 # Disk units: a waypoint of the route counts as passed this close (the field
 # vanishes at the point it aims at, so the governor would only creep onto it).
 WAYPOINT_REACHED = 0.02
+# s: the governor's longest Euler step. A robot that paused (lost states, a
+# brake, a frozen process) integrates the gap in such steps, each checking ΔE
+# anew, instead of jumping past the point where ΔE reaches 0.
+GOVERNOR_STEP = 0.01
+GOVERNOR_MAX_STEPS = 50
 
 
 @dataclass(frozen=True)
@@ -106,6 +112,12 @@ class PositionLaw:
         docs/method.md "Governor recovery") moves p_G towards p_L at
         ``recovery_rate``, a step taken only if it raises ΔE, so that {ΔE >= 0}
         is attractive as well as invariant."""
+        n = min(GOVERNOR_MAX_STEPS, max(1, math.ceil(dt / GOVERNOR_STEP - 1e-9)))
+        for _ in range(n):
+            p_gov = self._governor_substep(p_gov, p_obj, v_obj, dt / n)
+        return p_gov
+
+    def _governor_substep(self, p_gov, p_obj, v_obj, dt: float) -> np.ndarray:
         margin = self.energy_margin(p_gov, p_obj, v_obj)
         if margin >= 0.0:
             return p_gov + dt * self.governor_rate(p_gov, p_obj, v_obj)

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from transport_common.parameters import node_defaults
 from transport_common.plan import CellPlan
 from transport_common.scenario import Scenario
 from transport_robot.agent import Command, MeasuredState, Reason, RobotAgent
@@ -25,6 +26,7 @@ from transport_sim.physics import SafetyMonitor, Simulation
 from transport_system.metrics import at_goal, internal_force
 
 DIVERGED = 1e4  # N of internal force: the run has blown up, stop it
+SIM_PARAMETERS = node_defaults('sim')
 
 
 @dataclass(frozen=True)
@@ -107,8 +109,28 @@ def _restarted(scenario, plan, k, gains, max_state_age, announcements, t) -> Rob
     return agent
 
 
+@dataclass(frozen=True)
+class Freeze:
+    """Robot ``robot`` gets no state and sends no command for ``duration`` s
+    from ``start`` s (a SIGSTOPped node); its last command is held for
+    ``command_timeout`` s, then its drives brake at ``drive_brake_rate`` 1/s,
+    as the simulator node's watchdog does (config/parameters.yaml, sim)."""
+
+    start: float
+    duration: float
+    robot: int
+    command_timeout: float = SIM_PARAMETERS['command_timeout']
+    drive_brake_rate: float = SIM_PARAMETERS['drive_brake_rate']
+
+    def frozen(self, t: float) -> bool:
+        return self.start <= t < self.start + self.duration
+
+    def braked(self, t: float) -> bool:
+        return self.start + self.command_timeout <= t < self.start + self.duration
+
+
 def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.001,
-        clock_offsets=None, start=None, restart=None,
+        clock_offsets=None, start=None, restart=None, freeze: Freeze | None = None,
         faults: MeasurementFaults = MeasurementFaults(), stop_at_goal: bool = False,
         gains: ControlGains | None = None, max_state_age: float | None = None
         ) -> tuple[Trace, list[RobotAgent], Simulation]:
@@ -117,7 +139,8 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
     ``clock_offsets``: each robot's clock offset (s); ``start``: a start
     Configuration; ``restart=(t, k)``: at time t robot k's agent is replaced
     by a fresh one knowing only the plan and the others' latest announcements
-    (a rebooted node); ``stop_at_goal``: end at the first state at the goal;
+    (a rebooted node); ``freeze``: a robot stopped for a while (``Freeze``);
+    ``stop_at_goal``: end at the first state at the goal;
     ``gains`` (default: config/parameters.yaml's) and ``max_state_age`` (s)
     as the robot node's parameters."""
     gains = gains or ControlGains.from_parameters()
@@ -147,6 +170,8 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
             history.append(_measure(sim, n))
         seen = history[0]                       # what the robots see: delay s old
         for k, agent in enumerate(agents):
+            if freeze is not None and freeze.robot == k and freeze.frozen(t):
+                continue                        # stopped: it sees nothing, sends nothing
             if faults.drop and rng.random() < faults.drop:
                 continue                        # lost: the last command is held
             pose, twist, z, dz = seen.pose, seen.twist, seen.z[k], seen.dz[k]
@@ -186,7 +211,10 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
             if stop_at_goal:
                 break
         for _ in range(steps):
-            sim.step([c.effort for c in commands], 1)
+            efforts = [c.effort for c in commands]
+            if freeze is not None and freeze.braked(sim.time):
+                efforts[freeze.robot] = sim.drive_brake(freeze.robot, freeze.drive_brake_rate)
+            sim.step(efforts, 1)
             trace.max_grasp_violation = max(trace.max_grasp_violation, sim.grasp_violation())
             internal = _internal_force(sim, n)
             trace.max_internal_force = max(trace.max_internal_force, internal)

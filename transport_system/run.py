@@ -32,9 +32,9 @@ import yaml
 
 from transport_common import exit_codes
 from transport_common.outputs import RUN_MARKER, OutputError, check_run_directory
-from transport_common.parameters import ParameterError, load_schema
+from transport_common.parameters import ParameterError, node_schema
 from transport_common.plan import CellPlan, PlanStatus
-from transport_common.resources import resolve_scenario, share_dir
+from transport_common.resources import resolve_scenario
 from transport_common.scenario import Scenario, ScenarioError, load_scenario
 from transport_common.system import NodeSpec, system_nodes
 from transport_planner.cli import FLAGS as PLANNER_CLI_FLAGS
@@ -300,11 +300,6 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
 # ------------------------------------------------------------------ main
 
 
-def _planner_specs() -> dict:
-    return {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml',
-                                           'planner')}
-
-
 def _parser(specs: dict) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='./transport run', description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -349,7 +344,7 @@ ROBOT_FIXED = ('scenario', 'robot_id', 'use_sim_time')   # set by the runner its
 def robot_parameters(args) -> dict:
     """The robot nodes' parameters from --robot-param NAME=VALUE, checked
     against config/parameters.yaml."""
-    specs = {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml', 'robot')}
+    specs = node_schema('robot')
     values = {}
     for item in args.robot_param:
         name, sep, text = item.partition('=')
@@ -368,7 +363,7 @@ def robot_parameters(args) -> dict:
 def sim_parameters(args) -> dict:
     if args.control_period is None:
         return {}
-    specs = {s.name: s for s in load_schema(share_dir() / 'config' / 'parameters.yaml', 'sim')}
+    specs = node_schema('sim')
     period = float(args.control_period)
     try:
         if 0.0 < period < 0.001:   # below the physics step (the simulator refuses it too)
@@ -412,7 +407,7 @@ def _domain(requested: int | None):
 
 
 def main(argv=None) -> int:
-    specs = _planner_specs()
+    specs = node_schema('planner')
     try:
         args = _parser(specs).parse_args(argv)
     except SystemExit as exc:

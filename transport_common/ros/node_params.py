@@ -6,8 +6,7 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.node import Node
 
-from transport_common.parameters import ParameterError, ParamSpec, load_schema
-from transport_common.resources import share_dir
+from transport_common.parameters import ParameterError, ParamSpec, node_schema
 
 _ROS_TYPES = {'string': ParameterType.PARAMETER_STRING,
               'double': ParameterType.PARAMETER_DOUBLE,
@@ -30,7 +29,7 @@ def _descriptor(spec: ParamSpec) -> ParameterDescriptor:
 
 
 def _schema(schema_node: str) -> tuple[ParamSpec, ...]:
-    return load_schema(share_dir() / 'config' / 'parameters.yaml', schema_node)
+    return tuple(node_schema(schema_node).values())
 
 
 def checked_override(schema_node: str, name: str) -> Any:

@@ -176,7 +176,7 @@ class RobotAgent:
         self._issued: deque[_Issued] = deque()
         # The object's acceleration off this robot's commands, filtered (m/s², rad/s²),
         # and whether it brakes with the team for it (docs/method.md, "Team brake").
-        self.mismatch = np.zeros(3)
+        self.mismatch: np.ndarray = np.zeros(3)
         self.team_braking = False
         self._lock = threading.RLock()
 

@@ -31,9 +31,11 @@ PERIODS = (0.001, 0.005, 0.01)              # s, control period
 DELAYS = (0.0, 0.002, 0.005, 0.01)          # s, measurement delay
 NOISES = (0.0, 0.002)                       # m and rad (10x on velocities)
 DROPS = (0.0, 0.2)                          # probability per robot per control step
-# The warehouse is ten times longer: its grid is the issue's corner (the
-# slowest control, the longest delay, noise on) with and without loss.
-WAREHOUSE_GRID = [(0.01, 0.01, 0.002, 0.0), (0.01, 0.01, 0.002, 0.2), (0.001, 0.0, 0.0, 0.0)]
+# The warehouse is ten times longer, and a 1 kHz control loop of it takes
+# minutes to simulate: its grid is every delay x noise x loss at 5 and 10 ms,
+# and 1 ms without faults.
+WAREHOUSE_GRID = [(0.001, 0.0, 0.0, 0.0)] + list(itertools.product((0.005, 0.01), DELAYS,
+                                                                   NOISES, DROPS))
 
 _PLAN: dict[str, tuple] = {}
 
@@ -98,8 +100,8 @@ def main(argv=None) -> int:
     parser.add_argument('--seeds', type=int, default=3, help='runs per noisy or lossy point')
     parser.add_argument('--duration', type=float, default=40.0, help='time limit, s simulated')
     parser.add_argument('--grid', choices=('full', 'warehouse'), default='full',
-                        help='full: every period x delay x noise x loss; warehouse: the '
-                             'issue\'s corner only (the warehouse is ten times longer)')
+                        help='full: every period x delay x noise x loss; warehouse: every '
+                             'delay x noise x loss at 5 and 10 ms, 1 ms without faults')
     parser.add_argument('--workers', type=int, default=2)
     parser.add_argument('--figure', type=Path, help='PNG of success rate and internal force')
     args = parser.parse_args(argv)

@@ -354,7 +354,7 @@ class RobotAgent:
             self.mismatch = np.zeros(3)   # nothing to compare with
             # Back from a gap (lost states, a stopped process): the others may be
             # braking; join them until the object is at rest ("Team brake").
-            self.team_braking = est is not None
+            self.team_braking = est is not None and self.gains.mismatch_accel > 0.0
             return state
         pose, twist, z, dz = self._predict(est, h)
         self._update_mismatch((state.twist - twist) / h, h)
@@ -384,8 +384,11 @@ class RobotAgent:
         from this robot's command only when another robot does not follow the
         law (stopped, its drives braking). Brake above mismatch_accel, until
         the object is at rest (ready_speed): every robot sees the same object,
-        so the robots stop braking together, whichever of them started."""
+        so the robots stop braking together, whichever of them started.
+        mismatch_accel 0 turns the team brake off."""
         g, est = self.gains, self._estimate_at
+        if g.mismatch_accel <= 0.0:
+            return False   # the team brake is off
         if not self.team_braking:
             self.team_braking = float(np.abs(self.mismatch).max()) > g.mismatch_accel
         elif est is not None and float(np.abs(est.twist).max()) < g.ready_speed:

@@ -1,0 +1,89 @@
+"""A robot stopped mid-transport (SIGSTOP in real time), in the closed loop
+of the robots' own agents on the MuJoCo model (transport_system/closed_loop.py):
+
+    ./transport env -- python bench/freeze.py [--scenarios open_room pillar_room]
+        [--at 2 3 4 5 6] [--duration 0.3]
+
+Robot k gets no state and sends nothing for ``duration`` s from each time in
+``--at``; its last command is held for the simulator's command_timeout, then
+its drives brake (the simulator node's watchdog). Each case runs with the
+team brake (docs/method.md, "Team brake") and without it (mismatch_accel 0),
+and prints a markdown table: outcome, invariance violations,
+collisions, brakes (the other robots' and the stopped one's commands that
+were not the law's), the peak internal force over the whole run and from
+60 ms after the watchdog's brake on (the time the others need to notice).
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+NOTICE = 0.06   # s after the drives' brake starts: the others have noticed by then
+_PLAN: dict[str, tuple] = {}
+
+
+def _one(args):
+    name, at, robot, duration, team_brake = args
+    from transport_common.scenario import load_scenario
+    from transport_planner.decomposition import PlannerConfig, plan_scenario
+    from transport_robot.controller import ControlGains
+    from transport_system.closed_loop import Freeze, run
+    if name not in _PLAN:
+        s = load_scenario(REPO / 'config' / 'scenarios' / f'{name}.yaml')
+        _PLAN[name] = (s, plan_scenario(s, PlannerConfig()).plan)
+    s, plan = _PLAN[name]
+    gains = ControlGains.from_parameters(None if team_brake else {'mismatch_accel': 0.0})
+    freeze = Freeze(at, duration, robot)
+    tr, _, _ = run(s, plan, 60.0, period=0.01, freeze=freeze, gains=gains, stop_at_goal=True)
+    internal = np.array(tr.internal)
+    t = np.array(tr.t)[:len(internal)]
+    late = internal[t >= at + freeze.command_timeout + NOTICE]
+    return dict(name=name, at=at, robot=robot, team_brake=team_brake,
+                goal=tr.goal_time, violations=len(tr.violations), collisions=tr.collisions,
+                brakes=tr.brakes, peak=tr.max_internal_force,
+                after=float(late.max()) if len(late) else 0.0)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--scenarios', nargs='+', default=['open_room', 'pillar_room'])
+    parser.add_argument('--at', nargs='+', type=float, default=[2.0, 3.0, 4.0, 5.0, 6.0],
+                        help='times the robot is stopped, s simulated')
+    parser.add_argument('--duration', type=float, default=0.3, help='how long, s')
+    parser.add_argument('--workers', type=int, default=2)
+    args = parser.parse_args(argv)
+    from transport_common.scenario import load_scenario
+    jobs = []
+    for name in args.scenarios:
+        n = load_scenario(REPO / 'config' / 'scenarios' / f'{name}.yaml').n_robots
+        for at, robot, team in itertools.product(args.at, range(n), (True, False)):
+            jobs.append((name, at, robot, args.duration, team))
+    with ProcessPoolExecutor(args.workers) as pool:
+        results = list(pool.map(_one, jobs))
+    print(f'A robot stopped for {args.duration * 1000:g} ms (closed loop, 10 ms control)\n')
+    print('| scenario | stopped at (s) | robot | team brake | outcome | invariance violations '
+          '| collisions | brakes | peak internal force (N) | from 60 ms after its drives brake (N) |')
+    print('|---|---|---|---|---|---|---|---|---|---|')
+    for r in results:
+        outcome = f'goal at {r["goal"]:.1f} s' if r['goal'] is not None else 'not reached'
+        print(f'| {r["name"]} | {r["at"]:g} | {r["robot"]} | {"on" if r["team_brake"] else "off"} '
+              f'| {outcome} | {r["violations"]} | {r["collisions"]} | {r["brakes"]} '
+              f'| {r["peak"]:.1f} | {r["after"]:.1f} |')
+    for team in (True, False):
+        rows = [r for r in results if r['team_brake'] is team]
+        print(f'\nteam brake {"on" if team else "off"}: {sum(r["goal"] is not None for r in rows)}'
+              f'/{len(rows)} reach the goal; peak {max(r["peak"] for r in rows):.1f} N; from 60 ms '
+              f'after the drives brake, at most {max(r["after"] for r in rows):.1f} N, median '
+              f'{float(np.median([r["after"] for r in rows])):.1f} N')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

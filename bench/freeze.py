@@ -69,7 +69,8 @@ def main(argv=None) -> int:
         results = list(pool.map(_one, jobs))
     print(f'A robot stopped for {args.duration * 1000:g} ms (closed loop, 10 ms control)\n')
     print('| scenario | stopped at (s) | robot | team brake | outcome | invariance violations '
-          '| collisions | brakes | peak internal force (N) | from 60 ms after its drives brake (N) |')
+          '| collisions | brakes | peak internal force (N) '
+          '| from 60 ms after its drives brake (N) |')
     print('|---|---|---|---|---|---|---|---|---|---|')
     for r in results:
         outcome = f'goal at {r["goal"]:.1f} s' if r['goal'] is not None else 'not reached'

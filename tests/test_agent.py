@@ -10,6 +10,7 @@ import pytest
 
 from transport_common.kinematics import base_pose
 from transport_robot.agent import MeasuredState, PlanVerdict, Reason, RobotAgent
+from transport_robot.controller import ControlGains
 
 
 @pytest.fixture(scope='module')
@@ -198,3 +199,42 @@ def test_the_filter_attenuates_noise_and_believes_a_jump(open_room):
     assert np.std(errors) < 0.3 * 0.002
     jump = dataclasses.replace(rest, stamp=0.4, pose=rest.pose + [0.2, 0.0, 0.0])
     assert np.allclose(agent._estimate(jump).pose, jump.pose)   # beyond the gate: believed
+
+
+def _decelerating(agent, scenario, steps=20, v0=1.0, decel=15.0, h=0.01):
+    """Answer states of an object that stops at ``decel`` m/s² whatever this
+    robot commands (a teammate's drives braking), then rests: the reasons, the
+    governor after each step and the (filtered) pose it was computed from."""
+    base = _start_state(scenario)
+    reasons, governors, poses = [], [], []
+    x = 0.0   # m travelled
+    for i in range(steps):
+        v = max(0.0, v0 - decel * h * i)
+        pose = base.pose + [x, 0.0, 0.0]
+        state = dataclasses.replace(base, stamp=h * i, pose=pose, twist=np.array([v, 0.0, 0.0]))
+        reasons.append(agent.answer(state).command.reason)
+        governors.append(agent.controller.p_gov.copy())
+        poses.append(agent._estimate_at.pose)   # what the controller was given
+        x += v * h
+    return reasons, governors, poses
+
+
+def test_an_object_that_stops_against_the_commands_brakes_the_robot_until_it_rests(open_room):
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    reasons, governors, poses = _decelerating(agent, scenario)
+    first = reasons.index(Reason.MISMATCH)
+    assert reasons[0] is Reason.CONTROL and 1 <= first <= 5   # noticed within a few steps
+    back = reasons.index(Reason.CONTROL, first)
+    assert all(r is Reason.MISMATCH for r in reasons[first:back])
+    assert all(r is Reason.CONTROL for r in reasons[back:])   # at rest: the law again
+    # ... with the cell begun afresh from where the object rests (p_G <- p_L).
+    assert np.allclose(governors[back], poses[back][:2])
+    assert not np.allclose(governors[back - 1], poses[back][:2])
+
+
+def test_the_team_brake_can_be_turned_off(open_room):
+    scenario, plan = open_room
+    gains = ControlGains.from_parameters({'mismatch_accel': 0.0})
+    agent = _agent(scenario, plan, gains=gains)
+    assert set(_decelerating(agent, scenario)[0]) == {Reason.CONTROL}

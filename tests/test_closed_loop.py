@@ -150,3 +150,25 @@ def test_warehouse_transport_completes(planned):
     pos_err, ang_err = _final_errors(scenario, trace)
     assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL
     assert trace.max_grasp_violation < 0.01
+
+
+@pytest.mark.parametrize('team_brake', [True, False])
+def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake):
+    # Robot 1 stops for 300 ms at 3 s (its drives brake after command_timeout),
+    # the object at about 1 m/s: with the team brake robot 0 notices and brakes
+    # too, and the grasps carry little from then on; without it robot 0 drives
+    # the object on against the braking teammate.
+    scenario, plan = pillar
+    gains = closed_loop.ControlGains.from_parameters(None if team_brake else
+                                                     {'mismatch_accel': 0.0})
+    freeze = closed_loop.Freeze(3.0, 0.3, 1)
+    trace, _, _ = closed_loop.run(scenario, plan, 40.0, period=0.01, freeze=freeze,
+                                  gains=gains, stop_at_goal=True)
+    assert trace.goal_time is not None and not trace.violations and trace.collisions == 0
+    internal = np.array(trace.internal)
+    t = np.array(trace.t)[:len(internal)]
+    noticed = internal[t >= freeze.start + freeze.command_timeout + 0.06]
+    if team_brake:
+        assert trace.brakes > 0 and noticed.max() < 20.0
+    else:
+        assert trace.brakes == 0 and noticed.max() > 40.0

@@ -178,6 +178,11 @@ class RobotAgent:
         # and whether it brakes with the team for it (docs/method.md, "Team brake").
         self.mismatch: np.ndarray = np.zeros(3)
         self.team_braking = False
+        # The object's commanded velocity change so far (m/s, rad/s; this robot's
+        # own commands integrated), and per estimate (stamp, estimated velocity
+        # minus it): the window over which the mismatch is measured.
+        self._commanded_dv = np.zeros(3)
+        self._velocity_window: deque[tuple[float, np.ndarray]] = deque()
         self._lock = threading.RLock()
 
     # ------------------------------------------------------------ plan
@@ -352,14 +357,16 @@ class RobotAgent:
         if est is None or not 0.0 < h <= FILTER_RESET:
             self._estimate_at = state
             self.mismatch = np.zeros(3)   # nothing to compare with
+            self._velocity_window.clear()
+            self._velocity_window.append((state.stamp, state.twist - self._commanded_dv))
             # Back from a gap (lost states, a stopped process): the others may be
             # braking; join them until the object is at rest ("Team brake").
             self.team_braking = est is not None and self.gains.mismatch_accel > 0.0
             return state
         pose, twist, z, dz = self._predict(est, h)
-        self._update_mismatch((state.twist - twist) / h, h)
         ap = 1.0 - math.exp(-h / g.filter_position_time) if g.filter_position_time > 0 else 1.0
         av = 1.0 - math.exp(-h / g.filter_velocity_time) if g.filter_velocity_time > 0 else 1.0
+        self._update_mismatch(state, twist - est.twist)
         d_pose, d_z = state.pose - pose, state.z - z
         d_pose[2] = math.remainder(float(d_pose[2]), 2.0 * math.pi)   # angles: the short way
         d_z[2] = math.remainder(float(d_z[2]), 2.0 * math.pi)
@@ -369,14 +376,26 @@ class RobotAgent:
         fused = MeasuredState(state.stamp, pose + ap * d_pose, twist + av * (state.twist - twist),
                               z + ap * d_z, dz + av * (state.dz - dz))
         self._estimate_at = fused
+        self._velocity_window.append((state.stamp, fused.twist - self._commanded_dv))
         return fused
 
-    def _update_mismatch(self, accel_error: np.ndarray, h: float) -> None:
-        """Low-pass the object's acceleration error (measured velocity minus
-        the prediction from this robot's commands, over h s) with the time
-        constant mismatch_time."""
-        tau = self.gains.mismatch_time
-        self.mismatch = self.mismatch + (1.0 - math.exp(-h / tau)) * (accel_error - self.mismatch)
+    def _update_mismatch(self, state: MeasuredState, commanded_dv: np.ndarray) -> None:
+        """The object's acceleration beyond this robot's commands (m/s², rad/s²;
+        docs/method.md, "Team brake"): its measured velocity now minus the
+        estimate of about mismatch_time ago, less what this robot's commands
+        (``commanded_dv`` since the last estimate) changed it by, over the
+        time between. The start is a filtered estimate and the window a fixed
+        time, so the noise does not grow with the control rate."""
+        self._commanded_dv = self._commanded_dv + commanded_dv
+        window = self._velocity_window
+        while len(window) > 1 and window[1][0] <= state.stamp - self.gains.mismatch_time:
+            window.popleft()
+        then, start = window[0]
+        elapsed = state.stamp - then
+        if elapsed < 0.5 * self.gains.mismatch_time:
+            self.mismatch = np.zeros(3)   # too short a window to tell from noise
+            return
+        self.mismatch = (state.twist - self._commanded_dv - start) / elapsed
 
     def _team_brake(self) -> bool:
         """Whether to brake with the team (docs/method.md, "Team brake"): the
@@ -393,7 +412,6 @@ class RobotAgent:
             self.team_braking = float(np.abs(self.mismatch).max()) > g.mismatch_accel
         elif est is not None and float(np.abs(est.twist).max()) < g.ready_speed:
             self.team_braking = False
-            self.mismatch = np.zeros(3)   # what the brakes left in the filter is past
             if self.controller is not None:
                 self.controller.restart_cell()
         return self.team_braking

@@ -105,8 +105,12 @@ def test_resume_cell_from_the_others_announcements(pillar):
 
 @pytest.mark.parametrize('period, faults', [
     (PERIOD, MeasurementFaults(drop=0.2, seed=3)),
-    (0.01, MeasurementFaults(delay=0.01, noise=0.002, seed=1))],
-    ids=['a-fifth-of-measurements-lost', '100-Hz-control-10-ms-late-and-noisy'])
+    (0.01, MeasurementFaults(delay=0.01, noise=0.002, seed=1)),
+    # Noise at 200 Hz, which once made one robot's team brake fire at the start
+    # (a too-short window) and the team diverge: no brake at all now.
+    (0.005, MeasurementFaults(noise=0.002, seed=2))],
+    ids=['a-fifth-of-measurements-lost', '100-Hz-control-10-ms-late-and-noisy',
+         '200-Hz-control-noisy'])
 def test_lost_late_or_noisy_measurements_still_complete(pillar, period, faults):
     """Each robot independently misses measurements (holding its last
     command), or controls at 100 Hz on measurements 10 ms late with 2 mm /

@@ -181,7 +181,8 @@ class RobotAgent:
         # The object's commanded velocity change so far (m/s, rad/s; this robot's
         # own commands integrated), and per estimate (stamp, estimated velocity
         # minus it): the window over which the mismatch is measured.
-        self._commanded_dv = np.zeros(3)
+        self._commanded_dv: np.ndarray = np.zeros(3)
+        self._unexplained: np.ndarray = np.zeros(3)   # the measured velocity less that, filtered
         self._velocity_window: deque[tuple[float, np.ndarray]] = deque()
         self._lock = threading.RLock()
 
@@ -329,8 +330,9 @@ class RobotAgent:
         if self._team_brake():
             return self._answer(self._brake(
                 Reason.MISMATCH, 'its acceleration is '
-                f'{float(np.abs(self.mismatch).max()):.1f} off the command (a teammate '
-                'not following the law?): braking with the team', state.stamp + age), age)
+                f'{float(np.abs(self.mismatch).max()):.1f} m/s² off this robot\'s commands '
+                '(a teammate not following the law?): braking with the team until it rests',
+                state.stamp + age), age)
         pose, twist, z, dz = self._predict(estimate, age)
         t_law = (state.stamp if t is None else t) + age
         before = c.started
@@ -357,8 +359,9 @@ class RobotAgent:
         if est is None or not 0.0 < h <= FILTER_RESET:
             self._estimate_at = state
             self.mismatch = np.zeros(3)   # nothing to compare with
+            self._unexplained = state.twist - self._commanded_dv
             self._velocity_window.clear()
-            self._velocity_window.append((state.stamp, state.twist - self._commanded_dv))
+            self._velocity_window.append((state.stamp, self._unexplained))
             # Back from a gap (lost states, a stopped process): the others may be
             # braking; join them until the object is at rest ("Team brake").
             self.team_braking = est is not None and self.gains.mismatch_accel > 0.0
@@ -366,7 +369,6 @@ class RobotAgent:
         pose, twist, z, dz = self._predict(est, h)
         ap = 1.0 - math.exp(-h / g.filter_position_time) if g.filter_position_time > 0 else 1.0
         av = 1.0 - math.exp(-h / g.filter_velocity_time) if g.filter_velocity_time > 0 else 1.0
-        self._update_mismatch(state, twist - est.twist)
         d_pose, d_z = state.pose - pose, state.z - z
         d_pose[2] = math.remainder(float(d_pose[2]), 2.0 * math.pi)   # angles: the short way
         d_z[2] = math.remainder(float(d_z[2]), 2.0 * math.pi)
@@ -376,26 +378,33 @@ class RobotAgent:
         fused = MeasuredState(state.stamp, pose + ap * d_pose, twist + av * (state.twist - twist),
                               z + ap * d_z, dz + av * (state.dz - dz))
         self._estimate_at = fused
-        self._velocity_window.append((state.stamp, fused.twist - self._commanded_dv))
+        self._update_mismatch(state, twist - est.twist, h)
         return fused
 
-    def _update_mismatch(self, state: MeasuredState, commanded_dv: np.ndarray) -> None:
+    def _update_mismatch(self, state: MeasuredState, commanded_dv: np.ndarray,
+                         h: float) -> None:
         """The object's acceleration beyond this robot's commands (m/s², rad/s²;
-        docs/method.md, "Team brake"): its measured velocity now minus the
-        estimate of about mismatch_time ago, less what this robot's commands
-        (``commanded_dv`` since the last estimate) changed it by, over the
-        time between. The start is a filtered estimate and the window a fixed
-        time, so the noise does not grow with the control rate."""
+        docs/method.md, "Team brake"). The unexplained velocity, the measured
+        one less every change this robot's commands made (``commanded_dv`` in
+        the h s since the last state), is filtered over mismatch_time / 2; its
+        change over the last mismatch_time (or a little more), over that time,
+        is the mismatch. Commanded motion cancels without lag, and a fixed
+        window keeps the noise low whatever the control rate: a false alarm
+        would make this robot brake against a team that does not."""
         self._commanded_dv = self._commanded_dv + commanded_dv
+        gain = 1.0 - math.exp(-2.0 * h / self.gains.mismatch_time)
+        self._unexplained = self._unexplained + gain * (
+            state.twist - self._commanded_dv - self._unexplained)
         window = self._velocity_window
+        window.append((state.stamp, self._unexplained))
         while len(window) > 1 and window[1][0] <= state.stamp - self.gains.mismatch_time:
             window.popleft()
         then, start = window[0]
         elapsed = state.stamp - then
-        if elapsed < 0.5 * self.gains.mismatch_time:
-            self.mismatch = np.zeros(3)   # too short a window to tell from noise
+        if elapsed < self.gains.mismatch_time - 1e-9:
+            self.mismatch = np.zeros(3)   # not a whole window yet
             return
-        self.mismatch = (state.twist - self._commanded_dv - start) / elapsed
+        self.mismatch = (self._unexplained - start) / elapsed
 
     def _team_brake(self) -> bool:
         """Whether to brake with the team (docs/method.md, "Team brake"): the

@@ -205,6 +205,9 @@ class RobotNode(Node):
         elif command.reason is Reason.INVALID:
             self.get_logger().warning('state with NaN or wrong size: braking',
                                       throttle_duration_sec=2.0)
+        elif command.reason is Reason.MISMATCH:
+            self.get_logger().warning(f'{command.reason.value}: {command.detail}',
+                                      throttle_duration_sec=2.0)
         if answer.cell_changed and self.agent.plan is not None:
             n = len(self.agent.plan.cells)
             if answer.resumed:

@@ -174,15 +174,15 @@ class RobotAgent:
         self._last_valid: MeasuredState | None = None
         self._estimate_at: MeasuredState | None = None   # the filtered state (_estimate)
         self._issued: deque[_Issued] = deque()
-        # The object's acceleration off this robot's commands, filtered (m/s², rad/s²),
-        # and whether it brakes with the team for it (docs/method.md, "Team brake").
+        # The object's acceleration beyond this robot's commands (m/s², rad/s²), and
+        # whether it brakes with the team for it (docs/method.md, "Team brake").
         self.mismatch: np.ndarray = np.zeros(3)
         self.team_braking = False
-        # The object's commanded velocity change so far (m/s, rad/s; this robot's
-        # own commands integrated), and per estimate (stamp, estimated velocity
-        # minus it): the window over which the mismatch is measured.
+        # The object's velocity change this robot's commands made so far (m/s,
+        # rad/s), the measured velocity less it (filtered), and that over the
+        # last mismatch_time as (stamp, value): the mismatch's window.
         self._commanded_dv: np.ndarray = np.zeros(3)
-        self._unexplained: np.ndarray = np.zeros(3)   # the measured velocity less that, filtered
+        self._unexplained: np.ndarray = np.zeros(3)
         self._velocity_window: deque[tuple[float, np.ndarray]] = deque()
         self._lock = threading.RLock()
 

@@ -111,7 +111,8 @@ class PositionLaw:
         about p_G it may never move again; the recovery (beyond the paper,
         docs/method.md "Governor recovery") moves p_G towards p_L at
         ``recovery_rate``, a step taken only if it raises ΔE, so that {ΔE >= 0}
-        is attractive as well as invariant."""
+        is attractive as well as invariant. Integrated in Euler steps of at most
+        GOVERNOR_STEP (GOVERNOR_MAX_STEPS of them at most), each with ΔE anew."""
         n = min(GOVERNOR_MAX_STEPS, max(1, math.ceil(dt / GOVERNOR_STEP - 1e-9)))
         for _ in range(n):
             p_gov = self._governor_substep(p_gov, p_obj, v_obj, dt / n)

@@ -29,10 +29,9 @@ def _node_pid(did: int, label: str) -> int | None:
     return next((pid for pid, cmdline in node_processes(did).items() if want in cmdline), None)
 
 
-def _run(tmp_path: Path, freeze: str | None = None) -> tuple[dict, Path]:
+def _run(tmp_path: Path, freeze: str | None = None) -> dict:
     """One real-time run of open_room; with ``freeze``, that node is stopped
-    for FREEZE s of wall time when robot_0 announces the first transition.
-    The metrics and the run's directory."""
+    for FREEZE s of wall time when robot_0 announces the first transition."""
     out = tmp_path / 'out'
     with domain_id() as did:
         runner = subprocess.Popen(
@@ -59,7 +58,7 @@ def _run(tmp_path: Path, freeze: str | None = None) -> tuple[dict, Path]:
             if runner.poll() is None:
                 runner.kill()
     assert runner.returncode == 0, stderr
-    return json.loads((out / 'metrics.json').read_text()), out
+    return json.loads((out / 'metrics.json').read_text())
 
 
 def _safe_and_done(metrics: dict, max_internal_force: float = 50.0) -> None:
@@ -69,7 +68,7 @@ def _safe_and_done(metrics: dict, max_internal_force: float = 50.0) -> None:
 
 
 def test_realtime_reaches_the_goal_and_reports_its_timing(tmp_path):
-    metrics, _ = _run(tmp_path)
+    metrics = _run(tmp_path)
     _safe_and_done(metrics)
     assert metrics['mode'] == 'realtime'
     assert 50.0 < metrics['control_rate'] <= 100.0   # Hz: a state every 10 ms, most answered
@@ -79,9 +78,8 @@ def test_realtime_reaches_the_goal_and_reports_its_timing(tmp_path):
 
 @pytest.mark.parametrize('frozen', ['robot_1', 'sim'])
 def test_a_node_frozen_for_300_ms_keeps_the_transport_safe(tmp_path, frozen):
-    # A frozen robot's drives brake, and the other notices and brakes too (the
-    # team brake); the grasps carry the drives' brake force until it does.
-    metrics, out = _run(tmp_path, freeze=frozen)
-    _safe_and_done(metrics, max_internal_force=500.0)
-    if frozen == 'robot_1':
-        assert 'braking with the team' in (out / 'logs' / 'robot_0.log').read_text()
+    # A frozen robot's drives brake; the other brakes too if it notices the
+    # object stop against its commands (the team brake, measured in
+    # bench/freeze.py: it depends on how fast the object moved when the node
+    # froze, which this test does not control). Nothing leaves its cell.
+    _safe_and_done(_run(tmp_path, freeze=frozen), max_internal_force=500.0)

@@ -94,7 +94,12 @@ robot:
     type: double
     default: 5.0
     range: [0.0, 1000.0]
-    description: Rate at which the reference governor moves towards the object while its energy margin (paper Eq. 15) is negative, 1/s, beyond the paper (docs/method.md, Governor recovery); 0 is the paper's law, under which two robots' governors, disagreeing after noise or loss, can stall the object for good in a narrow cell.
+    description: Rate at which the reference governor moves towards the object once its energy margin (paper Eq. 15) has been negative for governor_recovery_delay, 1/s, beyond the paper (docs/method.md, Governor recovery); 0 is the paper's law, under which two robots' governors, disagreeing after noise or loss, can stall the object for good in a narrow cell.
+  governor_recovery_delay:
+    type: double
+    default: 1.0
+    range: [0.0, 1000.0]
+    description: How long the energy margin must have been negative before the governor's recovery acts, s; a brief dip (noise) is left to the paper's law, which holds the governor where it is, deeper in the region than an object pushed towards a wall.
   lambda_theta:
     type: double
     default: 2.0

@@ -137,9 +137,11 @@ def _two_governors(gains, steps=30000, dt=1e-3):
     law = PositionLaw(corridor, np.array([0.1, 2.8]), gains)
     p, v = np.array([0.012, 0.3]), np.zeros(2)
     govs = [np.array([0.012, 0.33]), np.array([0.012, 0.28])]
+    stalled = [0.0, 0.0]
     path = []
     for _ in range(steps):
-        govs = [law.governor_step(g, p, v, dt) for g in govs]
+        for k in range(2):
+            govs[k], stalled[k] = law.governor_step(govs[k], p, v, dt, stalled[k])
         a = 0.5 * sum(law.force(1.0, g, p, v) for g in govs)
         v = v + a * dt
         p = p + v * dt

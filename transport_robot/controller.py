@@ -66,7 +66,8 @@ class ControlGains:
     governor: GovernorGains = GovernorGains(_DEFAULTS['governor_k_p'], _DEFAULTS['governor_xi'],
                                             _DEFAULTS['governor_k_g'],
                                             _DEFAULTS['governor_max_speed'],
-                                            _DEFAULTS['governor_recovery_rate'])
+                                            _DEFAULTS['governor_recovery_rate'],
+                                            _DEFAULTS['governor_recovery_delay'])
     lambda_theta: float = _DEFAULTS['lambda_theta']
     k_theta: tuple[float, float] = (_DEFAULTS['k1_theta'], _DEFAULTS['k2_theta'])
     lambda_q: float = _DEFAULTS['lambda_q']
@@ -97,7 +98,8 @@ class ControlGains:
         config/parameters.yaml); missing ones take the schema's defaults."""
         p = {**_DEFAULTS, **(values or {})}
         return cls(governor=GovernorGains(p['governor_k_p'], p['governor_xi'], p['governor_k_g'],
-                                          p['governor_max_speed'], p['governor_recovery_rate']),
+                                          p['governor_max_speed'], p['governor_recovery_rate'],
+                                          p['governor_recovery_delay']),
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
                    brake_rate=p['brake_rate'],
@@ -258,6 +260,7 @@ class RobotController:
         self.p_gov = p_obj.copy()
         self.t_switch = t
         self.restart_pending = False
+        self.stalled_for = 0.0   # s that ΔE has been < 0 (Governor recovery)
         self.z1_start: tuple[float, np.ndarray] | None = None   # set by the cell's first step
 
     # ------------------------------------------------------------ the law
@@ -343,7 +346,8 @@ class RobotController:
             dt = 0.0
             alpha, ddq = self._funnel_laws(task, theta, omega, q, dq, 0.0)
         # Governor (Eq. 14b, and its recovery), integrated with this robot's control step.
-        self.p_gov = task.position.governor_step(self.p_gov, p, v, dt)
+        self.p_gov, self.stalled_for = task.position.governor_step(self.p_gov, p, v, dt,
+                                                                  self.stalled_for)
         obj = self.scenario.object
         force = task.position.force(obj.mass, self.p_gov, p, v)            # Eq. 14a
         a_obj = np.array([force[0] / obj.mass, force[1] / obj.mass, alpha])

@@ -50,6 +50,7 @@ class GovernorGains:
     k_g: float
     max_speed: float = float('inf')   # m/s, the governor's speed cap (docs/method.md)
     recovery_rate: float = 0.0        # 1/s, towards the object while ΔE < 0 (docs/method.md)
+    recovery_delay: float = 0.0       # s of ΔE < 0 before the recovery acts
 
 
 class PositionLaw:
@@ -104,24 +105,32 @@ class PositionLaw:
         # target (4 m/s across a room), and a slower governor is as safe (ΔE >= 0).
         return v / speed * min(speed, allowed, self.gains.max_speed)
 
-    def governor_step(self, p_gov, p_obj, v_obj, dt: float) -> np.ndarray:
-        """p_G after dt s (m, world frame). Where ΔE >= 0, Eq. 14b. Where a
-        disturbance (noise, delay, a teammate's disagreeing governor) has left
-        ΔE < 0, Eq. 14b stops the governor, and with the object outside the ball
-        about p_G it may never move again; the recovery (beyond the paper,
-        docs/method.md "Governor recovery") moves p_G towards p_L at
-        ``recovery_rate``, a step taken only if it raises ΔE, so that {ΔE >= 0}
-        is attractive as well as invariant. Integrated in Euler steps of at most
-        GOVERNOR_STEP (GOVERNOR_MAX_STEPS of them at most), each with ΔE anew."""
+    def governor_step(self, p_gov, p_obj, v_obj, dt: float, stalled_for: float = 0.0
+                      ) -> tuple[np.ndarray, float]:
+        """p_G after dt s (m, world frame), and how long ΔE has been < 0 then
+        (s; ``stalled_for`` is that before this step, 0 at a cell's start).
+        Where ΔE >= 0, Eq. 14b. Where a disturbance (noise, delay, a
+        teammate's disagreeing governor) has left ΔE < 0, Eq. 14b stops the
+        governor, and with the object outside the ball about p_G it may never
+        move again. Once that has lasted recovery_delay, the recovery (beyond
+        the paper, docs/method.md "Governor recovery") moves p_G towards p_L
+        at ``recovery_rate``, a step taken only if it raises ΔE, so that
+        {ΔE >= 0} is attractive as well as invariant. Integrated in Euler steps
+        of at most GOVERNOR_STEP (GOVERNOR_MAX_STEPS of them at most), each
+        with ΔE anew."""
         n = min(GOVERNOR_MAX_STEPS, max(1, math.ceil(dt / GOVERNOR_STEP - 1e-9)))
+        stalled = self.energy_margin(p_gov, p_obj, v_obj) < 0.0
+        recover = stalled and stalled_for >= self.gains.recovery_delay
         for _ in range(n):
-            p_gov = self._governor_substep(p_gov, p_obj, v_obj, dt / n)
-        return p_gov
+            p_gov = self._governor_substep(p_gov, p_obj, v_obj, dt / n, recover)
+        return p_gov, stalled_for + dt if stalled else 0.0
 
-    def _governor_substep(self, p_gov, p_obj, v_obj, dt: float) -> np.ndarray:
+    def _governor_substep(self, p_gov, p_obj, v_obj, dt: float, recover: bool) -> np.ndarray:
         margin = self.energy_margin(p_gov, p_obj, v_obj)
         if margin >= 0.0:
             return p_gov + dt * self.governor_rate(p_gov, p_obj, v_obj)
+        if not recover:
+            return p_gov   # Eq. 14b: min(..., k_G max(ΔE, 0)) = 0
         gap = p_obj - p_gov
         step = min(self.gains.recovery_rate * dt, 1.0) * gap
         norm = float(np.linalg.norm(step))

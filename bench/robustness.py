@@ -2,7 +2,7 @@
 paper, which leaves it to future work).
 
     ./transport env -- python bench/robustness.py [--scenario pillar_room] [--seeds 3]
-        [--grid full|warehouse] [--figure docs/images/robustness.png]
+        [--grid full|warehouse|corner] [--figure docs/images/robustness.png]
 
 Monte Carlo runs of the closed loop (the robot agents, exactly the nodes'
 code, on the MuJoCo model in one process, transport_system/closed_loop.py)
@@ -36,6 +36,9 @@ DROPS = (0.0, 0.2)                          # probability per robot per control 
 # and 1 ms without faults.
 WAREHOUSE_GRID = [(0.001, 0.0, 0.0, 0.0)] + list(itertools.product((0.005, 0.01), DELAYS,
                                                                    NOISES, DROPS))
+# The issue's corner (the slowest control, the longest delay, noise), with and
+# without loss: for many seeds there.
+CORNER_GRID = [(0.01, 0.01, 0.002, 0.0), (0.01, 0.01, 0.002, 0.2)]
 
 _PLAN: dict[str, tuple] = {}
 
@@ -83,6 +86,8 @@ def _fmt(key, row) -> str:
 def _jobs(args) -> list[tuple]:
     if args.grid == 'warehouse':
         points = WAREHOUSE_GRID
+    elif args.grid == 'corner':
+        points = CORNER_GRID
     else:
         points = list(itertools.product(PERIODS, DELAYS, NOISES, DROPS))
     jobs = []
@@ -99,9 +104,10 @@ def main(argv=None) -> int:
     parser.add_argument('--scenario', default='pillar_room')
     parser.add_argument('--seeds', type=int, default=3, help='runs per noisy or lossy point')
     parser.add_argument('--duration', type=float, default=40.0, help='time limit, s simulated')
-    parser.add_argument('--grid', choices=('full', 'warehouse'), default='full',
+    parser.add_argument('--grid', choices=('full', 'warehouse', 'corner'), default='full',
                         help='full: every period x delay x noise x loss; warehouse: every '
-                             'delay x noise x loss at 5 and 10 ms, 1 ms without faults')
+                             'delay x noise x loss at 5 and 10 ms, 1 ms without faults; '
+                             'corner: 10 ms x 10 ms x 2 mm with and without loss')
     parser.add_argument('--workers', type=int, default=2)
     parser.add_argument('--figure', type=Path, help='PNG of success rate and internal force')
     args = parser.parse_args(argv)

@@ -6,9 +6,10 @@ robustness benchmark.
 Each robot sees only the object's state and its own, through a measurement
 channel that can be faulty (``MeasurementFaults``): every measurement late by
 a fixed delay, lost with a probability (the robot then holds its last
-command, as a real-time simulator or a motor driver would), or noisy. The
-robots' ready announcements reach the others at once (they are rare and
-reliable).
+command, as a real-time simulator or a motor driver would), or noisy. A
+robot can also be stopped for a while (``Freeze``: a SIGSTOPped node, its
+drives braked by the simulator's watchdog). The robots' ready announcements
+reach the others at once (they are rare and reliable).
 """
 from __future__ import annotations
 

@@ -187,9 +187,10 @@ def test_ros_arguments_match_what_launch_passes():
 
 
 def test_planner_flags_pass_through_to_the_planner_node():
+    from transport_common.parameters import node_schema
     from transport_common.system import system_nodes
-    from transport_system.run import _parser, _planner_specs, planner_parameters
-    specs = _planner_specs()
+    from transport_system.run import _parser, planner_parameters
+    specs = node_schema('planner')
     args = _parser(specs).parse_args(['s.yaml', '--out', 'o', '--min-region-width', '0.2',
                                       '--max-slices', '500', '--safety-margin', '0.05'])
     params = planner_parameters(args, specs)
@@ -204,9 +205,10 @@ def test_planner_flags_pass_through_to_the_planner_node():
 
 
 def test_robot_and_sim_flags_pass_through_to_every_robot_and_the_simulator():
+    from transport_common.parameters import node_schema
     from transport_common.system import system_nodes
-    from transport_system.run import _parser, _planner_specs, robot_parameters, sim_parameters
-    args = _parser(_planner_specs()).parse_args(
+    from transport_system.run import _parser, robot_parameters, sim_parameters
+    args = _parser(node_schema('planner')).parse_args(
         ['s.yaml', '--out', 'o', '--robot-param', 'damping=0.5', '--robot-param',
          'governor_max_speed=2', '--control-period', '0.005'])
     robots, sim = robot_parameters(args), sim_parameters(args)

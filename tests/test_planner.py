@@ -46,14 +46,14 @@ def test_tight_time_limit_gives_limit(plans):
 
 
 def test_iteration_limit_gives_limit(plans):
-    _, plan = plans('warehouse', max_iterations=3)
+    _, plan = plans('warehouse', max_iterations=3, witness_attempts=0)
     assert plan.status == 'limit' and 'iteration limit' in plan.reason
 
 
 def test_minimum_slice_size_gives_limit_not_infeasible(plans):
     # Slices may not be split below half the domain: the search runs out of
     # refinements and must say limit; it cannot prove anything it has not.
-    _, plan = plans('warehouse', min_slice_fraction=0.3)
+    _, plan = plans('warehouse', min_slice_fraction=0.3, witness_attempts=0)
     assert plan.status == 'limit' and 'minimum slice size' in plan.reason
 
 

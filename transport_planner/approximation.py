@@ -285,7 +285,14 @@ def over_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
     of the box (object at the origin), grown by ``margin``: the sampled
     vertices' hull, grown by the sampling bound and the margin, circumscribed."""
     smp = sample_part(vr, part, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096, with_theta)
-    return circumscribed(smp.vertices.reshape(-1, 2), smp.beta + margin)
+    points = smp.vertices.reshape(-1, 2)
+    hull = shapely.convex_hull(shapely.multipoints(points))
+    if isinstance(hull, Polygon) and len(hull.exterior.coords) <= CIRCUMSCRIBED_SIDES + 1:
+        # Few vertices already (a small box: nearly the part itself): the
+        # hull's own mitre offset is exact on its edges, where a circumscribed
+        # polygon would give away up to R (1 / cos(pi / n) - 1) near corners.
+        return _mitre_grow(hull, smp.beta + margin)
+    return circumscribed(points, smp.beta + margin)
 
 
 def over_part_union(vr: VirtualRobot, part: Part, lo, hi, with_theta: bool = False) -> Polygon:

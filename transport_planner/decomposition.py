@@ -44,45 +44,12 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Point, Polygon
 
-from transport_common.footprint import collision_pairs
-from transport_common.parameters import node_defaults
 from transport_common.plan import TWO_PI, CellPlan, PlanCell, PlanStats, PlanStatus
 from transport_common.scenario import Scenario
-from transport_planner.approximation import (
-    InscribedDisk,
-    VirtualRobot,
-    build_virtual_robot,
-    disk_centre_hull,
-    inscribed_disk,
-    over_part,
-    over_part_union,
-    under_part,
-)
-from transport_planner.freespace import (
-    boundary_edges,
-    dilate_by_convex,
-    erode_by_convex,
-    polygons_of,
-)
-from transport_planner.guide import CollisionChecker, Guide, GuideConfig
-
-GUIDE_SPACING = 0.1       # m of footprint motion between the guide's waypoints
-GUIDE_MAX_SPLITS = 24     # splits spent on enclosing one waypoint at most
-GUIDE_MAX_REPAIRS = 6     # splits spent on joining two consecutive waypoints' cells
-# The guide is called in once the plain search has spent this many iterations
-# without a plan (work, not time: the same everywhere). Late on purpose: the
-# guide's plans follow its sampled path through narrow joint intervals, which
-# today's controller executes poorly (the warehouse's guided plan left a cell
-# by 0.7 mrad at a transition), so it serves only where the plain search is lost.
-GUIDE_AFTER_ITERATIONS = 1000
-
-
-class LeafStatus(enum.StrEnum):
-    """A slice's classification (paper Section 5)."""
-
-    ADMISSIBLE = 'admissible'   # its under-approximation is not empty
-    OBSCURE = 'obscure'         # only its over-approximation is not empty
-    EXCLUDED = 'excluded'       # its over-approximation is empty: no free configuration
+from transport_planner.approximation import VirtualRobot
+from transport_planner.cell_geometry import ADMISSIBLE, EXCLUDED, CellGeometry, LeafStatus
+from transport_planner.freespace import polygons_of
+from transport_planner.witness_cells import WitnessSchedule, WitnessSearch
 
 
 class CellKind(enum.StrEnum):
@@ -92,31 +59,31 @@ class CellKind(enum.StrEnum):
     OVER = 'over'
 
 
-ADMISSIBLE, OBSCURE, EXCLUDED = LeafStatus
 UNDER, OVER = CellKind
-
-
-_DEFAULTS = node_defaults('planner')   # the node, ./transport plan and run alike
 
 
 @dataclass(frozen=True)
 class PlannerConfig:
-    """Planner parameters (units: s, m, rad). Those of the planner node default
-    to config/parameters.yaml; the rest are the search's internal constants.
-    ``time_limit`` 0 means none: the work limits decide, the same everywhere."""
+    """Planner parameters (units: s, m, rad). The first seven are the planner
+    node's parameters: the node and ./transport plan pass theirs in (from
+    config/parameters.yaml, whose defaults these equal: a test compares
+    them), so this module needs no installed environment. The rest are the
+    search's internal constants. ``time_limit`` 0 means none: the work limits
+    decide, the same everywhere."""
 
-    time_limit: float = _DEFAULTS['time_limit']
-    max_iterations: int = _DEFAULTS['max_iterations']
-    max_slices: int = _DEFAULTS['max_slices']
-    safety_margin: float = _DEFAULTS['safety_margin']
-    slice_overlap: float = _DEFAULTS['slice_overlap']
-    min_slice_fraction: float = _DEFAULTS['min_slice_fraction']
-    min_region_width: float = _DEFAULTS['min_region_width']
+    time_limit: float = 0.0
+    max_iterations: int = 10000
+    max_slices: int = 15000
+    safety_margin: float = 0.03
+    slice_overlap: float = 0.05
+    min_slice_fraction: float = 0.002
+    min_region_width: float = 0.15
     initial_theta_levels: int = 3        # theta pre-split into 2**levels slices
     depth_weight: float = 0.5            # graph-search penalty per bisection level
     distance_weight: float = 0.2         # graph-search cost per metre between cells
     min_cell_area: float = 1e-4          # m^2; smaller under cells are not used
     min_region_overlap: float = 1e-4     # m^2; under cells must share this much area
+    witness_attempts: int = 8            # witness searches at most (0: the paper's search alone)
 
 
 @dataclass(eq=False)
@@ -159,6 +126,7 @@ class SearchResult:
     iterations: int
     seconds: float
     cells: tuple | None = None   # the plan's cells when found
+    witness_attempts: int = 0    # witness searches made (witness_cells.py)
 
 
 class Decomposition:
@@ -167,23 +135,15 @@ class Decomposition:
     def __init__(self, scenario: Scenario, config: PlannerConfig):
         self.scenario = scenario
         self.config = config
-        self.vr: VirtualRobot = build_virtual_robot(scenario)
-        self.free = scenario.workspace.free
-        self.edges = boundary_edges(self.free)
-        self.margin = max(config.safety_margin, 1e-6)  # strictly positive: touching is a collision
-        obj_radius = max(p.radius_theta for p in self.vr.parts if p.robot is None)
-        self.position_bound = self.free.buffer(obj_radius + 1e-6)
+        self.geometry = CellGeometry(scenario, config.safety_margin)
+        self.vr: VirtualRobot = self.geometry.vr
+        self.free = self.geometry.free
+        self.margin = self.geometry.margin
+        self.sweep_radii = self.geometry.sweep_radii
+        self.part_pairs = self.geometry.part_pairs
         self.min_width = config.min_slice_fraction * self.vr.widths
-        self.sweep_radii = self._sweep_radii()
         self.leaves: dict[int, Leaf] = {}
         self.next_leaf_id = 0
-        self.part_pairs = self._part_pairs()
-        self._safe_cache: dict = {}
-        self._possible_cache: dict = {}
-        self._disk_cache: dict = {}
-        self._disks = self._inscribed_disks()
-        self._self_over_cache: dict = {}
-        self._self_under_cache: dict = {}
         self._adjacent_cache: dict = {}
         self._adjacent_keys: dict[int, list] = {}   # leaf id -> its adjacency cache keys
         self._neighbour_cache: dict = {}
@@ -241,19 +201,6 @@ class Decomposition:
             raise LimitReached(f'slice limit of {self.config.max_slices} reached')
         if time.monotonic() > self.deadline:
             raise LimitReached(f'time limit of {self.config.time_limit} s reached')
-
-    def _sweep_radii(self) -> np.ndarray:
-        """Per parameter, the largest distance of any point of the system from
-        that parameter's pivot (m; 1 for a prismatic joint, which moves points
-        by its own change): footprint motion per unit of each parameter, the
-        guide's metric."""
-        radii = np.zeros(self.vr.n_params)
-        for part in self.vr.parts:
-            radii[0] = max(radii[0], part.radius_theta)
-            for m, r, prismatic in zip(part.joint_params, part.joint_radii,
-                                       part.joint_prismatic):
-                radii[m] = max(radii[m], 1.0 if prismatic else r)
-        return radii
 
     def normalised_widths(self, leaf: Leaf) -> np.ndarray:
         return (leaf.hi - leaf.lo) / self.vr.widths
@@ -336,148 +283,21 @@ class Decomposition:
 
     # ------------------------------------------------------------ geometry
 
-    @staticmethod
-    def _key(part_index: int, lo: np.ndarray, hi: np.ndarray, dims) -> tuple:
-        return (part_index,) + tuple((round(float(lo[d]), 12), round(float(hi[d]), 12))
-                                     for d in dims)
-
-    def _dims(self, part_index: int, with_theta: bool) -> list[int]:
-        return ([0] if with_theta else []) + list(self.vr.parts[part_index].joint_params)
-
-    def _safe_region(self, part_index: int, leaf: Leaf):
-        """W ⊖ (over-approximation of the part on the *augmented* box): positions
-        where the part is safe for every configuration the controller may use.
-        Cached: a part's footprint depends only on its ancestors' parameters."""
-        key = self._key(part_index, leaf.alo, leaf.ahi, self._dims(part_index, True))
-        hit = self._safe_cache.get(key)
-        if hit is None:
-            over = over_part(self.vr, self.vr.parts[part_index], leaf.alo, leaf.ahi, self.margin)
-            hit = self._safe_cache[key] = erode_by_convex(self.free, self.edges, over)
-        return hit
-
-    def _possible_region(self, part_index: int, leaf: Leaf):
-        """W ⊖ (under-approximation of the part on the *ideal* box), or None when
-        that is empty: every position where the part may fit for some
-        configuration of the leaf. The ideal boxes cover the configuration
-        space, so these regions are enough for the infeasibility proof."""
-        key = self._key(part_index, leaf.lo, leaf.hi, self._dims(part_index, True))
-        if key not in self._possible_cache:
-            under = under_part(self.vr, self.vr.parts[part_index], leaf.lo, leaf.hi,
-                               self.margin)
-            self._possible_cache[key] = None if under is None else \
-                erode_by_convex(self.free, self.edges, under)
-        return self._possible_cache[key]
-
-    def _inscribed_disks(self) -> dict[int, tuple[InscribedDisk, object]]:
-        """Per component, the part with the largest inscribed disk, if that disk
-        is at least half the largest of all (a thin link's disk bounds little):
-        part index -> (disk, W ⊖ disk grown by the margin). Round joins with
-        chords on the arcs: the chords cut into the excluded disks, so the
-        eroded region is a superset, as an over-approximation needs."""
-        best: dict[int, tuple[float, int, InscribedDisk]] = {}
-        for i, part in enumerate(self.vr.parts):
-            disk = inscribed_disk(part)
-            if part.component not in best or disk.radius > best[part.component][0]:
-                best[part.component] = (disk.radius, i, disk)
-        largest = max(r for r, _, _ in best.values())
-        out = {}
-        for radius, i, disk in sorted(best.values(), key=lambda b: b[1]):
-            if radius >= 0.5 * largest:
-                out[i] = (disk, self.free.buffer(-(radius + self.margin), quad_segs=2))
-        return out
-
-    def _disk_region(self, part_index: int, leaf: Leaf):
-        """Positions of the object at which the part's inscribed disk, grown by
-        the margin, can be free for some configuration of the *ideal* box:
-        ``(W ⊖ D) ⊕ (-C)`` with C ⊇ the disk centre's positions relative to
-        the object. A superset of the part's own possible positions (the disk
-        is inside the part whatever the configuration), and a tight one where
-        the part turns about a distant pivot, whose under-approximation
-        (the intersection of its footprints) is nearly empty: a doorway
-        narrower than a base is closed for every slice, not only for thin ones."""
-        key = self._key(part_index, leaf.lo, leaf.hi, self._dims(part_index, True))
-        hit = self._disk_cache.get(key)
-        if hit is None:
-            disk, eroded = self._disks[part_index]
-            centres = disk_centre_hull(self.vr, disk, leaf.lo, leaf.hi)
-            hit = self._disk_cache[key] = dilate_by_convex(
-                eroded, shapely.affinity.scale(centres, -1.0, -1.0, origin=(0.0, 0.0)))
-        return hit
-
-    def _part_pairs(self) -> list[tuple[int, int]]:
-        """Part index pairs from components that must not overlap."""
-        by_component: dict[int, list[int]] = {}
-        for i, part in enumerate(self.vr.parts):
-            by_component.setdefault(part.component, []).append(i)
-        out = []
-        for ca, cb in collision_pairs(self.scenario):
-            out += [(i, j) for i in by_component[ca] for j in by_component[cb]]
-        return out
-
-    def _self_over(self, part_index: int, leaf: Leaf):
-        """Over-approximation of a part in the object frame on the augmented box
-        (theta cannot change self-collision: it turns the whole system rigidly)."""
-        key = self._key(part_index, leaf.alo, leaf.ahi, self._dims(part_index, False))
-        hit = self._self_over_cache.get(key)
-        if hit is None:
-            hit = over_part_union(self.vr, self.vr.parts[part_index], leaf.alo, leaf.ahi)
-            shapely.prepare(hit)
-            self._self_over_cache[key] = hit
-        return hit
-
-    def _self_under(self, part_index: int, leaf: Leaf):
-        """Under-approximation of a part in the object frame on the ideal box."""
-        key = self._key(part_index, leaf.lo, leaf.hi, self._dims(part_index, False))
-        if key not in self._self_under_cache:
-            self._self_under_cache[key] = under_part(self.vr, self.vr.parts[part_index],
-                                                     leaf.lo, leaf.hi, 0.0, with_theta=False)
-        return self._self_under_cache[key]
-
-    def self_collision_status(self, leaf: Leaf) -> LeafStatus:
-        """EXCLUDED when two parts that must not overlap overlap for every
-        configuration of the ideal box; ADMISSIBLE when no such pair can overlap
-        anywhere in the augmented box; OBSCURE otherwise."""
-        unknown = False
-        for i, j in self.part_pairs:
-            if not shapely.relate_pattern(self._self_over(i, leaf), self._self_over(j, leaf),
-                                          'T********'):
-                continue
-            under_i, under_j = self._self_under(i, leaf), self._self_under(j, leaf)
-            if under_i is not None and under_j is not None and \
-                    shapely.relate_pattern(under_i, under_j, 'T********'):
-                return EXCLUDED
-            unknown = True
-        return OBSCURE if unknown else ADMISSIBLE
-
     def _classify(self, leaf: Leaf) -> None:
-        self_status = self.self_collision_status(leaf)
+        geo = self.geometry
+        self_status = geo.self_collision_status(leaf.lo, leaf.hi, leaf.alo, leaf.ahi)
         if self_status == EXCLUDED:
             leaf.status = EXCLUDED
             return
-        over_region = self.position_bound
-        for i in self._disks:
-            if over_region.is_empty:
-                break
-            over_region = over_region.intersection(self._disk_region(i, leaf))
-        for i in range(len(self.vr.parts)):
-            if over_region.is_empty:
-                break
-            possible = self._possible_region(i, leaf)
-            if possible is not None:
-                over_region = over_region.intersection(possible)
-        leaf.over = polygons_of(over_region)
+        leaf.over = polygons_of(geo.over_region(leaf.lo, leaf.hi))
         leaf.over_area = sum(p.area for p in leaf.over)
         if not leaf.over:
             leaf.status = EXCLUDED
             return
         leaf.status = self_status
         if self_status == ADMISSIBLE:
-            under_region = self._safe_region(0, leaf)
-            for i in range(1, len(self.vr.parts)):
-                if under_region.is_empty:
-                    break
-                under_region = under_region.intersection(self._safe_region(i, leaf))
-            cells = [p for p in polygons_of(under_region) if p.area >= self.config.min_cell_area]
+            cells = [p for p in polygons_of(geo.under_region(leaf.alo, leaf.ahi))
+                     if p.area >= self.config.min_cell_area]
             for cell in cells:
                 rep = cell.representative_point()
                 holder = next((k for k, o in enumerate(leaf.over) if o.covers(rep)), None)
@@ -703,6 +523,10 @@ class LimitReached(Exception):
     """Raised inside the loop when a limit stops the search (status limit)."""
 
 
+class MinimumSlice(LimitReached):
+    """The decomposition cannot refine where it must (the minimum slice size)."""
+
+
 def find_start_cell(dec: Decomposition) -> CellId:
     """FINDENCLOSINGCELLS for the start: subdivide the leaf holding the start
     configuration until an under cell contains it. Raises ValueError when
@@ -722,68 +546,8 @@ def find_start_cell(dec: Decomposition) -> CellId:
             raise ValueError('the start configuration does not keep the safety margin '
                              f'{dec.config.safety_margin} m (or collides)')
         if not dec.split(leaf):
-            raise LimitReached('the start is too close to collision: the minimum slice size '
+            raise MinimumSlice('the start is too close to collision: the minimum slice size '
                                'was reached before an under cell enclosed it')
-
-
-def enclose(dec: Decomposition, x: np.ndarray, max_splits: int, hints=()) -> CellId | None:
-    """Refine the leaf holding configuration x = (px, py, theta, joints) until
-    one of its under cells covers (px, py), at most ``max_splits`` times; that
-    under cell (or None where x cannot be enclosed)."""
-    p = Point(x[0], x[1])
-    for _ in range(max_splits + 1):
-        leaf = dec.leaf_containing(float(x[2]), x[3:], hints)
-        if leaf is None or leaf.status == EXCLUDED:
-            return None
-        for c in dec.cells_of(leaf, UNDER):
-            if dec.region(c).covers(p):
-                return c
-        if not any(o.covers(p) for o in leaf.over) or not dec.split(leaf):
-            return None
-        hints = (dec.next_leaf_id - 2, dec.next_leaf_id - 1)   # the two children
-    return None
-
-
-def refine_along_guide(dec: Decomposition, config: GuideConfig = GuideConfig()) -> int:
-    """Refine the cover along a sampled configuration path (transport_planner.guide)
-    so that under cells hold its configurations; returns how many it encloses.
-    Only a choice of where to refine first: it changes no approximation."""
-    s = dec.scenario
-    q0 = np.array([v for qk in s.start_joints for v in qk])
-    checker = CollisionChecker(dec.vr, dec.free, dec.margin + config.clearance, dec.part_pairs)
-    guide = Guide(dec.vr, checker, np.concatenate([[1.0, 1.0], dec.sweep_radii]), config)
-    start = np.concatenate([s.start_object, q0])
-    # The format gives no goal joints: the start's, else the middle of their ranges.
-    goals = [np.concatenate([s.goal_object, q]) for q in
-             (q0, 0.5 * (dec.vr.lower[1:] + dec.vr.upper[1:]))]
-    goal = next((g for g in goals if checker.valid(g)[0]), None)
-    if goal is None or not checker.valid(start)[0]:
-        return 0
-    path = guide.plan(start, goal)
-    if path is None:
-        return 0
-    enclosed, previous = 0, None
-    for x in guide.waypoints(path, GUIDE_SPACING):
-        cell = None
-        for _ in range(GUIDE_MAX_REPAIRS + 1):
-            hints = (previous[1][0],) if previous is not None and \
-                previous[1][0] in dec.leaves else ()
-            cell = enclose(dec, x, GUIDE_MAX_SPLITS, hints)
-            if cell is None or previous is None:
-                break
-            before = enclose(dec, previous[0], GUIDE_MAX_SPLITS, (cell[0],))
-            if before is None or before == cell or dec.adjacent(before, cell):
-                break
-            # Consecutive waypoints in under cells that do not connect: bisect
-            # the longer slice of the two, as REFINE would.
-            pick = dec.longest_slice(dec.leaves[before[0]], dec.leaves[cell[0]])
-            if pick is None:
-                break
-            dec.split(*pick)
-        if cell is not None:
-            enclosed += 1
-            previous = (x, cell)
-    return enclosed
 
 
 def refine(dec: Decomposition, over_path: list[CellId], src: list[CellId],
@@ -823,26 +587,44 @@ def refine(dec: Decomposition, over_path: list[CellId], src: list[CellId],
 
 
 def connect_configs(dec: Decomposition,
-                    progress: Callable[[int, 'Decomposition', float], None] | None = None
-                    ) -> SearchResult:
-    """Algorithm 1 (CONNECTCONFIGS) with the time and iteration limits."""
+                    progress: Callable[[int, 'Decomposition', float], None] | None = None,
+                    schedule: WitnessSchedule = WitnessSchedule()) -> SearchResult:
+    """Algorithm 1 (CONNECTCONFIGS) with the time and iteration limits,
+    interleaved with witness attempts (witness_cells.py) by work: attempt k
+    before iteration ``schedule.every * (2**k - 1)``. A certified witness is
+    a solution (its cells are under cells as the decomposition's are); only
+    the decomposition proves infeasibility. When the decomposition cannot
+    go on (the minimum slice size), the remaining attempts are still made
+    before the answer is ``limit``."""
     cfg = dec.config
     t0 = time.monotonic()
     dec.deadline = t0 + cfg.time_limit if cfg.time_limit > 0 else math.inf
     iteration = 0
+    witness = WitnessSearch(dec.geometry, schedule)
+    next_attempt = 0
+    stuck = ''   # why the decomposition cannot refine further, once it cannot
 
     best = None  # the cells of the last solution found, before widening them
 
     def result(status, reason, reachable=(), cells=None):
         return SearchResult(status, reason, list(reachable), iteration,
-                            time.monotonic() - t0, cells)
+                            time.monotonic() - t0, cells, witness.attempts)
 
     try:
-        guided = False
         while True:
-            if not guided and best is None and iteration >= GUIDE_AFTER_ITERATIONS:
-                guided = True
-                refine_along_guide(dec)
+            if best is None and (stuck or iteration >= next_attempt):
+                if witness.attempts >= min(schedule.max_attempts, cfg.witness_attempts):
+                    if stuck:
+                        raise LimitReached(stuck)
+                    next_attempt = cfg.max_iterations + 1
+                else:
+                    cells = witness.attempt(lambda: time.monotonic() > dec.deadline)
+                    if cells is not None:
+                        return result(PlanStatus.FOUND, '', cells=cells)
+                    next_attempt = iteration + schedule.every * 2 ** witness.attempts
+                    dec.check_limits()
+                if stuck:
+                    continue
             elapsed = time.monotonic() - t0
             dec.check_limits()
             if iteration >= cfg.max_iterations:
@@ -853,6 +635,9 @@ def connect_configs(dec: Decomposition,
                 u_init = find_start_cell(dec)
             except ValueError as exc:
                 return result(PlanStatus.INFEASIBLE, str(exc))
+            except MinimumSlice as exc:
+                stuck = str(exc)
+                continue
             dec.start_cell = u_init
             leaf = dec.leaves[u_init[0]]
             o_init = CellId(leaf.id, OVER, leaf.under_over[u_init.number])
@@ -879,8 +664,9 @@ def connect_configs(dec: Decomposition,
             if over_path is None:
                 return result(PlanStatus.INFEASIBLE, '', reachable=dec.reachable([o_init]))
             if not refine(dec, over_path, [u_init], u_goal):
-                raise LimitReached('the minimum slice size was reached along the chain of '
-                                   'over-approximation cells')
+                stuck = ('the minimum slice size was reached along the chain of '
+                         'over-approximation cells')
+                continue
             iteration += 1
     except LimitReached as exc:
         if best is not None:  # a solution exists; the limit only stopped widening it

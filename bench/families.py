@@ -1,0 +1,361 @@
+"""Benchmark: the planner against OMPL's RRTConnect on layout families that
+neither the shipped scenarios nor bench/layouts.py cover.
+
+    ./transport env -- python bench/families.py [--families all] [--limit 60] [--out DIR]
+    ./transport env -- python bench/families.py --merge bench/results/families_*.jsonl
+
+Families (seeded: the same index always gives the same layout; units m, rad):
+
+* ``rooms``: open rooms 7-11 m with 5-9 boxes turned by random angles and
+  round pillars; the warehouse's pair of robots, every third layout the
+  three-robot team;
+* ``hairpin``: serpentine floors of 1-3 shelves with U-turns at the shelf
+  ends, aisles 1.5-2.3 m, the whole floor turned by a random angle (walls at
+  any angle);
+* ``movingai``: the MovingAI MAPF benchmark's warehouse floor
+  warehouse-10-20-10-2-1 (bench/maps/, 200 shelves; Sturtevant, "Benchmarks
+  for Grid-Based Pathfinding", 2012), cells scaled to 1.8-2.5 m: crops of
+  12-40 shelves with the open band beside them, and the whole floor at 2 m
+  (318 x 122 m);
+* ``close``: rooms whose start and goal footprints are 3.5-5 cm from a box
+  (the safety margin is 3 cm);
+* ``teams``: three- and four-robot teams in cluttered rooms;
+* ``gaps``: infeasible by construction: a wall at a random angle across a
+  room with one gap 50-90 % of the bases' smallest width.
+
+Each layout is planned by both planners in fresh processes, one after the
+other (bench/planner_vs_ompl.py --one), and each JSON line is printed as it
+comes; the tables are bench/warehouses.py's. Every layout is reported,
+including those that fail.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import shapely
+import yaml
+from shapely.geometry import Polygon, box
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+from layouts import Layout, _base_min_width, _team, _team_extent  # noqa: E402
+from warehouses import merged_rows, report, run  # noqa: E402
+
+MOVINGAI_MAP = HERE / 'maps' / 'warehouse-10-20-10-2-1.map'
+COUNTS = {'rooms': 12, 'hairpin': 12, 'movingai': 11, 'close': 10, 'teams': 10, 'gaps': 10}
+
+
+def _ring(poly) -> list:
+    return [[round(float(x), 4), round(float(y), 4)] for x, y in poly.exterior.coords[:-1]]
+
+
+def _pillar(x, y, r, n=16) -> Polygon:
+    a = 2 * math.pi * np.arange(n) / n
+    return Polygon(np.column_stack([x + r * np.cos(a), y + r * np.sin(a)]))
+
+
+def _turned_box(x, y, w, h, angle) -> Polygon:
+    return shapely.affinity.rotate(box(x - w / 2, y - h / 2, x + w / 2, y + h / 2), angle,
+                                   use_radians=True)
+
+
+def _scenario(name, boundary, obstacles, team, start, goal) -> dict:
+    return {'name': name,
+            'workspace': {'boundary': boundary, 'obstacles': obstacles},
+            'object': team['object'], 'robots': team['robots'],
+            'start': {'object': [round(float(v), 4) for v in start], 'joints': team['joints']},
+            'goal': {'object': [round(float(v), 4) for v in goal]}}
+
+
+def _valid(scenario: dict) -> bool:
+    from transport_common.scenario import ScenarioError, scenario_from_dict
+    try:
+        scenario_from_dict(scenario)
+    except ScenarioError:
+        return False
+    return True
+
+
+def _draw(make, tries=200):
+    for _ in range(tries):
+        out = make()
+        if out is not None and _valid(out[0]):
+            return out
+    raise RuntimeError('no valid layout in 200 draws')
+
+
+def rooms(i: int) -> Layout:
+    rng = np.random.default_rng(1000 + i)
+    team_name = 'three' if i % 3 == 2 else 'pair'
+    team = _team(team_name)
+
+    def make():
+        w, h = rng.uniform(7, 11), rng.uniform(7, 11)
+        obstacles = []
+        for _ in range(int(rng.integers(5, 10))):
+            x, y = rng.uniform(2.0, w - 2.0), rng.uniform(1.0, h - 1.0)
+            if rng.random() < 0.3:
+                obstacles.append(_pillar(x, y, rng.uniform(0.15, 0.4)))
+            else:
+                obstacles.append(_turned_box(x, y, rng.uniform(0.5, 1.6), rng.uniform(0.4, 1.2),
+                                             rng.uniform(0, math.pi)))
+        start = [rng.uniform(1.2, 1.8), rng.uniform(1.5, h - 1.5), rng.uniform(-math.pi, math.pi)]
+        goal = [rng.uniform(w - 1.8, w - 1.2), rng.uniform(1.5, h - 1.5),
+                rng.uniform(-math.pi, math.pi)]
+        s = _scenario(f'rooms_{i:02d}_{team_name}', _ring(box(0, 0, w, h)),
+                      [_ring(o) for o in obstacles], team, start, goal)
+        return s, ''
+    s, why = _draw(make)
+    return Layout(i, 'rooms', team_name, why, s)
+
+
+def hairpin(i: int) -> Layout:
+    rng = np.random.default_rng(2000 + i)
+    team = _team('pair')
+    ex, ey = _team_extent(team, 0.0)
+
+    def make():
+        n = int(rng.integers(1, 4))
+        aisle, depth = rng.uniform(1.5, 2.3), rng.uniform(0.4, 0.9)
+        width = rng.uniform(2 * ex + 4.0, 13.0)
+        turn = rng.uniform(max(aisle, 2 * ex * 0.8), max(aisle, 2 * ex * 0.8) + 1.0)
+        height = (n + 1) * aisle + n * depth
+        shelves = []
+        for k in range(n):
+            y0 = (k + 1) * aisle + k * depth
+            shelves.append(box(0, y0, width - turn, y0 + depth) if k % 2 == 0
+                           else box(turn, y0, width, y0 + depth))
+        angle = rng.uniform(-math.pi, math.pi)
+        rot = lambda g: shapely.affinity.rotate(g, angle, origin=(0, 0), use_radians=True)  # noqa: E731
+        start_local = np.array([ex + 0.3, aisle / 2])
+        goal_local = np.array([width - ex - 0.3 if n % 2 == 0 else ex + 0.3, height - aisle / 2])
+        c, s_ = math.cos(angle), math.sin(angle)
+        R = np.array([[c, -s_], [s_, c]])
+        start = [*(R @ start_local), angle]
+        goal = [*(R @ goal_local), angle + (math.pi if rng.random() < 0.5 else 0.0)]
+        sc = _scenario(f'hairpin_{i:02d}_{n}shelves', _ring(rot(box(0, 0, width, height))),
+                       [_ring(rot(o)) for o in shelves], team, start, goal)
+        return sc, ''
+    s, why = _draw(make)
+    return Layout(i, 'hairpin', 'pair', why, s)
+
+
+def read_movingai(path: Path) -> np.ndarray:
+    """A MovingAI ``.map`` grid: (height, width) bool, True where blocked
+    ('@', 'O', 'T', 'W'; '.', 'G', 'S' are free). Row 0 is the map's top."""
+    lines = path.read_text().splitlines()
+    head = {ln.split()[0]: ln.split()[-1] for ln in lines[:4]}
+    h, w = int(head['height']), int(head['width'])
+    rows = lines[4:4 + h]
+    return np.array([[ch not in '.GS' for ch in row[:w]] for row in rows])
+
+
+def grid_obstacles(blocked: np.ndarray, scale: float) -> list[Polygon]:
+    """Blocked cells as rectangles (runs of a row merged, then rows with the
+    same runs merged), y up: row r of H spans y in [(H - 1 - r), (H - r)] * scale."""
+    h = blocked.shape[0]
+    runs: dict[tuple[int, int], list[int]] = {}
+    for r in range(h):
+        row = np.concatenate([[False], blocked[r], [False]])
+        d = np.diff(row.astype(int))
+        for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
+            runs.setdefault((int(a), int(b)), []).append(r)
+    out = []
+    for (a, b), rs in runs.items():
+        rs = sorted(rs)
+        start = rs[0]
+        for k in range(1, len(rs) + 1):
+            if k == len(rs) or rs[k] != rs[k - 1] + 1:
+                top, bottom = start, rs[k - 1]
+                out.append(box(a * scale, (h - 1 - bottom) * scale, b * scale, (h - top) * scale))
+                if k < len(rs):
+                    start = rs[k]
+    return out
+
+
+def movingai(i: int) -> Layout:
+    """Crops (i < 10) of the floor, or the whole floor (i == 10)."""
+    rng = np.random.default_rng(3000 + i)
+    team = _team('pair')
+    grid = read_movingai(MOVINGAI_MAP)
+    whole = i >= 10
+    scale = 2.0 if whole else float(rng.uniform(1.8, 2.5))
+
+    def make():
+        if whole:
+            x0, x1, y0, y1 = 1, grid.shape[1] - 1, 1, grid.shape[0] - 1
+        else:
+            cols, rows = [(2, 6), (3, 4), (4, 5), (2, 10), (4, 10), (3, 8)][int(rng.integers(0, 6))]
+            c0 = int(rng.integers(0, 10 - cols + 1))
+            r0 = int(rng.integers(0, 20 - rows + 1))
+            # the open band beside the shelves (8 cells of it), the shelves, an aisle round
+            x0 = 26 + 11 * c0 - 9 if c0 > 0 else 17
+            x1, y0, y1 = 26 + 11 * (c0 + cols) , 1 + 3 * r0, 2 + 3 * (r0 + rows)
+        sub = grid[y0:y1, x0:x1]
+        h, w = sub.shape
+        obstacles = grid_obstacles(sub, scale)
+        free_rows = [r for r in range(h) if not sub[r, 9:].any()]   # whole horizontal aisles
+        r_goal = int(rng.choice(free_rows))
+        goal = [rng.uniform(0.6, 0.9) * w * scale, (h - 0.5 - r_goal) * scale,
+                float(rng.choice([0.0, math.pi]))]
+        start = [rng.uniform(2.0, 6.0) * scale / 2.0 + 1.5, rng.uniform(0.3, 0.7) * h * scale,
+                 rng.uniform(-math.pi, math.pi)]
+        name = 'movingai_whole' if whole else f'movingai_{i:02d}_{cols * rows}shelves'
+        sc = _scenario(name, _ring(box(0, 0, w * scale, h * scale)),
+                       [_ring(o) for o in obstacles], team, start, goal)
+        return sc, ''
+    s, why = _draw(make)
+    return Layout(i, 'movingai', 'pair', why, s)
+
+
+def _footprint(team, pose) -> Polygon:
+    from transport_common.footprint import placed_polygons
+    from transport_common.scenario import Configuration, scenario_from_dict
+    probe = scenario_from_dict({
+        'name': 'probe', 'workspace': {'boundary': [[-99, -99], [99, -99], [99, 99], [-99, 99]]},
+        'object': team['object'], 'robots': team['robots'],
+        'start': {'object': list(pose), 'joints': team['joints']},
+        'goal': {'object': list(pose)}})
+    return shapely.union_all(list(placed_polygons(probe, Configuration(
+        *pose, tuple(tuple(q) for q in team['joints']))).values()))
+
+
+def close(i: int) -> Layout:
+    rng = np.random.default_rng(4000 + i)
+    team_name = 'three' if i % 4 == 3 else 'pair'
+    team = _team(team_name)
+
+    def make():
+        w, h = rng.uniform(8, 11), rng.uniform(6, 9)
+        start = [rng.uniform(1.8, 2.6), rng.uniform(2.5, h - 2.5), rng.uniform(-math.pi, math.pi)]
+        goal = [rng.uniform(w - 2.6, w - 1.8), rng.uniform(2.5, h - 2.5),
+                rng.uniform(-math.pi, math.pi)]
+        obstacles = []
+        for pose in (start, goal):
+            fp = _footprint(team, pose)
+            minx, miny, maxx, maxy = fp.bounds
+            gap = rng.uniform(0.035, 0.05)
+            if rng.random() < 0.5:   # a box just above the footprint, or just below
+                obstacles.append(box(minx - 0.2, maxy + gap, maxx + 0.2, maxy + gap + 0.6))
+            else:
+                obstacles.append(box(minx - 0.2, miny - gap - 0.6, maxx + 0.2, miny - gap))
+        for _ in range(int(rng.integers(1, 4))):
+            x, y = rng.uniform(w * 0.35, w * 0.65), rng.uniform(1.0, h - 1.0)
+            obstacles.append(_turned_box(x, y, rng.uniform(0.5, 1.2), rng.uniform(0.4, 1.0),
+                                         rng.uniform(0, math.pi)))
+        if not all(o.within(box(0, 0, w, h)) for o in obstacles):
+            return None
+        sc = _scenario(f'close_{i:02d}_{team_name}', _ring(box(0, 0, w, h)),
+                       [_ring(o) for o in obstacles], team, start, goal)
+        return sc, ''
+    s, why = _draw(make)
+    return Layout(i, 'close', team_name, why, s)
+
+
+def teams(i: int) -> Layout:
+    rng = np.random.default_rng(5000 + i)
+    team_name = 'three' if i % 2 == 0 else 'four'
+    team = _team(team_name)
+
+    def make():
+        w, h = rng.uniform(9, 12), rng.uniform(8, 11)
+        obstacles = []
+        for _ in range(int(rng.integers(4, 8))):
+            x, y = rng.uniform(2.8, w - 2.8), rng.uniform(1.0, h - 1.0)
+            if rng.random() < 0.3:
+                obstacles.append(_pillar(x, y, rng.uniform(0.15, 0.35)))
+            else:
+                obstacles.append(_turned_box(x, y, rng.uniform(0.4, 1.2), rng.uniform(0.4, 1.0),
+                                             rng.uniform(0, math.pi)))
+        start = [rng.uniform(1.6, 2.2), rng.uniform(2.0, h - 2.0), rng.uniform(-math.pi, math.pi)]
+        goal = [rng.uniform(w - 2.2, w - 1.6), rng.uniform(2.0, h - 2.0),
+                rng.uniform(-math.pi, math.pi)]
+        sc = _scenario(f'teams_{i:02d}_{team_name}', _ring(box(0, 0, w, h)),
+                       [_ring(o) for o in obstacles], team, start, goal)
+        return sc, ''
+    s, why = _draw(make)
+    return Layout(i, 'teams', team_name, why, s)
+
+
+def gaps(i: int) -> Layout:
+    rng = np.random.default_rng(6000 + i)
+    team_name = 'three' if i % 4 == 3 else 'pair'
+    team = _team(team_name)
+    base = _base_min_width(team)
+
+    def make():
+        w, h = rng.uniform(9, 12), rng.uniform(6, 9)
+        angle = rng.uniform(-0.7, 0.7)             # from the vertical
+        gap = rng.uniform(0.5, 0.9) * base
+        centre = np.array([w / 2, h / 2])
+        along = np.array([math.sin(angle), math.cos(angle)])
+        wall = box(-0.15, -20, 0.15, 20)
+        wall = shapely.affinity.rotate(wall, -angle, origin=(0, 0), use_radians=True)
+        wall = shapely.affinity.translate(wall, *centre)
+        at = centre + along * rng.uniform(-0.25, 0.25) * h
+        cut = shapely.affinity.translate(shapely.affinity.rotate(
+            box(-1, -gap / 2, 1, gap / 2), -angle, origin=(0, 0), use_radians=True), *at)
+        room = box(0, 0, w, h)
+        pieces = [p for p in getattr(wall.difference(cut).intersection(room), 'geoms', [])
+                  if p.area > 1e-6]
+        if len(pieces) != 2:
+            return None
+        start = [rng.uniform(1.8, 2.6), rng.uniform(2.0, h - 2.0), rng.uniform(-math.pi, math.pi)]
+        goal = [rng.uniform(w - 2.6, w - 1.8), rng.uniform(2.0, h - 2.0),
+                rng.uniform(-math.pi, math.pi)]
+        why = f'the only gap in the wall ({gap:.2f} m) is narrower than a base ({base:.2f} m)'
+        sc = _scenario(f'gaps_{i:02d}_{team_name}', _ring(room), [_ring(p) for p in pieces],
+                       team, start, goal)
+        return sc, why
+    s, why = _draw(make)
+    return Layout(i, 'gaps', team_name, why, s)
+
+
+FAMILIES = {'rooms': rooms, 'hairpin': hairpin, 'movingai': movingai, 'close': close,
+            'teams': teams, 'gaps': gaps}
+
+
+def layouts(families: list[str]) -> list[Layout]:
+    return [FAMILIES[f](i) for f in families for i in range(COUNTS[f])]
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--families', default='all',
+                        help=f'comma-separated, of {",".join(FAMILIES)}, or all')
+    parser.add_argument('--limit', type=float, default=60.0, help='time limit per run, s')
+    parser.add_argument('--planners', default='ours,ompl')
+    parser.add_argument('--only', help='run only layouts whose name contains this')
+    parser.add_argument('--out', help='directory to keep the layouts in')
+    parser.add_argument('--merge', nargs='+', metavar='LOG',
+                        help="no runs: the tables of earlier runs' JSON lines")
+    args = parser.parse_args()
+    planners = args.planners.split(',')
+    if args.merge:
+        return report(merged_rows(args.merge), planners, args.limit)
+    names = list(FAMILIES) if args.families == 'all' else args.families.split(',')
+    directory = Path(args.out or tempfile.mkdtemp(prefix='families-'))
+    directory.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for lay in layouts(names):
+        if args.only and args.only not in lay.name:
+            continue
+        path = lay.write(directory)
+        row = {'layout': lay.name, 'family': lay.kind,
+               'infeasible_by_construction': bool(lay.infeasible_by_construction)}
+        for planner in planners:
+            row[planner] = run(planner, path, args.limit)
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    return report(rows, planners, args.limit)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,103 @@
+"""The witness path and its certification (transport_planner.witness,
+transport_planner.witness_cells): the collision rule is the scenario
+model's, witness paths are free and repeat exactly (OMPL seeded, bounded by
+iterations), a start close to an obstacle is joined, and certified cells are
+free, overlap, and hold the start and the goal."""
+import numpy as np
+import pytest
+import shapely
+import yaml
+
+from scenario_fixtures import SCENARIOS
+from transport_common.footprint import is_free, placed_polygons
+from transport_common.plan import CellPlan, PlanStats, PlanStatus
+from transport_common.scenario import Configuration, load_scenario
+from transport_planner.cell_geometry import CellGeometry
+from transport_planner.decomposition import PlannerConfig, plan_scenario
+from transport_planner.validation import plan_violations
+from transport_planner.witness import CollisionChecker, Witness, WitnessConfig
+from transport_planner.witness_cells import WitnessSearch
+
+
+def _config(scenario, x):
+    joints, k = [], 3
+    for r in scenario.robots:
+        joints.append(tuple(x[k:k + r.n_joints]))
+        k += r.n_joints
+    return Configuration(x[0], x[1], x[2], tuple(joints))
+
+
+def _geometry(name):
+    scenario = load_scenario(SCENARIOS / f'{name}.yaml')
+    return scenario, CellGeometry(scenario, PlannerConfig().safety_margin)
+
+
+@pytest.mark.parametrize('name', ['warehouse', 'three_robots'])
+def test_checker_agrees_with_the_scenario_model(name):
+    scenario, geo = _geometry(name)
+    checker = CollisionChecker(geo.vr, geo.free, 0.0, geo.part_pairs)
+    rng = np.random.default_rng(4)
+    minx, miny, maxx, maxy = geo.free.bounds
+    n = sum(scenario.joint_counts)
+    xs = np.column_stack([rng.uniform(minx, maxx, 400), rng.uniform(miny, maxy, 400),
+                          rng.uniform(0, 2 * np.pi, 400),
+                          rng.uniform(geo.vr.lower[1:], geo.vr.upper[1:], (400, n))])
+    ours = checker.valid(xs)
+    theirs = np.array([is_free(scenario, _config(scenario, x)) for x in xs])
+    assert ours.any() and (~ours).any()
+    assert np.array_equal(ours, theirs)
+
+
+def _witness(geo, seed=0):
+    search = WitnessSearch(geo)
+    config = WitnessConfig(seed=seed)
+    witness = Witness(search.checker, search.weights, geo.free.bounds, config)
+    return search, witness, witness.search(search.start, search.goals)
+
+
+def test_witness_paths_are_free_and_repeat_exactly():
+    scenario, geo = _geometry('warehouse')
+    search, witness, first = _witness(geo)
+    assert first is not None
+    assert np.allclose(first[0], search.start)
+    assert np.allclose(first[-1][:3] % (2 * np.pi), np.asarray(scenario.goal_object) % (2 * np.pi))
+    waypoints = witness.waypoints(first)
+    assert witness.states_free(waypoints).all()
+    assert all(is_free(scenario, _config(scenario, x)) for x in waypoints[::10])
+    # Another search in between (OMPL's generator is process-wide) changes nothing.
+    _witness(geo, seed=3)
+    _, _, again = _witness(geo)
+    assert len(again) == len(first)
+    assert all(np.array_equal(a, b) for a, b in zip(first, again))
+
+
+def test_certified_cells_are_free_overlap_and_hold_start_and_goal():
+    scenario, geo = _geometry('three_robots')
+    cells = WitnessSearch(geo).attempt()
+    assert cells
+    plan = CellPlan(scenario=scenario.name, status=PlanStatus.FOUND, stats=PlanStats(),
+                    cells=cells)
+    assert plan_violations(scenario, plan) == []
+
+
+def _near_obstacle(tmp_path, gap):
+    """open_room with a box whose face is ``gap`` m from the start's footprint."""
+    data = yaml.safe_load((SCENARIOS / 'open_room.yaml').read_text())
+    scenario = load_scenario(SCENARIOS / 'open_room.yaml')
+    polys = placed_polygons(scenario, Configuration(*scenario.start_object,
+                                                    tuple(scenario.start_joints)))
+    minx, miny, maxx, maxy = shapely.union_all(list(polys.values())).bounds
+    top = maxy + gap
+    data['workspace']['obstacles'] = data['workspace'].get('obstacles', []) + [
+        [[minx, top], [maxx, top], [maxx, top + 0.5], [minx, top + 0.5]]]
+    path = tmp_path / 'near.yaml'
+    path.write_text(yaml.safe_dump(data))
+    return load_scenario(path)
+
+
+def test_a_start_close_to_an_obstacle_is_planned_not_refused(tmp_path):
+    # 4 cm from a box: 1 cm beyond the safety margin, inside the witness's clearance.
+    scenario = _near_obstacle(tmp_path, 0.04)
+    result = plan_scenario(scenario, PlannerConfig())
+    assert result.plan.status == PlanStatus.FOUND, result.plan.reason
+    assert plan_violations(scenario, result.plan) == []

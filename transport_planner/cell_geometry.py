@@ -1,0 +1,257 @@
+"""The geometry of cells: what the planner knows of one compound slice.
+
+For a compound slice (a box of object orientations theta and joint values q,
+``lo``/``hi`` global parameter vectors: theta first, then the joints
+robot-major) this module computes, for any box the planner asks about (a
+leaf of the cover, decomposition.py, or a cell grown around a witness path,
+witness_cells.py):
+
+* the *under region* W ⊖ N̄(S): object positions safe for every
+  configuration of the box (paper Eq. 8), from each part's
+  over-approximation; its connected components are under cells;
+* the *over region* W ⊖ N̲(S): positions where some configuration of the box
+  may be free (Eq. 9), from each part's under-approximation and the parts'
+  inscribed disks; its components are over cells;
+* the self-collision status: admissible (no two parts that must not overlap
+  can overlap anywhere in the box), excluded (some pair overlaps for every
+  configuration), or obscure.
+
+Everything here is conservative in the direction the planner's statements
+need (approximation.py, freespace.py); nothing depends on how the box was
+chosen. Results are cached by box (a part's footprint depends only on its
+ancestors' parameters, so boxes differing elsewhere share entries).
+"""
+from __future__ import annotations
+
+import enum
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon
+from shapely.geometry import box as rectangle
+
+from transport_common.footprint import collision_pairs
+from transport_common.scenario import Scenario
+from transport_planner.approximation import (
+    InscribedDisk,
+    VirtualRobot,
+    build_virtual_robot,
+    disk_centre_hull,
+    inscribed_disk,
+    over_part,
+    over_part_union,
+    under_part,
+)
+from transport_planner.freespace import (
+    boundary_edges,
+    dilate_by_convex,
+    erode_by_convex,
+    polygons_of,
+)
+
+
+class LeafStatus(enum.StrEnum):
+    """A slice's classification (paper Section 5)."""
+
+    ADMISSIBLE = 'admissible'   # its under-approximation is not empty
+    OBSCURE = 'obscure'         # only its over-approximation is not empty
+    EXCLUDED = 'excluded'       # its over-approximation is empty: no free configuration
+
+
+ADMISSIBLE, OBSCURE, EXCLUDED = LeafStatus
+
+
+class CellGeometry:
+    """Under and over regions and self-collision of boxes for one scenario,
+    with a safety ``margin`` (m, > 0: touching is a collision)."""
+
+    def __init__(self, scenario: Scenario, margin: float):
+        self.scenario = scenario
+        self.vr: VirtualRobot = build_virtual_robot(scenario)
+        self.free = scenario.workspace.free
+        self.edges = boundary_edges(self.free)
+        self.margin = max(margin, 1e-6)
+        obj_radius = max(p.radius_theta for p in self.vr.parts if p.robot is None)
+        self.position_bound = self.free.buffer(obj_radius + 1e-6)
+        # The largest distance of any point of the system from the object's origin.
+        self.system_radius = max(p.radius_theta for p in self.vr.parts)
+        self.sweep_radii = self._sweep_radii()
+        self.part_pairs = self._part_pairs()
+        self._disks = self._inscribed_disks()
+        self._safe_cache: dict = {}
+        self._possible_cache: dict = {}
+        self._disk_cache: dict = {}
+        self._self_over_cache: dict = {}
+        self._self_under_cache: dict = {}
+
+    # ------------------------------------------------------------ set-up
+
+    def _sweep_radii(self) -> np.ndarray:
+        """Per parameter, the largest distance of any point of the system from
+        that parameter's pivot (m; 1 for a prismatic joint, which moves points
+        by its own change): footprint motion per unit of each parameter."""
+        radii = np.zeros(self.vr.n_params)
+        for part in self.vr.parts:
+            radii[0] = max(radii[0], part.radius_theta)
+            for m, r, prismatic in zip(part.joint_params, part.joint_radii,
+                                       part.joint_prismatic):
+                radii[m] = max(radii[m], 1.0 if prismatic else r)
+        return radii
+
+    def _part_pairs(self) -> list[tuple[int, int]]:
+        """Part index pairs from components that must not overlap."""
+        by_component: dict[int, list[int]] = {}
+        for i, part in enumerate(self.vr.parts):
+            by_component.setdefault(part.component, []).append(i)
+        out = []
+        for ca, cb in collision_pairs(self.scenario):
+            out += [(i, j) for i in by_component[ca] for j in by_component[cb]]
+        return out
+
+    def _inscribed_disks(self) -> dict[int, tuple[InscribedDisk, object]]:
+        """Per component, the part with the largest inscribed disk, if that disk
+        is at least half the largest of all (a thin link's disk bounds little):
+        part index -> (disk, W ⊖ disk grown by the margin). Round joins with
+        chords on the arcs: the chords cut into the excluded disks, so the
+        eroded region is a superset, as an over-approximation needs."""
+        best: dict[int, tuple[float, int, InscribedDisk]] = {}
+        for i, part in enumerate(self.vr.parts):
+            disk = inscribed_disk(part)
+            if part.component not in best or disk.radius > best[part.component][0]:
+                best[part.component] = (disk.radius, i, disk)
+        largest = max(r for r, _, _ in best.values())
+        out = {}
+        for radius, i, disk in sorted(best.values(), key=lambda b: b[1]):
+            if radius >= 0.5 * largest:
+                out[i] = (disk, self.free.buffer(-(radius + self.margin), quad_segs=2))
+        return out
+
+    # ------------------------------------------------------------ per part
+
+    def _key(self, part_index: int, lo: np.ndarray, hi: np.ndarray, with_theta: bool) -> tuple:
+        dims = ([0] if with_theta else []) + list(self.vr.parts[part_index].joint_params)
+        return (part_index,) + tuple((round(float(lo[d]), 12), round(float(hi[d]), 12))
+                                     for d in dims)
+
+    def safe_region(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
+        """W ⊖ (over-approximation of the part on the box): positions where the
+        part is safe for every configuration of the box."""
+        key = self._key(part_index, lo, hi, True)
+        hit = self._safe_cache.get(key)
+        if hit is None:
+            over = over_part(self.vr, self.vr.parts[part_index], lo, hi, self.margin)
+            hit = self._safe_cache[key] = erode_by_convex(self.free, self.edges, over)
+        return hit
+
+    def possible_region(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
+        """W ⊖ (under-approximation of the part on the box), or None when that
+        is empty: every position where the part may fit for some configuration
+        of the box."""
+        key = self._key(part_index, lo, hi, True)
+        if key not in self._possible_cache:
+            under = under_part(self.vr, self.vr.parts[part_index], lo, hi, self.margin)
+            self._possible_cache[key] = None if under is None else \
+                erode_by_convex(self.free, self.edges, under)
+        return self._possible_cache[key]
+
+    def disk_region(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
+        """Positions of the object at which the part's inscribed disk, grown by
+        the margin, can be free for some configuration of the box:
+        ``(W ⊖ D) ⊕ (-C)`` with C ⊇ the disk centre's positions relative to
+        the object. A superset of the part's own possible positions (the disk
+        is inside the part whatever the configuration), and a tight one where
+        the part turns about a distant pivot, whose under-approximation
+        (the intersection of its footprints) is nearly empty: a doorway
+        narrower than a base is closed for every slice, not only for thin ones."""
+        key = self._key(part_index, lo, hi, True)
+        hit = self._disk_cache.get(key)
+        if hit is None:
+            disk, eroded = self._disks[part_index]
+            centres = disk_centre_hull(self.vr, disk, lo, hi)
+            hit = self._disk_cache[key] = dilate_by_convex(
+                eroded, shapely.affinity.scale(centres, -1.0, -1.0, origin=(0.0, 0.0)))
+        return hit
+
+    def _self_over(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
+        """Over-approximation of a part in the object frame (theta cannot
+        change self-collision: it turns the whole system rigidly)."""
+        key = self._key(part_index, lo, hi, False)
+        hit = self._self_over_cache.get(key)
+        if hit is None:
+            hit = over_part_union(self.vr, self.vr.parts[part_index], lo, hi)
+            shapely.prepare(hit)
+            self._self_over_cache[key] = hit
+        return hit
+
+    def _self_under(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
+        """Under-approximation of a part in the object frame."""
+        key = self._key(part_index, lo, hi, False)
+        if key not in self._self_under_cache:
+            self._self_under_cache[key] = under_part(self.vr, self.vr.parts[part_index],
+                                                     lo, hi, 0.0, with_theta=False)
+        return self._self_under_cache[key]
+
+    # ------------------------------------------------------------ per box
+
+    def self_collision_status(self, lo: np.ndarray, hi: np.ndarray,
+                              alo: np.ndarray, ahi: np.ndarray) -> LeafStatus:
+        """EXCLUDED when two parts that must not overlap overlap for every
+        configuration of the box [lo, hi]; ADMISSIBLE when no such pair can
+        overlap anywhere in the (larger) box [alo, ahi]; OBSCURE otherwise."""
+        unknown = False
+        for i, j in self.part_pairs:
+            if not shapely.relate_pattern(self._self_over(i, alo, ahi),
+                                          self._self_over(j, alo, ahi), 'T********'):
+                continue
+            under_i, under_j = self._self_under(i, lo, hi), self._self_under(j, lo, hi)
+            if under_i is not None and under_j is not None and \
+                    shapely.relate_pattern(under_i, under_j, 'T********'):
+                return EXCLUDED
+            unknown = True
+        return OBSCURE if unknown else ADMISSIBLE
+
+    def over_region(self, lo: np.ndarray, hi: np.ndarray):
+        """W̄_S for the box: every object position at which some configuration
+        of the box may be free (the union of its over cells)."""
+        region = self.position_bound
+        for i in self._disks:
+            if region.is_empty:
+                return region
+            region = region.intersection(self.disk_region(i, lo, hi))
+        for i in range(len(self.vr.parts)):
+            if region.is_empty:
+                return region
+            possible = self.possible_region(i, lo, hi)
+            if possible is not None:
+                region = region.intersection(possible)
+        return region
+
+    def under_region(self, lo: np.ndarray, hi: np.ndarray):
+        """W̲_S for the box: the object positions safe for every configuration
+        of the box (self-collision aside: see self_collision_status)."""
+        region = self.safe_region(0, lo, hi)
+        for i in range(1, len(self.vr.parts)):
+            if region.is_empty:
+                break
+            region = region.intersection(self.safe_region(i, lo, hi))
+        return region
+
+    def local_under_region(self, lo: np.ndarray, hi: np.ndarray, window: tuple):
+        """W̲_S computed in the free workspace clipped to ``window`` (minx, miny,
+        maxx, maxy, m): a subset of :meth:`under_region` (the window's edge
+        counts as a wall), exact at positions farther than the system's radius
+        inside the window, and computed in time that depends on the obstacles
+        near the window only, however large the floor. Not cached."""
+        pieces = polygons_of(self.free.intersection(rectangle(*window)))
+        if not pieces:
+            return MultiPolygon()
+        free = MultiPolygon(pieces)
+        edges = boundary_edges(free)
+        region = None
+        for part in self.vr.parts:
+            over = over_part(self.vr, part, lo, hi, self.margin)
+            safe = erode_by_convex(free, edges, over)
+            region = safe if region is None else region.intersection(safe)
+            if region.is_empty:
+                break
+        return region

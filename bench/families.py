@@ -39,7 +39,6 @@ from pathlib import Path
 
 import numpy as np
 import shapely
-import yaml
 from shapely.geometry import Polygon, box
 
 HERE = Path(__file__).resolve().parent
@@ -73,19 +72,32 @@ def _scenario(name, boundary, obstacles, team, start, goal) -> dict:
             'goal': {'object': [round(float(v), 4) for v in goal]}}
 
 
-def _valid(scenario: dict) -> bool:
+def _valid(scenario: dict, clearance: float) -> bool:
+    """A valid scenario whose start and goal footprints keep ``clearance`` m
+    from every wall and obstacle."""
     from transport_common.scenario import ScenarioError, scenario_from_dict
     try:
-        scenario_from_dict(scenario)
+        model = scenario_from_dict(scenario)
     except ScenarioError:
         return False
-    return True
+    free = model.workspace.free.buffer(-clearance)
+    team = {'object': scenario['object'], 'robots': scenario['robots'],
+            'joints': scenario['start']['joints']}
+    return all(free.contains(_footprint(team, scenario[end]['object']))
+               for end in ('start', 'goal'))
 
 
-def _draw(make, tries=200):
+def _clear_of(obstacles: list, team: dict, poses, distance: float) -> list:
+    """The obstacles farther than ``distance`` from the team's footprint at
+    every one of ``poses`` (so that starts and goals keep room to move)."""
+    fps = [_footprint(team, p) for p in poses]
+    return [o for o in obstacles if all(o.distance(fp) > distance for fp in fps)]
+
+
+def _draw(make, tries=200, clearance=0.1):
     for _ in range(tries):
         out = make()
-        if out is not None and _valid(out[0]):
+        if out is not None and _valid(out[0], clearance):
             return out
     raise RuntimeError('no valid layout in 200 draws')
 
@@ -108,6 +120,7 @@ def rooms(i: int) -> Layout:
         start = [rng.uniform(1.2, 1.8), rng.uniform(1.5, h - 1.5), rng.uniform(-math.pi, math.pi)]
         goal = [rng.uniform(w - 1.8, w - 1.2), rng.uniform(1.5, h - 1.5),
                 rng.uniform(-math.pi, math.pi)]
+        obstacles = _clear_of(obstacles, team, (start, goal), 0.4)
         s = _scenario(f'rooms_{i:02d}_{team_name}', _ring(box(0, 0, w, h)),
                       [_ring(o) for o in obstacles], team, start, goal)
         return s, ''
@@ -218,7 +231,8 @@ def _footprint(team, pose) -> Polygon:
     from transport_common.footprint import placed_polygons
     from transport_common.scenario import Configuration, scenario_from_dict
     probe = scenario_from_dict({
-        'name': 'probe', 'workspace': {'boundary': [[-99, -99], [99, -99], [99, 99], [-99, 99]]},
+        'name': 'probe', 'workspace': {'boundary': _ring(box(pose[0] - 50, pose[1] - 50,
+                                                             pose[0] + 50, pose[1] + 50))},
         'object': team['object'], 'robots': team['robots'],
         'start': {'object': list(pose), 'joints': team['joints']},
         'goal': {'object': list(pose)}})
@@ -249,12 +263,13 @@ def close(i: int) -> Layout:
             x, y = rng.uniform(w * 0.35, w * 0.65), rng.uniform(1.0, h - 1.0)
             obstacles.append(_turned_box(x, y, rng.uniform(0.5, 1.2), rng.uniform(0.4, 1.0),
                                          rng.uniform(0, math.pi)))
+        obstacles = obstacles[:2] + _clear_of(obstacles[2:], team, (start, goal), 0.4)
         if not all(o.within(box(0, 0, w, h)) for o in obstacles):
             return None
         sc = _scenario(f'close_{i:02d}_{team_name}', _ring(box(0, 0, w, h)),
                        [_ring(o) for o in obstacles], team, start, goal)
         return sc, ''
-    s, why = _draw(make)
+    s, why = _draw(make, clearance=0.032)   # the safety margin is 0.03 m
     return Layout(i, 'close', team_name, why, s)
 
 
@@ -276,6 +291,7 @@ def teams(i: int) -> Layout:
         start = [rng.uniform(1.6, 2.2), rng.uniform(2.0, h - 2.0), rng.uniform(-math.pi, math.pi)]
         goal = [rng.uniform(w - 2.2, w - 1.6), rng.uniform(2.0, h - 2.0),
                 rng.uniform(-math.pi, math.pi)]
+        obstacles = _clear_of(obstacles, team, (start, goal), 0.4)
         sc = _scenario(f'teams_{i:02d}_{team_name}', _ring(box(0, 0, w, h)),
                        [_ring(o) for o in obstacles], team, start, goal)
         return sc, ''
@@ -309,6 +325,8 @@ def gaps(i: int) -> Layout:
         start = [rng.uniform(1.8, 2.6), rng.uniform(2.0, h - 2.0), rng.uniform(-math.pi, math.pi)]
         goal = [rng.uniform(w - 2.6, w - 1.8), rng.uniform(2.0, h - 2.0),
                 rng.uniform(-math.pi, math.pi)]
+        if len(_clear_of(pieces, team, (start, goal), 0.1)) != 2:
+            return None
         why = f'the only gap in the wall ({gap:.2f} m) is narrower than a base ({base:.2f} m)'
         sc = _scenario(f'gaps_{i:02d}_{team_name}', _ring(room), [_ring(p) for p in pieces],
                        team, start, goal)

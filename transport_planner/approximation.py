@@ -55,6 +55,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
+from scipy.spatial import ConvexHull, QhullError
 from shapely.geometry import Polygon
 
 from transport_common.footprint import components, convex_pieces
@@ -252,6 +253,19 @@ def _mitre_grow(poly: Polygon, distance: float) -> Polygon:
     return poly.buffer(distance, join_style='mitre', mitre_limit=10.0)
 
 
+def _round_grow_outside(poly: Polygon, distance: float, quad_segs: int = 4) -> Polygon:
+    """Dilation containing the round one, close to it at corners too (where
+    a mitre offset pokes out by up to (sqrt 2 - 1) distance at a right
+    angle): GEOS's round joins are chords of arcs of at most pi / (2
+    quad_segs), whose nearest points are cos(pi / (4 quad_segs)) of the
+    radius from the corner, so growing by distance / cos(...) keeps every
+    chord outside the round dilation."""
+    if distance <= 0.0:
+        return poly
+    return poly.buffer(distance / math.cos(math.pi / (4 * quad_segs)), quad_segs=quad_segs,
+                       join_style='round')
+
+
 def _round_grow_inside(poly: Polygon, distance: float) -> Polygon:
     """Dilation contained in the round one (inscribed arcs; for under-approximations)."""
     if distance <= 0.0 or poly.is_empty:
@@ -279,6 +293,16 @@ def circumscribed(points: np.ndarray, grow: float, n_directions: int = CIRCUMSCR
     return Polygon(np.stack([vx, vy], axis=1))
 
 
+def _hull(points: np.ndarray):
+    """The convex hull of points (n, 2): qhull on the array (no shapely point
+    objects: thousands of samples per call), shapely where qhull refuses a
+    degenerate set (collinear points)."""
+    try:
+        return Polygon(points[ConvexHull(points).vertices])
+    except QhullError:
+        return shapely.convex_hull(shapely.multipoints(points))
+
+
 def over_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
               with_theta: bool = True) -> Polygon:
     """Convex polygon containing the part's footprint at every configuration
@@ -286,12 +310,12 @@ def over_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
     vertices' hull, grown by the sampling bound and the margin, circumscribed."""
     smp = sample_part(vr, part, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096, with_theta)
     points = smp.vertices.reshape(-1, 2)
-    hull = shapely.convex_hull(shapely.multipoints(points))
-    if isinstance(hull, Polygon) and len(hull.exterior.coords) <= CIRCUMSCRIBED_SIDES + 1:
+    hull = _hull(points)
+    if isinstance(hull, Polygon) and len(hull.exterior.coords) <= 2 * CIRCUMSCRIBED_SIDES + 1:
         # Few vertices already (a small box: nearly the part itself): the
-        # hull's own mitre offset is exact on its edges, where a circumscribed
+        # hull's own round offset is nearly exact, where a circumscribed
         # polygon would give away up to R (1 / cos(pi / n) - 1) near corners.
-        return _mitre_grow(hull, smp.beta + margin)
+        return _round_grow_outside(hull, smp.beta + margin)
     return circumscribed(points, smp.beta + margin)
 
 

@@ -236,22 +236,40 @@ class CellGeometry:
             region = region.intersection(self.safe_region(i, lo, hi))
         return region
 
-    def local_under_region(self, lo: np.ndarray, hi: np.ndarray, window: tuple):
-        """W̲_S computed in the free workspace clipped to ``window`` (minx, miny,
-        maxx, maxy, m): a subset of :meth:`under_region` (the window's edge
-        counts as a wall), exact at positions farther than the system's radius
-        inside the window, and computed in time that depends on the obstacles
+    def box_may_hold(self, lo: np.ndarray, hi: np.ndarray, points: np.ndarray) -> bool:
+        """Whether every part's over-approximation on the box, placed at each
+        of ``points`` (n, 2: object positions, m), lies strictly inside the
+        free workspace: exactly whether every point lies in the box's under
+        region (Eq. 8), without computing the region (a test, not a cell:
+        whether the points share one component is not known)."""
+        for part in self.vr.parts:
+            verts = np.asarray(over_part(self.vr, part, lo, hi, self.margin).exterior.coords)
+            placed = shapely.polygons(verts[None, :, :] + points[:, None, :])
+            if not shapely.contains_properly(self.free, placed).all():
+                return False
+        return True
+
+    def under_region_holding(self, lo: np.ndarray, hi: np.ndarray, points: np.ndarray,
+                             window: tuple | None = None):
+        """W̲_S for the box if it holds every one of ``points`` (n, 2: object
+        positions, m), else None, found out part by part (most boxes that
+        fail, fail on the first parts). With ``window`` (minx, miny, maxx,
+        maxy, m) the free workspace is clipped to it first: a subset of
+        W̲_S (the window's edge counts as a wall), exact farther than the
+        system's radius inside it, at a cost that depends on the obstacles
         near the window only, however large the floor. Not cached."""
-        pieces = polygons_of(self.free.intersection(rectangle(*window)))
-        if not pieces:
-            return MultiPolygon()
-        free = MultiPolygon(pieces)
-        edges = boundary_edges(free)
+        free, edges = self.free, self.edges
+        if window is not None:
+            pieces = polygons_of(self.free.intersection(rectangle(*window)))
+            if not pieces:
+                return None
+            free = MultiPolygon(pieces)
+            edges = boundary_edges(free)
         region = None
         for part in self.vr.parts:
             over = over_part(self.vr, part, lo, hi, self.margin)
             safe = erode_by_convex(free, edges, over)
+            if not shapely.intersects_xy(safe, points[:, 0], points[:, 1]).all():
+                return None
             region = safe if region is None else region.intersection(safe)
-            if region.is_empty:
-                break
         return region

@@ -590,8 +590,8 @@ def connect_configs(dec: Decomposition,
                     progress: Callable[[int, 'Decomposition', float], None] | None = None,
                     schedule: WitnessSchedule = WitnessSchedule()) -> SearchResult:
     """Algorithm 1 (CONNECTCONFIGS) with the time and iteration limits,
-    interleaved with witness attempts (witness_cells.py) by work: attempt k
-    before iteration ``schedule.every * (2**k - 1)``. A certified witness is
+    interleaved with witness attempts (witness_cells.py) by work
+    (WitnessSchedule: RRT-Connect iterations against slices made). A certified witness is
     a solution (its cells are under cells as the decomposition's are); only
     the decomposition proves infeasibility. When the decomposition cannot
     go on (the minimum slice size), the remaining attempts are still made
@@ -601,7 +601,7 @@ def connect_configs(dec: Decomposition,
     dec.deadline = t0 + cfg.time_limit if cfg.time_limit > 0 else math.inf
     iteration = 0
     witness = WitnessSearch(dec.geometry, schedule)
-    next_attempt = 0
+    attempts = min(schedule.max_attempts, cfg.witness_attempts)
     stuck = ''   # why the decomposition cannot refine further, once it cannot
 
     best = None  # the cells of the last solution found, before widening them
@@ -612,19 +612,16 @@ def connect_configs(dec: Decomposition,
 
     try:
         while True:
-            if best is None and (stuck or iteration >= next_attempt):
-                if witness.attempts >= min(schedule.max_attempts, cfg.witness_attempts):
-                    if stuck:
-                        raise LimitReached(stuck)
-                    next_attempt = cfg.max_iterations + 1
-                else:
+            if best is None and (stuck or witness.due(dec.next_leaf_id)):
+                if witness.attempts < attempts:
                     cells = witness.attempt(lambda: time.monotonic() > dec.deadline)
                     if cells is not None:
                         return result(PlanStatus.FOUND, '', cells=cells)
-                    next_attempt = iteration + schedule.every * 2 ** witness.attempts
                     dec.check_limits()
-                if stuck:
-                    continue
+                    if stuck:
+                        continue
+                elif stuck:
+                    raise LimitReached(stuck)
             elapsed = time.monotonic() - t0
             dec.check_limits()
             if iteration >= cfg.max_iterations:

@@ -172,11 +172,11 @@ class Witness:
         from ompl import geometric as og
         from ompl import util as ou
 
-        ends = [start] + list(goals)
-        self._ends = [(e, self.checker.clearance_of(e)) for e in ends]
-        if self._ends[0][1] < 0.0:
+        ends = [(e, self.checker.clearance_of(e)) for e in [start] + list(goals)]
+        if ends[0][1] < 0.0:
             return None
-        goals = [g for g, (_, c) in zip(goals, self._ends[1:]) if c >= 0.0]
+        self._ends = [(e, c) for e, c in ends if c >= 0.0]   # only the free ones
+        goals = [e for e, _ in self._ends[1:]]
         if not goals:
             return None
         for g in goals:

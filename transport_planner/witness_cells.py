@@ -11,17 +11,20 @@ Greedily from the start: a cell holds the waypoints i..j when its box is the
 waypoints' bounding box padded by ``pad`` (m of footprint motion per
 parameter, so pad / sweep radius in each interval), the box is
 self-collision admissible, and one component of its under region holds all
-their positions at least REGION_CLEARANCE inside. The pad is chosen once
-per cell, the largest of PAD_LEVELS that holds waypoints i and i + 1 (wide
-cells leave the controller room); then j grows by doubling and bisection.
-The next cell starts at waypoint j, so consecutive cells share a
-configuration with a pad around it in every interval and a disk of radius
-REGION_CLEARANCE in their regions: they overlap properly, as transitions
-need.
+their positions. The pad is chosen once per cell among the widest of
+PAD_LEVELS that hold waypoints i and i + 1 (wide cells leave the controller
+room), the one whose cell reaches furthest; j grows by doubling and
+bisection. The next cell starts at a waypoint
+of this one that lies REGION_CLEARANCE inside both cells' regions, so
+consecutive cells share a configuration with a pad around it in every
+interval and a disk of radius REGION_CLEARANCE in their regions: they
+overlap properly, as transitions need.
 
-The regions are computed in the free space clipped to a window round the
-waypoints (CellGeometry.local_under_region), a subset of the exact region,
-so a cell's cost depends on the obstacles near it, not on the floor's size.
+On large floors (more than LOCAL_ABOVE_EDGES boundary edges) the regions are
+computed in the free space clipped to a window round the waypoints
+(CellGeometry.under_region_holding), a subset of the exact region, so that a
+cell's cost depends on the obstacles near it, not on the floor's size; in a
+room the whole region is used (wider cells, holes round pillars kept).
 """
 from __future__ import annotations
 
@@ -39,8 +42,13 @@ from transport_planner.witness import CollisionChecker, Witness, WitnessConfig
 
 # m of footprint motion each interval is padded by around the waypoints, widest first
 PAD_LEVELS = (0.16, 0.08, 0.04, 0.02, 0.01, 0.005, 0.002, 0.0005)
-REGION_CLEARANCE = 0.01   # m: waypoints this far inside their cells' regions
-WINDOW_MARGIN = 1.0       # m of positions kept round the waypoints beyond the system's radius
+REGION_CLEARANCE = 0.005  # m: a waypoint shared by two cells lies this far inside both
+WINDOW_MARGIN = 1.5       # m of positions kept round the waypoints beyond the system's radius
+LOCAL_ABOVE_EDGES = 400   # workspaces with more boundary edges get windowed regions
+APPROACH_STEPS = (0.02, 0.05, 0.1, 0.2)   # m: translations tried away from a close end
+APPROACH_DIRECTIONS = 16
+PAD_TRIES = 2            # pads compared for each cell
+JUNCTION_RETRIES = 8      # first waypoints tried for a cell before the witness is given up
 
 
 @dataclass(frozen=True)
@@ -76,27 +84,35 @@ class Certifier:
         return lo, hi
 
     def cell(self, w: np.ndarray, i: int, j: int, pad: float) -> PlanCell | None:
-        """A cell holding the waypoints w[i..j] (configurations), or None."""
-        self.tried += 1
+        """A cell holding the waypoints w[i..j] (configurations), or None:
+        all their positions in one component of the box's under region, the
+        first REGION_CLEARANCE inside it unless it is the start (it is shared
+        with the previous cell)."""
         x = w[i:j + 1]
         lo, hi = self.box(x, pad)
+        window = None
+        if len(self.geo.edges) > LOCAL_ABOVE_EDGES:   # a large floor: a window round x
+            reach = self.geo.system_radius + WINDOW_MARGIN
+            window = (x[:, 0].min() - reach, x[:, 1].min() - reach,
+                      x[:, 0].max() + reach, x[:, 1].max() + reach)
+        region = self.geo.under_region_holding(lo, hi, x[:, :2], window)
+        if region is None:
+            return None
+        poly = next((p for p in polygons_of(region)
+                     if shapely.intersects_xy(p, x[0, 0], x[0, 1])), None)
+        if poly is None or not shapely.intersects_xy(poly, x[:, 0], x[:, 1]).all():
+            return None
+        if i > 0 and not self.inside(poly, x[0]):
+            return None
         if self.geo.self_collision_status(lo, hi, lo, hi) != ADMISSIBLE:
             return None
-        reach = self.geo.system_radius + WINDOW_MARGIN
-        window = (x[:, 0].min() - reach, x[:, 1].min() - reach,
-                  x[:, 0].max() + reach, x[:, 1].max() + reach)
-        region = self.geo.local_under_region(lo, hi, window)
-        for poly in polygons_of(region):
-            if not shapely.intersects_xy(poly, x[0, 0], x[0, 1]):
-                continue
-            # The start and the goal need only be in the cell; the waypoints
-            # shared with a neighbour need room round them for the overlap.
-            inner = poly.buffer(-REGION_CLEARANCE)
-            held = shapely.contains_xy(inner, x[:, 0], x[:, 1])
-            held[0] |= i == 0
-            held[-1] |= j == len(w) - 1
-            return self._plan_cell(lo, hi, poly) if held.all() else None
-        return None
+        return self._plan_cell(lo, hi, poly)
+
+    @staticmethod
+    def inside(poly: Polygon, x: np.ndarray) -> bool:
+        """Whether the position of configuration x is REGION_CLEARANCE inside."""
+        point = shapely.Point(x[0], x[1])
+        return poly.covers(point) and poly.boundary.distance(point) >= REGION_CLEARANCE
 
     def _plan_cell(self, lo: np.ndarray, hi: np.ndarray, region: Polygon) -> PlanCell:
         joints, k = [], 1
@@ -112,53 +128,100 @@ class Certifier:
     def certify(self, waypoints: np.ndarray,
                 out_of_time: Callable[[], bool] = lambda: False) -> CertifiedPath:
         """Cells covering the waypoints from the first to the last (see the
-        module's docstring); stops, failed, when ``out_of_time``."""
+        module's docstring); stops, failed, when ``out_of_time``.
+
+        From waypoint i: of the widest pads that hold waypoints i and i + 1,
+        the one whose cell holds the most waypoints, up to J (doubling and
+        bisection, :meth:`_grow`); the next cell starts at the last
+        waypoint up to J that lies REGION_CLEARANCE inside this cell's
+        region (J itself at the goal), or, if that next cell cannot be made,
+        at the ones before it (JUNCTION_RETRIES)."""
         self.tried = 0
         w = np.asarray(waypoints, float)
         last = len(w) - 1
         cells: list[PlanCell] = []
-        i = 0
+        starts = [0]            # candidate first waypoints of the next cell, best first
         while True:
             if out_of_time():
-                return CertifiedPath(tuple(cells), failed_at=i, boxes_tried=self.tried)
-            first = min(i + 1, last)
-            pad, cell = next(((p, c) for p in PAD_LEVELS
-                              if (c := self.cell(w, i, first, p)) is not None),
-                             (None, None))
-            if cell is None or pad is None:
-                return CertifiedPath(tuple(cells), failed_at=i, boxes_tried=self.tried)
-            good, bad = first, None
-            while good < last and bad is None:       # doubling
-                j = min(last, i + 2 * (good - i))
-                c = self.cell(w, i, j, pad)
-                if c is None:
-                    bad = j
-                else:
-                    good, cell = j, c
-            while bad is not None and bad - good > 1:   # bisection
-                j = (good + bad) // 2
-                c = self.cell(w, i, j, pad)
-                if c is None:
-                    bad = j
-                else:
-                    good, cell = j, c
+                return CertifiedPath(tuple(cells), failed_at=starts[0], boxes_tried=self.tried)
+            grown = next((g for i in starts[:JUNCTION_RETRIES]
+                          if (g := self._grow(w, i)) is not None), None)
+            if grown is None:
+                return CertifiedPath(tuple(cells), failed_at=starts[0], boxes_tried=self.tried)
+            i, J, cell = grown
             cells.append(cell)
-            if good == last:
+            if J == last:
                 return CertifiedPath(tuple(cells), boxes_tried=self.tried)
-            i = good
+            poly = cell.region.geoms[0]
+            starts = [j for j in range(J, i, -1) if self.inside(poly, w[j])]
+            if not starts:
+                return CertifiedPath(tuple(cells), failed_at=J, boxes_tried=self.tried)
+
+    def _grow(self, w: np.ndarray, i: int) -> tuple[int, int, PlanCell] | None:
+        """The cell from waypoint i holding the most waypoints, (i, J, cell):
+        of the PAD_TRIES widest pads whose under region holds waypoints i and
+        i + 1, the one that reaches furthest (a wide pad grows the
+        over-approximation and may stop the cell early; the widest wins a
+        tie); the reach is found with the cheap test (box_may_hold), the cell
+        then made at it, or nearer where its region is not one piece."""
+        reach = []
+        for pad in PAD_LEVELS:
+            far = self._reach(w, i, pad)
+            if far is not None:
+                reach.append((far, pad))
+                if len(reach) == PAD_TRIES or far == len(w) - 1:
+                    break
+        for far, pad in sorted(reach, key=lambda r: -r[0]):   # stable: widest first on ties
+            while far > i:
+                cell = self.cell(w, i, far, pad)
+                if cell is not None:
+                    return i, far, cell
+                far = i + (far - i) // 2
+        return None
+
+    def _holds(self, w: np.ndarray, i: int, j: int, pad: float) -> bool:
+        self.tried += 1
+        x = w[i:j + 1]
+        lo, hi = self.box(x, pad)
+        return self.geo.box_may_hold(lo, hi, x[:, :2])
+
+    def _reach(self, w: np.ndarray, i: int, pad: float) -> int | None:
+        """The furthest waypoint J whose box from i with this pad passes
+        the cheap test, by doubling and bisection; None when i + 1 fails."""
+        last = len(w) - 1
+        first = min(i + 1, last)
+        if not self._holds(w, i, first, pad):
+            return None
+        good, bad = first, None
+        while good < last and bad is None:       # doubling
+            j = min(last, i + 2 * (good - i))
+            if self._holds(w, i, j, pad):
+                good = j
+            else:
+                bad = j
+        # bisection, to within an eighth of the reach (the next cell takes the rest)
+        while bad is not None and bad - good > max(1, (good - i) // 8):
+            j = (good + bad) // 2
+            if self._holds(w, i, j, pad):
+                good = j
+            else:
+                bad = j
+        return good
 
 
 @dataclass(frozen=True)
 class WitnessSchedule:
-    """How witness searches are interleaved with the decomposition, by work
-    (iterations), never by time. Attempt k (k = 0, 1, ...) uses seed k,
+    """How witness searches are interleaved with the decomposition, by work,
+    never by time. Attempt k (k = 0, 1, ...) uses seed k,
     ``first_iterations`` * 2**min(k, 5) RRT-Connect iterations and the
-    clearance CLEARANCES[min(k, 3)]; attempt k + 1 comes after
-    ``every`` * 2**(k + 1) more iterations of the decomposition, so on an
-    infeasible layout the witness costs about as much as the proof."""
+    clearance ``clearances[min(k, 3)]``; the next attempt comes once the
+    decomposition has made ``1 / iterations_per_slice`` new slices per
+    RRT-Connect iteration spent so far (a slice's classification costs about
+    as much as that many iterations), so on a layout where sampling fails the
+    decomposition gets about half of the work."""
 
     first_iterations: int = 500
-    every: int = 10
+    iterations_per_slice: float = 5.0
     max_attempts: int = 8
     clearances: tuple[float, ...] = (0.05, 0.03, 0.015, 0.008)
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle
@@ -187,7 +250,13 @@ class WitnessSearch:
             [rng.uniform(vr.lower[1:], vr.upper[1:]) for _ in range(schedule.goal_samples)]
         self.goals = [np.concatenate([s.goal_object, q]) for q in joint_choices]
         self.attempts = 0
+        self.iterations = 0     # RRT-Connect iterations granted so far
         self.last: CertifiedPath | None = None
+
+    def due(self, slices_made: int) -> bool:
+        """Whether the next attempt is due, the decomposition having made
+        ``slices_made`` slices so far."""
+        return slices_made * self.schedule.iterations_per_slice >= self.iterations
 
     def attempt(self, out_of_time: Callable[[], bool] = lambda: False
                 ) -> tuple[PlanCell, ...] | None:
@@ -196,12 +265,50 @@ class WitnessSearch:
         k = self.attempts
         self.attempts += 1
         sch = self.schedule
-        config = WitnessConfig(seed=k, max_iterations=sch.first_iterations * 2 ** min(k, 5),
+        budget = sch.first_iterations * 2 ** min(k, 5)
+        self.iterations += budget
+        config = WitnessConfig(seed=k, max_iterations=budget,
                                clearance=sch.clearances[min(k, len(sch.clearances) - 1)])
         witness = Witness(self.checker, self.weights, self.geo.free.bounds, config)
-        path = witness.search(self.start, self.goals, out_of_time)
+        start = self.clear_of_obstacles(self.start, config.clearance)
+        goals = {id(g): g for g in self.goals}
+        ends = {id(g): self.clear_of_obstacles(g, config.clearance) for g in self.goals}
+        path = witness.search(start, list(ends.values()), out_of_time)
         if path is None:
             self.last = None
             return None
+        # Back from the cleared end points to the real ones, by translations.
+        goal = next(goals[k] for k, e in ends.items() if np.array_equal(e[3:], path[-1][3:])
+                    and np.allclose(e[:2], path[-1][:2]))
+        path = [self.start] + path[1:-1] + [path[-1], goal] if not \
+            np.array_equal(start, self.start) else path + [goal]
         self.last = self.certifier.certify(witness.waypoints(path), out_of_time)
         return self.last.cells if self.last.failed_at is None else None
+
+    def clear_of_obstacles(self, x: np.ndarray, clearance: float) -> np.ndarray:
+        """x moved by a pure translation (at most APPROACH_STEPS[-1] m, along a
+        free straight line) to where the footprint keeps ``clearance``, or
+        as close to that as possible; x itself when it keeps it already or
+        is not free. A start or goal close to an obstacle is then left and
+        reached at its own orientation and joints, which a cell with narrow
+        intervals round them holds (its region is wide away from the
+        obstacle), where a motion that turned while it approached would
+        need room the obstacle does not leave."""
+        have = self.checker.clearance_of(x)
+        if have < 0.0 or have >= clearance:
+            return x
+        best, best_c = x, have
+        angles = 2.0 * np.pi * np.arange(APPROACH_DIRECTIONS) / APPROACH_DIRECTIONS
+        for d in APPROACH_STEPS:
+            for a in angles:
+                y = x.copy()
+                y[:2] += d * np.array([np.cos(a), np.sin(a)])
+                c = self.checker.clearance_of(y)
+                if c <= best_c:
+                    continue
+                t = np.linspace(0.0, 1.0, int(np.ceil(d / 0.01)) + 1)[:, None]
+                if self.checker.valid(x + t * (y - x), 0.0).all():
+                    best, best_c = y, c
+            if best_c >= clearance:
+                break
+        return best

@@ -80,3 +80,33 @@ def test_safety_margin_keeps_clearance(plans):
             tuple(lo for lo, _ in box) for box in cell.joints))
         clearance = min(p.distance(walls) for p in placed_polygons(scenario, config).values())
         assert clearance >= 0.1 - 1e-6
+
+
+def test_planner_config_defaults_are_the_node_parameters_defaults():
+    from dataclasses import fields
+
+    from transport_common.parameters import node_defaults
+    defaults = node_defaults('planner')
+    ours = {f.name: f.default for f in fields(PlannerConfig) if f.name in defaults}
+    assert len(ours) == 7
+    assert ours == {k: defaults[k] for k in ours}
+
+
+def test_the_planner_modules_need_no_installed_environment():
+    # Pure modules: importable (and a plan made) without the ament index.
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+    env = {k: v for k, v in os.environ.items()
+           if k not in ('AMENT_PREFIX_PATH', 'COLCON_PREFIX_PATH')}
+    repo = Path(__file__).resolve().parent.parent
+    env['PYTHONPATH'] = str(repo)
+    code = ('from transport_common.scenario import load_scenario\n'
+            'from transport_planner.decomposition import plan_scenario\n'
+            f'print(plan_scenario(load_scenario("{repo}/config/scenarios/open_room.yaml"))'
+            '.plan.status)\n')
+    out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True, text=True,
+                         cwd=repo, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip().endswith('found')

@@ -18,13 +18,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
 from transport_common.kinematics import system_frames, transform_points
-from transport_common.scenario import Configuration, Scenario
+
+if TYPE_CHECKING:   # types only: the scenario model imports this module
+    from transport_common.scenario import Configuration, Scenario
 
 
 @dataclass(frozen=True, eq=False)

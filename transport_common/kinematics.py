@@ -16,10 +16,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from transport_common.scenario import Robot, Scenario
+if TYPE_CHECKING:   # types only: the scenario model imports this module
+    from transport_common.scenario import Robot, Scenario
+
 
 
 def rotation(theta: float) -> np.ndarray:

@@ -23,6 +23,8 @@ import shapely
 import yaml
 from shapely.geometry import LinearRing, Polygon
 
+from transport_common.footprint import configuration_problems, object_pose_problems
+
 JOINT_TYPES = ('revolute', 'prismatic')
 _MIN_POLYGON_AREA = 1e-9  # m^2; below this a polygon is degenerate
 # Bounded work on any input: a scenario file is small, its YAML plain.
@@ -462,8 +464,6 @@ def _read_robot(rd: _Reader, node: Any, field: str) -> Robot:
 
 
 def _check_start_and_goal(rd: _Reader, scenario: Scenario) -> None:
-    # Imported here: footprint depends on this module's data classes.
-    from transport_common.footprint import configuration_problems, object_pose_problems
     start = Configuration(*scenario.start_object, joints=scenario.start_joints)
     problems = configuration_problems(scenario, start)
     if problems:

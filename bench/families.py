@@ -102,29 +102,37 @@ def _draw(make, tries=200, clearance=0.1):
     raise RuntimeError('no valid layout in 200 draws')
 
 
+def _cluttered(rng, team, name, size, count, margin, radius, box_w, box_h, end_x, end_y):
+    """A room of ``size`` ((lo, hi) of w and of h, m) with ``count`` ((lo, hi))
+    obstacles, 30 % of them round pillars of ``radius``, the rest boxes of
+    ``box_w`` x ``box_h`` turned by any angle, at least ``margin`` (x, y) m
+    from the walls; the start ``end_x`` ((lo, hi)) from the left wall, the goal as
+    far from the right one, both ``end_y`` from the top and bottom walls and
+    turned by any angle; no obstacle within 0.4 m of their footprints."""
+    w, h = rng.uniform(*size[0]), rng.uniform(*size[1])
+    obstacles = []
+    for _ in range(int(rng.integers(*count))):
+        x, y = rng.uniform(margin[0], w - margin[0]), rng.uniform(margin[1], h - margin[1])
+        if rng.random() < 0.3:
+            obstacles.append(_pillar(x, y, rng.uniform(*radius)))
+        else:
+            obstacles.append(_turned_box(x, y, rng.uniform(*box_w), rng.uniform(*box_h),
+                                         rng.uniform(0, math.pi)))
+    start = [rng.uniform(*end_x), rng.uniform(end_y, h - end_y), rng.uniform(-math.pi, math.pi)]
+    goal = [rng.uniform(w - end_x[1], w - end_x[0]), rng.uniform(end_y, h - end_y),
+            rng.uniform(-math.pi, math.pi)]
+    obstacles = _clear_of(obstacles, team, (start, goal), 0.4)
+    return _scenario(name, _ring(box(0, 0, w, h)), [_ring(o) for o in obstacles], team,
+                     start, goal), ''
+
+
 def rooms(i: int) -> Layout:
     rng = np.random.default_rng(1000 + i)
     team_name = 'three' if i % 3 == 2 else 'pair'
     team = _team(team_name)
-
-    def make():
-        w, h = rng.uniform(7, 11), rng.uniform(7, 11)
-        obstacles = []
-        for _ in range(int(rng.integers(5, 10))):
-            x, y = rng.uniform(2.0, w - 2.0), rng.uniform(1.0, h - 1.0)
-            if rng.random() < 0.3:
-                obstacles.append(_pillar(x, y, rng.uniform(0.15, 0.4)))
-            else:
-                obstacles.append(_turned_box(x, y, rng.uniform(0.5, 1.6), rng.uniform(0.4, 1.2),
-                                             rng.uniform(0, math.pi)))
-        start = [rng.uniform(1.2, 1.8), rng.uniform(1.5, h - 1.5), rng.uniform(-math.pi, math.pi)]
-        goal = [rng.uniform(w - 1.8, w - 1.2), rng.uniform(1.5, h - 1.5),
-                rng.uniform(-math.pi, math.pi)]
-        obstacles = _clear_of(obstacles, team, (start, goal), 0.4)
-        s = _scenario(f'rooms_{i:02d}_{team_name}', _ring(box(0, 0, w, h)),
-                      [_ring(o) for o in obstacles], team, start, goal)
-        return s, ''
-    s, why = _draw(make)
+    s, why = _draw(lambda: _cluttered(rng, team, f'rooms_{i:02d}_{team_name}',
+                                      ((7, 11), (7, 11)), (5, 10), (2.0, 1.0), (0.15, 0.4),
+                                      (0.5, 1.6), (0.4, 1.2), (1.2, 1.8), 1.5))
     return Layout(i, 'rooms', team_name, why, s)
 
 
@@ -277,25 +285,9 @@ def teams(i: int) -> Layout:
     rng = np.random.default_rng(5000 + i)
     team_name = 'three' if i % 2 == 0 else 'four'
     team = _team(team_name)
-
-    def make():
-        w, h = rng.uniform(9, 12), rng.uniform(8, 11)
-        obstacles = []
-        for _ in range(int(rng.integers(4, 8))):
-            x, y = rng.uniform(2.8, w - 2.8), rng.uniform(1.0, h - 1.0)
-            if rng.random() < 0.3:
-                obstacles.append(_pillar(x, y, rng.uniform(0.15, 0.35)))
-            else:
-                obstacles.append(_turned_box(x, y, rng.uniform(0.4, 1.2), rng.uniform(0.4, 1.0),
-                                             rng.uniform(0, math.pi)))
-        start = [rng.uniform(1.6, 2.2), rng.uniform(2.0, h - 2.0), rng.uniform(-math.pi, math.pi)]
-        goal = [rng.uniform(w - 2.2, w - 1.6), rng.uniform(2.0, h - 2.0),
-                rng.uniform(-math.pi, math.pi)]
-        obstacles = _clear_of(obstacles, team, (start, goal), 0.4)
-        sc = _scenario(f'teams_{i:02d}_{team_name}', _ring(box(0, 0, w, h)),
-                       [_ring(o) for o in obstacles], team, start, goal)
-        return sc, ''
-    s, why = _draw(make)
+    s, why = _draw(lambda: _cluttered(rng, team, f'teams_{i:02d}_{team_name}',
+                                      ((9, 12), (8, 11)), (4, 8), (2.8, 1.0), (0.15, 0.35),
+                                      (0.4, 1.2), (0.4, 1.0), (1.6, 2.2), 2.0))
     return Layout(i, 'teams', team_name, why, s)
 
 
@@ -343,6 +335,52 @@ def layouts(families: list[str]) -> list[Layout]:
     return [FAMILIES[f](i) for f in families for i in range(COUNTS[f])]
 
 
+def _median(values) -> float:
+    values = sorted(values)
+    return float(np.median(values)) if values else float('nan')
+
+
+def family_report(rows: list[dict], limit: float) -> None:
+    """Per family, and against the targets of docs/benchmarks.md."""
+    print()
+    print('| family | layouts | this planner: found / infeasible / other | median [s] | worst [s] '
+          '| OMPL found | median [s] | OMPL-solved found by this planner within the limit |')
+    print('|---|---|---|---|---|---|---|---|')
+    for fam in FAMILIES:
+        rs = [r for r in rows if r.get('family') == fam and 'ours' in r and 'ompl' in r]
+        if not rs:
+            continue
+        o = [r['ours'] for r in rs]
+        solved = [r for r in rs if r['ompl']['status'] == 'found' and r['ompl']['valid']]
+        ok = [r for r in solved if r['ours']['status'] == 'found' and r['ours']['valid']
+              and r['ours']['seconds'] <= limit]
+        found = sum(x['status'] == 'found' for x in o)
+        infeasible = sum(x['status'] == 'infeasible' for x in o)
+        print(f'| {fam} | {len(rs)} | {found} / {infeasible} / {len(rs) - found - infeasible} | '
+              f'{_median(x["seconds"] for x in o):.2f} | {max(x["seconds"] for x in o):.2f} | '
+              f'{len(solved)} | {_median(r["ompl"]["seconds"] for r in solved):.2f} | '
+              f'{len(ok)}/{len(solved)} |')
+    both = [r for r in rows if 'ours' in r and 'ompl' in r]
+    solved = [r for r in both if r['ompl']['status'] == 'found' and r['ompl']['valid']
+              and r['ompl']['seconds'] <= 60.0]
+    ok = [r for r in solved if r['ours']['status'] == 'found' and r['ours']['valid']
+          and r['ours']['seconds'] <= 60.0]
+    infeasible = [r['ours']['seconds'] for r in both if r['infeasible_by_construction']]
+    print()
+    print(f'OMPL-solved within 60 s: {len(solved)}; this planner found {len(ok)} of them within '
+          f'60 s; median time on them: this planner '
+          f'{_median(r["ours"]["seconds"] for r in solved):.2f} s, OMPL '
+          f'{_median(r["ompl"]["seconds"] for r in solved):.2f} s')
+    if infeasible:
+        proved = sum(r['ours']['status'] == 'infeasible' for r in both
+                     if r['infeasible_by_construction'])
+        print(f'infeasible by construction: {len(infeasible)}, proved {proved}; median '
+              f'{_median(infeasible):.2f} s, worst {max(infeasible):.2f} s')
+    misses = [r['layout'] for r in solved if r not in ok]
+    if misses:
+        print(f'OMPL-solved layouts this planner did not find within 60 s: {misses}')
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -357,7 +395,10 @@ def main() -> int:
     args = parser.parse_args()
     planners = args.planners.split(',')
     if args.merge:
-        return report(merged_rows(args.merge), planners, args.limit)
+        rows = merged_rows(args.merge)
+        status = report(rows, planners, args.limit)
+        family_report(rows, args.limit)
+        return status
     names = list(FAMILIES) if args.families == 'all' else args.families.split(',')
     directory = Path(args.out or tempfile.mkdtemp(prefix='families-'))
     directory.mkdir(parents=True, exist_ok=True)
@@ -372,7 +413,9 @@ def main() -> int:
             row[planner] = run(planner, path, args.limit)
         rows.append(row)
         print(json.dumps(row), flush=True)
-    return report(rows, planners, args.limit)
+    status = report(rows, planners, args.limit)
+    family_report(rows, args.limit)
+    return status
 
 
 if __name__ == '__main__':

@@ -45,6 +45,11 @@ planner:
     default: 0.15
     range: [0.0, 10.0]
     description: Once a plan is found, its cells whose regions are narrower than this (m, 2 area / perimeter) are refined further, within the limits, so that the controller's governor does not creep; 0 returns the first plan found (the paper's behaviour).
+  witness_attempts:
+    type: integer
+    default: 8
+    range: [0, 1000]
+    description: Witness searches at most (OMPL RRT-Connect, seeded, bounded by iterations, certified by cells grown round the path; docs/method.md "Witness paths"), interleaved with the decomposition by work; 0 is the paper's search alone. Only the decomposition proves infeasibility.
   frame_id:
     type: string
     default: map

@@ -50,7 +50,9 @@ def test_the_same_plan_again_continues_and_a_different_one_is_ignored(open_room)
     scenario, plan = open_room
     agent = _agent(scenario, plan)
     assert agent.consider_plan(plan)[0] is PlanVerdict.SAME
-    other = dataclasses.replace(plan, cells=plan.cells[:1])
+    first = plan.cells[0]
+    narrower = dataclasses.replace(first, theta=(first.theta[0], first.theta[1] - 0.01))
+    other = dataclasses.replace(plan, cells=(narrower, *plan.cells[1:]))
     assert agent.consider_plan(other)[0] is PlanVerdict.DIFFERENT
     assert agent.plan is plan
 

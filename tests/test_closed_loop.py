@@ -156,23 +156,13 @@ def test_warehouse_transport_completes(planned):
     assert trace.max_grasp_violation < 0.01
 
 
-@pytest.fixture(scope='module')
-def pillar_decomposed():
-    """pillar_room planned by the decomposition alone (no witness): the plan
-    the team brake's 60 ms figure was measured on. On the witness's plan the
-    object moves as fast at 3 s, but the brake is noticed about 20 ms later
-    (66 N at 60 ms, 21 N from 80 ms on; docs/robustness.md)."""
-    scenario = load_scenario(SCENARIOS / 'pillar_room.yaml')
-    return scenario, plan_scenario(scenario, PlannerConfig(witness_attempts=0)).plan
-
-
 @pytest.mark.parametrize('team_brake', [True, False])
-def test_a_stopped_teammate_makes_the_others_brake(pillar_decomposed, team_brake):
+def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake):
     # Robot 1 stops for 300 ms at 3 s (its drives brake after command_timeout),
     # the object at about 1 m/s: with the team brake robot 0 notices and brakes
     # too, and the grasps carry little from then on; without it robot 0 drives
     # the object on against the braking teammate.
-    scenario, plan = pillar_decomposed
+    scenario, plan = pillar
     gains = closed_loop.ControlGains.from_parameters(None if team_brake else
                                                      {'mismatch_accel': 0.0})
     freeze = closed_loop.Freeze(3.0, 0.3, 1)

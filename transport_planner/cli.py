@@ -28,7 +28,8 @@ EXIT_INVALID_INPUT = exit_codes.INVALID_INPUT
 FLAGS = {'time_limit': '--time-limit', 'max_iterations': '--max-iterations',
          'max_slices': '--max-slices',
          'safety_margin': '--safety-margin', 'slice_overlap': '--slice-overlap',
-         'min_slice_fraction': '--min-slice-fraction', 'min_region_width': '--min-region-width'}
+         'min_slice_fraction': '--min-slice-fraction', 'min_region_width': '--min-region-width',
+         'witness_attempts': '--witness-attempts'}
 
 
 def planner_config(values: dict) -> PlannerConfig:
@@ -64,6 +65,8 @@ def progress_text(iteration, dec, elapsed) -> str:
     closest = dec.closest_to_goal()
     if closest is not None:
         text += f'  start reaches positions {closest:.2f} m from the goal position'
+    if dec.witness_attempts:
+        text += f'  witness attempt {dec.witness_attempts}'
     return text
 
 

@@ -64,7 +64,7 @@ UNDER, OVER = CellKind
 
 @dataclass(frozen=True)
 class PlannerConfig:
-    """Planner parameters (units: s, m, rad). The first seven are the planner
+    """Planner parameters (units: s, m, rad). The first eight are the planner
     node's parameters: the node and ./transport plan pass theirs in (from
     config/parameters.yaml, whose defaults these equal: a test compares
     them), so this module needs no installed environment. The rest are the
@@ -78,12 +78,12 @@ class PlannerConfig:
     slice_overlap: float = 0.05
     min_slice_fraction: float = 0.002
     min_region_width: float = 0.15
+    witness_attempts: int = 8            # witness searches at most (0: the paper's search alone)
     initial_theta_levels: int = 3        # theta pre-split into 2**levels slices
     depth_weight: float = 0.5            # graph-search penalty per bisection level
     distance_weight: float = 0.2         # graph-search cost per metre between cells
     min_cell_area: float = 1e-4          # m^2; smaller under cells are not used
     min_region_overlap: float = 1e-4     # m^2; under cells must share this much area
-    witness_attempts: int = 8            # witness searches at most (0: the paper's search alone)
 
 
 @dataclass(eq=False)
@@ -157,6 +157,7 @@ class Decomposition:
         self._goal_leaves: set[int] = set()
         self._goal_cell_cache: dict = {}
         self.deadline = math.inf          # set by connect_configs from time_limit
+        self.witness_attempts = 0         # witness searches begun (connect_configs)
         self.start_cell: CellId | None = None
         self._build_initial_cover()
 
@@ -614,6 +615,9 @@ def connect_configs(dec: Decomposition,
         while True:
             if best is None and (stuck or witness.due(dec.next_leaf_id)):
                 if witness.attempts < attempts:
+                    dec.witness_attempts = witness.attempts + 1
+                    if progress is not None:   # say so: an attempt may take a while
+                        progress(iteration, dec, time.monotonic() - t0)
                     cells = witness.attempt(lambda: time.monotonic() > dec.deadline)
                     if cells is not None:
                         return result(PlanStatus.FOUND, '', cells=cells)

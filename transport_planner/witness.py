@@ -160,9 +160,12 @@ class Witness:
         return self.checker.valid(x, self.required_clearance(x))
 
     def motion_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether the straight motion from a to b is free, checked every
+        ``resolution`` m of footprint motion: the first few states first
+        (most motions that collide do so early), then the rest at once."""
         n = max(1, int(math.ceil(float(self.motion(a, b)) / self.cfg.resolution)))
-        t = np.linspace(0.0, 1.0, n + 1)[1:, None]
-        return bool(self.states_free(a + t * self.delta(a, b)).all())
+        x = a + np.linspace(0.0, 1.0, n + 1)[1:, None] * self.delta(a, b)
+        return bool(self.states_free(x[:8]).all() and (n <= 8 or self.states_free(x[8:]).all()))
 
     def search(self, start: np.ndarray, goals: list[np.ndarray],
                out_of_time: Callable[[], bool] = lambda: False) -> list[np.ndarray] | None:

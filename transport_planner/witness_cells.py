@@ -71,6 +71,9 @@ class Certifier:
         self.lower, self.upper = vr.lower, vr.upper
         self.joint_counts = tuple(r.n_joints for r in geometry.scenario.robots)
         self.tried = 0
+        self._last_run = 1      # waypoints the last cell held beyond its first
+        self._admissible: list = []     # joint boxes seen while one reach is searched
+        self._inadmissible: list = []
 
     def box(self, x: np.ndarray, pad: float) -> tuple[np.ndarray, np.ndarray]:
         """The bounding box of configurations x (k, 3 + joints) over (theta,
@@ -137,6 +140,7 @@ class Certifier:
         region (J itself at the goal), or, if that next cell cannot be made,
         at the ones before it (JUNCTION_RETRIES)."""
         self.tried = 0
+        self._last_run = 1
         w = np.asarray(waypoints, float)
         last = len(w) - 1
         cells: list[PlanCell] = []
@@ -162,37 +166,65 @@ class Certifier:
         of the PAD_TRIES widest pads whose under region holds waypoints i and
         i + 1, the one that reaches furthest (a wide pad grows the
         over-approximation and may stop the cell early; the widest wins a
-        tie); the reach is found with the cheap test (box_may_hold), the cell
-        then made at it, or nearer where its region is not one piece."""
-        reach = []
-        for pad in PAD_LEVELS:
-            far = self._reach(w, i, pad)
-            if far is not None:
-                reach.append((far, pad))
-                if len(reach) == PAD_TRIES or far == len(w) - 1:
-                    break
-        for far, pad in sorted(reach, key=lambda r: -r[0]):   # stable: widest first on ties
-            while far > i:
-                cell = self.cell(w, i, far, pad)
-                if cell is not None:
-                    return i, far, cell
-                far = i + (far - i) // 2
+        tie), then the next PAD_TRIES if no cell can be made with those; the
+        reach is found with the cheap test (box_may_hold and self-collision),
+        the cell then made at it, or nearer where its region is not one
+        piece."""
+        pads = list(PAD_LEVELS)
+        while pads:
+            reach = []
+            while pads and len(reach) < PAD_TRIES:
+                pad = pads.pop(0)
+                far = self._reach(w, i, pad, self._last_run)
+                if far is not None:
+                    reach.append((far, pad))
+                    if far == len(w) - 1:
+                        break
+            for far, pad in sorted(reach, key=lambda r: -r[0]):   # stable: widest first on ties
+                while far > i:
+                    cell = self.cell(w, i, far, pad)
+                    if cell is not None:
+                        self._last_run = far - i
+                        return i, far, cell
+                    far = i + (far - i) // 2
         return None
 
     def _holds(self, w: np.ndarray, i: int, j: int, pad: float) -> bool:
+        """The cheap test: the box's under region holds the waypoints'
+        positions, and the box is self-collision admissible (told, while
+        the reach is searched, from boxes already seen where it can be: the
+        joint box inside an admissible one, or round one that is not)."""
         self.tried += 1
         x = w[i:j + 1]
         lo, hi = self.box(x, pad)
-        return self.geo.box_may_hold(lo, hi, x[:, :2])
+        if not self.geo.box_may_hold(lo, hi, x[:, :2]):
+            return False
+        q_lo, q_hi = lo[1:], hi[1:]
+        if any(np.all(a <= q_lo) and np.all(q_hi <= b) for a, b in self._admissible):
+            return True
+        if any(np.all(q_lo <= a) and np.all(b <= q_hi) for a, b in self._inadmissible):
+            return False
+        ok = self.geo.self_collision_status(lo, hi, lo, hi) == ADMISSIBLE
+        (self._admissible if ok else self._inadmissible).append((q_lo, q_hi))
+        return ok
 
-    def _reach(self, w: np.ndarray, i: int, pad: float) -> int | None:
+    def _reach(self, w: np.ndarray, i: int, pad: float, guess: int) -> int | None:
         """The furthest waypoint J whose box from i with this pad passes
-        the cheap test, by doubling and bisection; None when i + 1 fails."""
+        the cheap test, by doubling and bisection from i + ``guess`` (the
+        previous cell's run: neighbouring cells tend to reach alike); None
+        when i + 1 fails."""
         last = len(w) - 1
         first = min(i + 1, last)
+        self._admissible, self._inadmissible = [], []
         if not self._holds(w, i, first, pad):
             return None
         good, bad = first, None
+        probe = min(last, i + guess)
+        if probe > first:
+            if self._holds(w, i, probe, pad):
+                good = probe
+            else:
+                bad = probe
         while good < last and bad is None:       # doubling
             j = min(last, i + 2 * (good - i))
             if self._holds(w, i, j, pad):
@@ -212,18 +244,20 @@ class Certifier:
 @dataclass(frozen=True)
 class WitnessSchedule:
     """How witness searches are interleaved with the decomposition, by work,
-    never by time. Attempt k (k = 0, 1, ...) uses seed k,
-    ``first_iterations`` * 2**min(k, 5) RRT-Connect iterations and the
-    clearance ``clearances[min(k, 3)]``; the next attempt comes once the
-    decomposition has made ``1 / iterations_per_slice`` new slices per
-    RRT-Connect iteration spent so far (a slice's classification costs about
-    as much as that many iterations), so on a layout where sampling fails the
-    decomposition gets about half of the work."""
+    never by time. Attempt k (k = 0, 1, ...) uses seed k, a budget of
+    ``first_iterations`` * 2**min(k, 5) polls of RRT-Connect's termination
+    condition (about two an iteration; "iterations" below) and the clearance
+    ``clearances[k % len]`` (lower clearances reach narrower passages but
+    leave the cells less room, so they alternate); an attempt comes once the decomposition
+    has made ``1 / iterations_per_slice`` slices per iteration granted, this
+    attempt's included (a slice's classification costs about as much as that
+    many iterations), so each gets about half of the work, the decomposition
+    first."""
 
-    first_iterations: int = 500
+    first_iterations: int = 1000
     iterations_per_slice: float = 5.0
     max_attempts: int = 8
-    clearances: tuple[float, ...] = (0.05, 0.03, 0.015, 0.008)
+    clearances: tuple[float, ...] = (0.05, 0.05, 0.015, 0.03, 0.008)   # attempt k: [k % 5]
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle
 
 
@@ -235,7 +269,7 @@ class WitnessSearch:
         self.schedule = schedule
         self.certifier = Certifier(geometry)
         s = geometry.scenario
-        top = schedule.clearances[0]
+        top = max(schedule.clearances)
         levels = tuple(top * 0.5 ** k for k in range(7)) + (0.0,)
         self.checker = CollisionChecker(geometry.vr, geometry.free, geometry.margin,
                                         geometry.part_pairs, levels)
@@ -255,8 +289,12 @@ class WitnessSearch:
 
     def due(self, slices_made: int) -> bool:
         """Whether the next attempt is due, the decomposition having made
-        ``slices_made`` slices so far."""
-        return slices_made * self.schedule.iterations_per_slice >= self.iterations
+        ``slices_made`` slices so far: once it has had as much work as the
+        witness including the next attempt's (so that a layout the
+        decomposition answers at once, a proof above all, pays nothing
+        for the witness)."""
+        granted = self.iterations + self.schedule.first_iterations * 2 ** min(self.attempts, 5)
+        return slices_made * self.schedule.iterations_per_slice >= granted
 
     def attempt(self, out_of_time: Callable[[], bool] = lambda: False
                 ) -> tuple[PlanCell, ...] | None:
@@ -268,7 +306,7 @@ class WitnessSearch:
         budget = sch.first_iterations * 2 ** min(k, 5)
         self.iterations += budget
         config = WitnessConfig(seed=k, max_iterations=budget,
-                               clearance=sch.clearances[min(k, len(sch.clearances) - 1)])
+                               clearance=sch.clearances[k % len(sch.clearances)])
         witness = Witness(self.checker, self.weights, self.geo.free.bounds, config)
         start = self.clear_of_obstacles(self.start, config.clearance)
         goals = {id(g): g for g in self.goals}

@@ -255,7 +255,7 @@ class WitnessSchedule:
     first."""
 
     first_iterations: int = 1000
-    iterations_per_slice: float = 5.0
+    iterations_per_slice: float = 10.0
     max_attempts: int = 8
     clearances: tuple[float, ...] = (0.05, 0.05, 0.015, 0.03, 0.008)   # attempt k: [k % 5]
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle

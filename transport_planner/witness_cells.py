@@ -28,6 +28,7 @@ room the whole region is used (wider cells, holes round pillars kept).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -48,7 +49,14 @@ LOCAL_ABOVE_EDGES = 400   # workspaces with more boundary edges get windowed reg
 APPROACH_STEPS = (0.02, 0.05, 0.1, 0.2)   # m: translations tried away from a close end
 APPROACH_DIRECTIONS = 16
 PAD_TRIES = 2            # pads compared for each cell
+GOAL_REACH = 16          # waypoints from the goal within which narrower pads are tried too
 JUNCTION_RETRIES = 8      # first waypoints tried for a cell before the witness is given up
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two configurations are equal, orientations modulo 2 pi."""
+    return bool(np.allclose(a[:2], b[:2]) and np.allclose(a[3:], b[3:])
+                and abs(math.remainder(float(a[2] - b[2]), 2.0 * math.pi)) < 1e-9)
 
 
 @dataclass(frozen=True)
@@ -72,6 +80,7 @@ class Certifier:
         self.joint_counts = tuple(r.n_joints for r in geometry.scenario.robots)
         self.tried = 0
         self._last_run = 1      # waypoints the last cell held beyond its first
+        self._continued = False  # the first waypoint joins cells certified before
         self._admissible: list = []     # joint boxes seen while one reach is searched
         self._inadmissible: list = []
 
@@ -105,7 +114,7 @@ class Certifier:
                      if shapely.intersects_xy(p, x[0, 0], x[0, 1])), None)
         if poly is None or not shapely.intersects_xy(poly, x[:, 0], x[:, 1]).all():
             return None
-        if i > 0 and not self.inside(poly, x[0]):
+        if (i > 0 or self._continued) and not self.inside(poly, x[0]):
             return None
         if self.geo.self_collision_status(lo, hi, lo, hi) != ADMISSIBLE:
             return None
@@ -128,22 +137,28 @@ class Certifier:
         return PlanCell(theta=(float(lo[0]), float(hi[0])), joints=tuple(joints),
                         region=MultiPolygon([region]))
 
-    def certify(self, waypoints: np.ndarray,
-                out_of_time: Callable[[], bool] = lambda: False) -> CertifiedPath:
+    def certify(self, waypoints: np.ndarray, out_of_time: Callable[[], bool] = lambda: False,
+                continued: bool = False) -> CertifiedPath:
         """Cells covering the waypoints from the first to the last (see the
         module's docstring); stops, failed, when ``out_of_time``.
+        ``continued``: the first waypoint is a junction with cells certified
+        before, so the first cell must hold it REGION_CLEARANCE inside too.
 
         From waypoint i: of the widest pads that hold waypoints i and i + 1,
         the one whose cell holds the most waypoints, up to J (doubling and
         bisection, :meth:`_grow`); the next cell starts at the last
         waypoint up to J that lies REGION_CLEARANCE inside this cell's
         region (J itself at the goal), or, if that next cell cannot be made,
-        at the ones before it (JUNCTION_RETRIES)."""
+        at the ones before it (JUNCTION_RETRIES). On failure the cells so far
+        are returned with ``failed_at``, a waypoint REGION_CLEARANCE inside
+        the last of them (or the first waypoint): where to go on from."""
         self.tried = 0
         self._last_run = 1
+        self._continued = continued
         w = np.asarray(waypoints, float)
         last = len(w) - 1
         cells: list[PlanCell] = []
+        firsts: list[int] = []   # each cell's first waypoint
         starts = [0]            # candidate first waypoints of the next cell, best first
         while True:
             if out_of_time():
@@ -154,12 +169,14 @@ class Certifier:
                 return CertifiedPath(tuple(cells), failed_at=starts[0], boxes_tried=self.tried)
             i, J, cell = grown
             cells.append(cell)
+            firsts.append(i)
             if J == last:
                 return CertifiedPath(tuple(cells), boxes_tried=self.tried)
             poly = cell.region.geoms[0]
             starts = [j for j in range(J, i, -1) if self.inside(poly, w[j])]
-            if not starts:
-                return CertifiedPath(tuple(cells), failed_at=J, boxes_tried=self.tried)
+            if not starts:   # no way on from this cell: give it up, go on from its first
+                return CertifiedPath(tuple(cells[:-1]), failed_at=firsts[-1],
+                                     boxes_tried=self.tried)
 
     def _grow(self, w: np.ndarray, i: int) -> tuple[int, int, PlanCell] | None:
         """The cell from waypoint i holding the most waypoints, (i, J, cell):
@@ -172,13 +189,16 @@ class Certifier:
         piece."""
         pads = list(PAD_LEVELS)
         while pads:
-            reach = []
-            while pads and len(reach) < PAD_TRIES:
+            reach: list[tuple[int, float]] = []
+            last = len(w) - 1
+            # PAD_TRIES pads; more while one may still reach the goal, close by
+            # (its last steps may need a narrower pad than the way to it)
+            while pads and (len(reach) < PAD_TRIES or last - max(reach)[0] <= GOAL_REACH):
                 pad = pads.pop(0)
                 far = self._reach(w, i, pad, self._last_run)
                 if far is not None:
                     reach.append((far, pad))
-                    if far == len(w) - 1:
+                    if far == last:
                         break
             for far, pad in sorted(reach, key=lambda r: -r[0]):   # stable: widest first on ties
                 while far > i:
@@ -286,6 +306,8 @@ class WitnessSearch:
         self.attempts = 0
         self.iterations = 0     # RRT-Connect iterations granted so far
         self.last: CertifiedPath | None = None
+        self._prefix: tuple[PlanCell, ...] = ()   # cells certified by earlier attempts
+        self._resume: np.ndarray | None = None    # the configuration they end at
 
     def due(self, slices_made: int) -> bool:
         """Whether the next attempt is due, the decomposition having made
@@ -299,7 +321,12 @@ class WitnessSearch:
     def attempt(self, out_of_time: Callable[[], bool] = lambda: False
                 ) -> tuple[PlanCell, ...] | None:
         """The next attempt: a witness path and its cells, or None (also when
-        ``out_of_time`` says so: the planner's wall-clock limit, if any)."""
+        ``out_of_time`` says so: the planner's wall-clock limit, if any).
+
+        Where the last attempt's certification stopped part way, this one
+        goes on from there (from a waypoint well inside the last cell it
+        certified, whose cells it keeps); a continuation that certifies
+        nothing new gives them up, and the next attempt begins afresh."""
         k = self.attempts
         self.attempts += 1
         sch = self.schedule
@@ -308,20 +335,27 @@ class WitnessSearch:
         config = WitnessConfig(seed=k, max_iterations=budget,
                                clearance=sch.clearances[k % len(sch.clearances)])
         witness = Witness(self.checker, self.weights, self.geo.free.bounds, config)
-        start = self.clear_of_obstacles(self.start, config.clearance)
-        goals = {id(g): g for g in self.goals}
-        ends = {id(g): self.clear_of_obstacles(g, config.clearance) for g in self.goals}
-        path = witness.search(start, list(ends.values()), out_of_time)
+        continued = self._resume is not None
+        origin = self._resume if continued else self.start
+        start = self.clear_of_obstacles(origin, config.clearance)
+        ends = [(g, self.clear_of_obstacles(g, config.clearance)) for g in self.goals]
+        path = witness.search(start, [e for _, e in ends], out_of_time)
+        self._resume, prefix, self._prefix = None, self._prefix, ()
         if path is None:
             self.last = None
             return None
-        # Back from the cleared end points to the real ones, by translations.
-        goal = next(goals[k] for k, e in ends.items() if np.array_equal(e[3:], path[-1][3:])
-                    and np.allclose(e[:2], path[-1][:2]))
-        path = [self.start] + path[1:-1] + [path[-1], goal] if not \
-            np.array_equal(start, self.start) else path + [goal]
-        self.last = self.certifier.certify(witness.waypoints(path), out_of_time)
-        return self.last.cells if self.last.failed_at is None else None
+        # From the real end points to the cleared ones and back, by translations.
+        goal, cleared = next((g, e) for g, e in ends if _same(e, path[-1]))
+        path = ([origin] if start is not origin else []) + list(path) + \
+            ([goal] if cleared is not goal else [])
+        waypoints = witness.waypoints(path)
+        self.last = self.certifier.certify(waypoints, out_of_time, continued)
+        cells = prefix + self.last.cells
+        if self.last.failed_at is None:
+            return cells
+        if self.last.cells:
+            self._prefix, self._resume = cells, waypoints[self.last.failed_at]
+        return None
 
     def clear_of_obstacles(self, x: np.ndarray, clearance: float) -> np.ndarray:
         """x moved by a pure translation (at most APPROACH_STEPS[-1] m, along a

@@ -244,8 +244,8 @@ def _footprint(team, pose) -> Polygon:
         'object': team['object'], 'robots': team['robots'],
         'start': {'object': list(pose), 'joints': team['joints']},
         'goal': {'object': list(pose)}})
-    return shapely.union_all(list(placed_polygons(probe, Configuration(
-        *pose, tuple(tuple(q) for q in team['joints']))).values()))
+    config = Configuration.at(pose, team['joints'])
+    return shapely.union_all(list(placed_polygons(probe, config).values()))
 
 
 def close(i: int) -> Layout:

@@ -335,8 +335,8 @@ class WitnessSearch:
         config = WitnessConfig(seed=k, max_iterations=budget,
                                clearance=sch.clearances[k % len(sch.clearances)])
         witness = Witness(self.checker, self.weights, self.geo.free.bounds, config)
+        origin = self.start if self._resume is None else self._resume
         continued = self._resume is not None
-        origin = self._resume if continued else self.start
         start = self.clear_of_obstacles(origin, config.clearance)
         ends = [(g, self.clear_of_obstacles(g, config.clearance)) for g in self.goals]
         path = witness.search(start, [e for _, e in ends], out_of_time)

@@ -30,6 +30,10 @@ goal is a solution; none of over cells proves infeasibility (the over cells
 cover the free configuration space and a free path crossing between leaves
 does so in both closed boxes, whose over regions then intersect); otherwise
 refine along the chain of over cells (Algorithm 2) and repeat.
+
+Interleaved with it by work, witness paths sampled by OMPL are certified
+into plans of under cells of their own boxes (witness_cells.py); the geometry
+of any box, a leaf's or a witness cell's, is cell_geometry.py's.
 """
 from __future__ import annotations
 

@@ -268,14 +268,15 @@ class WitnessSchedule:
     ``first_iterations`` * 2**min(k, 5) polls of RRT-Connect's termination
     condition (about two an iteration; "iterations" below) and the clearance
     ``clearances[k % len]`` (lower clearances reach narrower passages but
-    leave the cells less room, so they alternate); an attempt comes once the decomposition
-    has made ``1 / iterations_per_slice`` slices per iteration granted, this
-    attempt's included (a slice's classification costs about as much as that
-    many iterations), so each gets about half of the work, the decomposition
-    first."""
+    leave the cells less room, so they alternate); an attempt comes once the
+    decomposition has made ``1 / iterations_per_slice`` slices per iteration
+    granted, this attempt's included. A slice's classification costs about
+    as much as 10 iterations, so the witness gets about two thirds of the
+    work, the decomposition the rest and the first turn (every infeasible
+    layout benchmarked was proved before the first attempt was due)."""
 
     first_iterations: int = 1000
-    iterations_per_slice: float = 10.0
+    iterations_per_slice: float = 20.0
     max_attempts: int = 8
     clearances: tuple[float, ...] = (0.05, 0.05, 0.015, 0.03, 0.008)   # attempt k: [k % 5]
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle

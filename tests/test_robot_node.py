@@ -149,3 +149,42 @@ def test_a_late_state_is_not_acted_on(ros_domain, tmp_path):
     probe.wait_for(lambda: efforts, 30, 'its answer')
     assert all(e == 0.0 for e in efforts[-1].effort)
     assert robot.stop() == 0 and planner.stop() == 0
+
+
+def test_a_second_plan_changes_nothing_and_kills_nothing(ros_domain, tmp_path):
+    """After the real plan: its copy with one region shifted by 1 m (a
+    plausible forgery), a malformed plan and the real plan again. The robot
+    logs each, keeps its plan, and still answers states with effort."""
+    planner, robot, probe, odom_pub, js_pub, efforts = _lone_robot(ros_domain, tmp_path)
+    plans = []
+    probe.create_subscription(CellPlan, '/plan', plans.append, PLAN_QOS)
+    probe.wait_for(lambda: plans, 30, 'the real plan (latched)')
+    real = plans[0]
+    forged = CellPlan(status=real.status, scenario=real.scenario,
+                      joint_counts=list(real.joint_counts), start=real.start, goal=real.goal,
+                      cells=list(real.cells))
+    shifted = Cell(theta=real.cells[0].theta, joints=list(real.cells[0].joints))
+    for poly in real.cells[0].region:
+        shifted.region.append(PolygonWithHoles(
+            outer=Ring(x=[v + 1.0 for v in poly.outer.x], y=list(poly.outer.y)),
+            holes=list(poly.holes)))
+    forged.cells[0] = shifted
+    malformed = CellPlan(status=CellPlan.STATUS_FOUND, scenario='open_room',
+                         joint_counts=[1, 1], cells=MALFORMED['NaN'])
+    pub = probe.create_publisher(CellPlan, '/plan', PLAN_QOS)
+    probe.wait_for(lambda: pub.get_subscription_count() >= 2, 30, 'the robot to match /plan')
+    for msg, answer in ((forged, 'a different plan arrived while executing one: ignored'),
+                        (malformed, 'rejected malformed plan'),
+                        (real, 'the same plan again')):
+        pub.publish(msg)
+        robot.wait_for_output(answer, timeout=30)
+    assert robot.popen.poll() is None, robot.output()
+    odom, js = _state(1)
+
+    def send_and_check():  # resent until heard
+        odom_pub.publish(odom)
+        js_pub.publish(js)
+        return bool(efforts)
+    probe.wait_for(send_and_check, 30, 'an effort command after the second plans')
+    assert any(e != 0.0 for e in efforts[0].effort)
+    assert robot.stop() == 0 and planner.stop() == 0

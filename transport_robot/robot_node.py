@@ -105,12 +105,14 @@ class RobotNode(Node):
             self.get_logger().error(f'rejected malformed plan: {exc}; not moving')
             return
         verdict, text = self.agent.consider_plan(plan)
-        log = {PlanVerdict.PREPARE: self.get_logger().info,
-               PlanVerdict.SAME: self.get_logger().info,
-               PlanVerdict.DIFFERENT: self.get_logger().warning,
-               PlanVerdict.HOLD: self.get_logger().warning,
-               PlanVerdict.REJECTED: self.get_logger().error}[verdict]
-        log(text)
+        # One call site per severity: rclpy refuses a call site that logs at
+        # two severities (a second plan used to kill the robot that way).
+        if verdict in (PlanVerdict.PREPARE, PlanVerdict.SAME):
+            self.get_logger().info(text)
+        elif verdict is PlanVerdict.REJECTED:
+            self.get_logger().error(text)
+        else:
+            self.get_logger().warning(text)
         if verdict is PlanVerdict.PREPARE:
             # One harmonic map per cell takes a moment: not in the callback.
             threading.Thread(target=self._prepare, args=(plan,), daemon=True).start()

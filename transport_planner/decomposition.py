@@ -532,27 +532,29 @@ class MinimumSlice(LimitReached):
     """The decomposition cannot refine where it must (the minimum slice size)."""
 
 
-def find_start_cell(dec: Decomposition) -> CellId:
-    """FINDENCLOSINGCELLS for the start: subdivide the leaf holding the start
-    configuration until an under cell contains it. Raises ValueError when
-    the start is not free with the safety margin, LimitReached at the
-    minimum slice size."""
+def find_start_cell(dec: Decomposition) -> CellId | None:
+    """One step of FINDENCLOSINGCELLS for the start: the under cell holding
+    the start configuration, or None after subdividing the leaf that holds
+    it once (so that a start close to an obstacle, which takes many
+    subdivisions, leaves the witness its turns in between). Raises
+    ValueError when the start is not free with the safety margin,
+    MinimumSlice at the minimum slice size."""
     s = dec.scenario
     q = np.array([v for qk in s.start_joints for v in qk])
     p = Point(s.start_object[0], s.start_object[1])
-    while True:
-        leaf = dec.leaf_containing(s.start_object[2], q)
-        if leaf is None:   # the start's orientation or joints outside their domain
-            raise ValueError('the start configuration lies outside the joint limits')
-        for c in dec.cells_of(leaf, UNDER):
-            if dec.region(c).covers(p):
-                return c
-        if leaf.status == EXCLUDED or not any(o.covers(p) for o in leaf.over):
-            raise ValueError('the start configuration does not keep the safety margin '
-                             f'{dec.config.safety_margin} m (or collides)')
-        if not dec.split(leaf):
-            raise MinimumSlice('the start is too close to collision: the minimum slice size '
-                               'was reached before an under cell enclosed it')
+    leaf = dec.leaf_containing(s.start_object[2], q)
+    if leaf is None:   # the start's orientation or joints outside their domain
+        raise ValueError('the start configuration lies outside the joint limits')
+    for c in dec.cells_of(leaf, UNDER):
+        if dec.region(c).covers(p):
+            return c
+    if leaf.status == EXCLUDED or not any(o.covers(p) for o in leaf.over):
+        raise ValueError('the start configuration does not keep the safety margin '
+                         f'{dec.config.safety_margin} m (or collides)')
+    if not dec.split(leaf):
+        raise MinimumSlice('the start is too close to collision: the minimum slice size '
+                           'was reached before an under cell enclosed it')
+    return None
 
 
 def refine(dec: Decomposition, over_path: list[CellId], src: list[CellId],
@@ -642,6 +644,8 @@ def connect_configs(dec: Decomposition,
                 return result(PlanStatus.INFEASIBLE, str(exc))
             except MinimumSlice as exc:
                 stuck = str(exc)
+                continue
+            if u_init is None:   # one subdivision towards it; the witness may be due
                 continue
             dec.start_cell = u_init
             leaf = dec.leaves[u_init[0]]

@@ -161,11 +161,19 @@ class Witness:
 
     def motion_free(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the straight motion from a to b is free, checked every
-        ``resolution`` m of footprint motion: the first few states first
-        (most motions that collide do so early), then the rest at once."""
+        ``resolution`` m of footprint motion, coarse to fine: the first few
+        states (most motions that collide do so early), then every eighth,
+        then the rest, so that a long motion blocked half way costs about an
+        eighth of its states."""
         n = max(1, int(math.ceil(float(self.motion(a, b)) / self.cfg.resolution)))
         x = a + np.linspace(0.0, 1.0, n + 1)[1:, None] * self.delta(a, b)
-        return bool(self.states_free(x[:8]).all() and (n <= 8 or self.states_free(x[8:]).all()))
+        if n <= 8:
+            return bool(self.states_free(x).all())
+        coarse = np.zeros(n, bool)
+        coarse[8::8] = True
+        coarse[-1] = True
+        return bool(self.states_free(x[:8]).all() and self.states_free(x[coarse]).all()
+                    and self.states_free(x[8:][~coarse[8:]]).all())
 
     def search(self, start: np.ndarray, goals: list[np.ndarray],
                out_of_time: Callable[[], bool] = lambda: False) -> list[np.ndarray] | None:

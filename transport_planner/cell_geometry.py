@@ -78,6 +78,7 @@ class CellGeometry:
         self.sweep_radii = self._sweep_radii()
         self.part_pairs = self._part_pairs()
         self._disks = self._inscribed_disks()
+        self._over_cache: dict = {}
         self._safe_cache: dict = {}
         self._possible_cache: dict = {}
         self._disk_cache: dict = {}
@@ -133,14 +134,26 @@ class CellGeometry:
         return (part_index,) + tuple((round(float(lo[d]), 12), round(float(hi[d]), 12))
                                      for d in dims)
 
+    def over(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
+        """The part's over-approximation on the box, grown by the margin
+        (object at the origin). Cached by the part's own coordinates of the
+        box: a box that changes only along other dimensions (a cell grown
+        along one joint) reuses it."""
+        key = self._key(part_index, lo, hi, True)
+        hit = self._over_cache.get(key)
+        if hit is None:
+            hit = self._over_cache[key] = over_part(self.vr, self.vr.parts[part_index],
+                                                    lo, hi, self.margin)
+        return hit
+
     def safe_region(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
         """W ⊖ (over-approximation of the part on the box): positions where the
         part is safe for every configuration of the box."""
         key = self._key(part_index, lo, hi, True)
         hit = self._safe_cache.get(key)
         if hit is None:
-            over = over_part(self.vr, self.vr.parts[part_index], lo, hi, self.margin)
-            hit = self._safe_cache[key] = erode_by_convex(self.free, self.edges, over)
+            hit = self._safe_cache[key] = erode_by_convex(self.free, self.edges,
+                                                          self.over(part_index, lo, hi))
         return hit
 
     def possible_region(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
@@ -242,8 +255,8 @@ class CellGeometry:
         free workspace: exactly whether every point lies in the box's under
         region (Eq. 8), without computing the region (a test, not a cell:
         whether the points share one component is not known)."""
-        for part in self.vr.parts:
-            verts = np.asarray(over_part(self.vr, part, lo, hi, self.margin).exterior.coords)
+        for i in range(len(self.vr.parts)):
+            verts = np.asarray(self.over(i, lo, hi).exterior.coords)
             placed = shapely.polygons(verts[None, :, :] + points[:, None, :])
             if not shapely.contains_properly(self.free, placed).all():
                 return False
@@ -266,9 +279,8 @@ class CellGeometry:
             free = MultiPolygon(pieces)
             edges = boundary_edges(free)
         region = None
-        for part in self.vr.parts:
-            over = over_part(self.vr, part, lo, hi, self.margin)
-            safe = erode_by_convex(free, edges, over)
+        for i in range(len(self.vr.parts)):
+            safe = erode_by_convex(free, edges, self.over(i, lo, hi))
             if not shapely.intersects_xy(safe, points[:, 0], points[:, 1]).all():
                 return None
             region = safe if region is None else region.intersection(safe)

@@ -1,5 +1,6 @@
 """./transport plan: exit codes, outputs, and nothing written on invalid input."""
 import json
+import signal
 import subprocess
 import sys
 
@@ -62,3 +63,99 @@ def test_bad_scenario_exits_2_and_writes_nothing(tmp_path):
     assert r.stderr.strip().count('\n') == 0 and 'robots' in r.stderr
     assert not out.exists() and not (tmp_path / 'p.png').exists()
     assert list(tmp_path.iterdir()) == [bad]
+
+
+def _check(*args):
+    return subprocess.run([sys.executable, '-m', 'transport_common.cli', 'check',
+                           *map(str, args)], capture_output=True, text=True, cwd=REPO, timeout=60)
+
+
+def test_a_loop_of_symbolic_links_is_refused_in_one_line(tmp_path):
+    loop = tmp_path / 'loop.yaml'
+    loop.symlink_to(loop)
+    for r in (_check(loop), _plan(loop, '--out', tmp_path / 'plan.json')):
+        assert r.returncode == 2 and 'Traceback' not in r.stderr, r.stderr
+        assert r.stderr.strip().count('\n') == 0 and 'loop of symbolic links' in r.stderr
+    r = _plan(SCENARIOS / 'open_room.yaml', '--out', loop)
+    assert r.returncode == 2 and r.stderr.strip().count('\n') == 0, r.stderr
+    assert 'loop of symbolic links' in r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['loop.yaml']
+
+
+ODD_NAME = 'open: room #1 ü.yaml'
+
+
+def test_file_names_with_colons_hashes_spaces_and_unicode_work(tmp_path):
+    scenario = tmp_path / ODD_NAME
+    scenario.write_text((SCENARIOS / 'open_room.yaml').read_text())
+    assert _check(scenario).returncode == 0
+    out = tmp_path / "plan: #1 'a'.json"
+    r = _plan(scenario, '--out', out, '--quiet')
+    assert r.returncode == 0, r.stderr
+    assert json.loads(out.read_text())['status'] == 'found'
+
+
+def test_a_node_reads_an_odd_scenario_name_from_its_ros_arguments(ros_domain, tmp_path):
+    """./transport run and launch hand the scenario's path to every node as a
+    parameter; a name YAML would read as a mapping or a comment still arrives."""
+    from ros_harness import executable
+    from transport_common.ros.qos import PLAN_QOS
+    from transport_common.system import system_nodes
+    from transport_msgs.msg import CellPlan
+    scenario = tmp_path / ODD_NAME
+    scenario.write_text((SCENARIOS / 'open_room.yaml').read_text())
+    planner = system_nodes(str(scenario), 2)[0]
+    proc = ros_domain.start([executable('planner'), *planner.ros_arguments()], 'planner',
+                            tmp_path)
+    probe = ros_domain.node()
+    plans = []
+    probe.create_subscription(CellPlan, '/plan', plans.append, PLAN_QOS)
+    probe.wait_for(lambda: plans, 120, 'the plan')
+    assert plans[0].status == CellPlan.STATUS_FOUND and plans[0].scenario == 'open_room'
+    assert proc.stop() == 0, proc.output()
+
+
+@pytest.mark.parametrize('sig,code', [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_an_interrupted_plan_says_so_in_one_line_and_writes_nothing(tmp_path, sig, code):
+    out = tmp_path / 'plan.json'
+    # The warehouse by the paper's search alone: seconds of work to interrupt.
+    proc = subprocess.Popen([sys.executable, '-m', 'transport_planner.cli',
+                             str(SCENARIOS / 'warehouse.yaml'), '--out', str(out),
+                             '--figure', str(tmp_path / 'plan.png'), '--witness-attempts', '0'],
+                            cwd=REPO, stderr=subprocess.PIPE, text=True)
+    first = proc.stderr.readline()          # the limits line: planning has begun
+    assert first.startswith('plan: warehouse'), first
+    proc.stderr.readline()                  # and a progress line: inside the search
+    proc.send_signal(sig)
+    rest = proc.stderr.read()
+    assert proc.wait(timeout=60) == code
+    assert 'Traceback' not in rest, rest
+    lines = [ln for ln in rest.splitlines() if not ln.startswith('plan: ') or 'interrupted' in ln]
+    assert lines == [lines[0]] and 'interrupted' in lines[0], rest
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_run_interruptible_gives_the_shells_codes(capsys):
+    import os
+
+    from transport_common.interrupts import run_interruptible
+
+    def terminated():
+        os.kill(os.getpid(), signal.SIGTERM)
+        raise AssertionError('not reached: the signal interrupts')
+
+    def interrupted():
+        raise KeyboardInterrupt
+    assert run_interruptible(terminated, 'check') == 143
+    assert run_interruptible(interrupted, 'check') == 130
+    assert run_interruptible(lambda: 0, 'check') == 0
+    assert capsys.readouterr().err.count('check: interrupted') == 2
+
+
+def test_paths_are_relative_to_the_callers_directory(tmp_path):
+    """./transport works from the project's directory, but a user's relative
+    paths are read and written relative to their own."""
+    (tmp_path / 'mine.yaml').write_text((SCENARIOS / 'open_room.yaml').read_text())
+    r = subprocess.run([str(REPO / 'transport'), 'check', 'mine.yaml'], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and "scenario 'open_room' (mine.yaml)" in r.stdout, r.stderr

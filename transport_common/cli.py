@@ -7,6 +7,7 @@ import argparse
 import sys
 
 from transport_common.exit_codes import INVALID_INPUT as EXIT_INVALID_INPUT
+from transport_common.interrupts import run_interruptible
 from transport_common.resources import resolve_scenario
 from transport_common.scenario import ScenarioError, load_scenario
 
@@ -40,4 +41,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    sys.exit(run_interruptible(main, 'check'))

@@ -27,17 +27,25 @@ def _under_system(path: Path) -> bool:
     return any(path == s or s in path.parents for s in _SYSTEM)
 
 
+def _resolved(flag: str, path: Path) -> Path:
+    """``path`` resolved, or OutputError for a loop of symbolic links."""
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError):
+        raise OutputError(f'{flag}: {str(path)!r}: a loop of symbolic links') from None
+
+
 def check_output_file(flag: str, value: str, inputs: tuple[Path, ...] = ()) -> Path:
     """The path to write ``flag``'s file to, or OutputError."""
     if not value:
         raise OutputError(f'{flag}: an empty path')
     path = Path(value).expanduser()
-    where = path.resolve()
+    where = _resolved(flag, path)
     if _under_system(where):
         raise OutputError(f"{flag}: {value!r} is under /{where.parts[1]}, "
                           'not a place for results')
     for source in inputs:
-        if where == Path(source).resolve():
+        if where == _resolved(flag, Path(source)):
             raise OutputError(f'{flag}: {value!r} is an input of this command; it would be '
                               'overwritten')
     if path.exists() or path.is_symlink():
@@ -63,8 +71,7 @@ def check_run_directory(value: str, outputs: tuple[str, ...]) -> Path:
     if not value:
         raise OutputError('--out: an empty path')
     path = Path(value).expanduser()
-    where = path.resolve()
-    # (./transport runs from the project's directory, so that is the current one.)
+    where = _resolved('--out', path)
     forbidden = {Path('/'): 'the root directory', Path.cwd().resolve(): 'the current directory',
                  Path.home().resolve(): 'the home directory'}
     if where in forbidden:

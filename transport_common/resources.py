@@ -17,7 +17,12 @@ def resolve_scenario(value: str) -> Path:
     """A scenario path, or the bare name of a shipped scenario (``warehouse``
     means ``share/coop_transport/config/scenarios/warehouse.yaml``)."""
     path = Path(value).expanduser()
-    if path.exists() or '/' in value or value.endswith(('.yaml', '.yml')):
-        return path
-    shipped = share_dir() / 'config' / 'scenarios' / f'{value}.yaml'
-    return shipped if shipped.exists() else path
+    if not (path.exists() or '/' in value or value.endswith(('.yaml', '.yml'))):
+        shipped = share_dir() / 'config' / 'scenarios' / f'{value}.yaml'
+        path = shipped if shipped.exists() else path
+    try:
+        path.resolve()   # a loop of symbolic links: one line, as for any unreadable file
+    except (OSError, RuntimeError):
+        from transport_common.scenario import ScenarioError
+        raise ScenarioError(value, '', 'cannot read file: a loop of symbolic links') from None
+    return path

@@ -43,12 +43,24 @@ class NodeSpec:
 
 
 def parameter_text(value: Any) -> str:
-    """A parameter value as ``-p key:=value`` reads it (YAML)."""
+    """A parameter value as ``-p key:=value`` reads it (YAML). A string that
+    YAML would read as something else (a file name with ``: `` or `` #``,
+    ``true``, ``1.5``, leading spaces) is single-quoted, as launch_ros's
+    parameter file would give it."""
     if isinstance(value, bool):
         return 'true' if value else 'false'
     if isinstance(value, float):
         return repr(value)
-    return str(value)
+    text = str(value)
+    if isinstance(value, str):
+        import yaml
+        try:
+            same = yaml.safe_load(text) == text
+        except yaml.YAMLError:
+            same = False
+        if not same:
+            return "'" + text.replace("'", "''") + "'"
+    return text
 
 
 def system_nodes(scenario_path: str, n_robots: int, mode: str = 'lockstep',

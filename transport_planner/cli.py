@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from transport_common import exit_codes
+from transport_common.interrupts import run_interruptible
 from transport_common.outputs import OutputError, check_output_file
 from transport_common.parameters import ParameterError, defaults, node_schema
 from transport_common.plan import CellPlan, PlanStatus
@@ -132,4 +133,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    sys.exit(run_interruptible(main, 'plan'))

@@ -1,0 +1,34 @@
+"""Ctrl-C and SIGTERM for the one-shot commands (``check``, ``plan``): one
+line saying so and the shell's exit code (130, 143), never a traceback.
+Their outputs are written atomically (transport_common.plan.write_atomic),
+so an interrupted command leaves no half-written file."""
+from __future__ import annotations
+
+import signal
+import sys
+from typing import Callable
+
+from transport_common.exit_codes import INTERRUPTED, TERMINATED
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised where the main thread is (as KeyboardInterrupt is for SIGINT)."""
+
+
+def _raise_terminated(signum, frame) -> None:
+    raise Terminated()
+
+
+def run_interruptible(main: Callable[[], int], prog: str) -> int:
+    """``main()``'s exit code, or 130 / 143 with ``prog: interrupted`` on stderr."""
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        return main()
+    except KeyboardInterrupt:
+        code, why = INTERRUPTED, 'Ctrl-C'
+    except Terminated:
+        code, why = TERMINATED, 'SIGTERM'
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    print(f'{prog}: interrupted ({why}); nothing more written', file=sys.stderr, flush=True)
+    return code

@@ -86,3 +86,42 @@ def test_a_run_refuses_a_domain_with_live_participants(tmp_path, ros_domain):
     assert f'ROS domain {ros_domain.domain_id} is in use by' in proc.stderr
     assert 'squatter' in proc.stderr
     assert not _nodes_in_domain(ros_domain.domain_id)
+
+
+def _node_pid(did: int, executable: str) -> int:
+    return next(pid for pid, cmd in node_processes(did).items()
+                if f'lib/coop_transport/{executable}\0'.encode() in cmd)
+
+
+def test_the_planner_leaving_goes_on_and_a_dead_simulator_still_gives_metrics(tmp_path):
+    """The planner SIGKILLed once the robots hold the plan: the transport goes
+    on. Then the simulator SIGKILLed: the run ends ``crashed``, says it was
+    killed (not its stale last log line), salvages the unfinished recording
+    into run.mcap and writes metrics.json from it."""
+    import json
+    out = tmp_path / 'out'
+    with domain_id() as did:
+        runner = _start_run(tmp_path, did)
+        try:
+            _wait(lambda: len(_nodes_in_domain(did)) == 4, 60, 'the four nodes')
+            recording = out / 'run.mcap.part'
+            _wait(lambda: recording.exists() and recording.stat().st_size > 100_000, 120,
+                  'the transport to be under way')
+            os.kill(_node_pid(did, 'planner'), signal.SIGKILL)
+            size = recording.stat().st_size
+            _wait(lambda: recording.stat().st_size > size + 1_500_000, 120,
+                  'the transport to go on without the planner')
+            assert runner.poll() is None
+            os.kill(_node_pid(did, 'sim'), signal.SIGKILL)
+            _, stderr = runner.communicate(timeout=120)
+        finally:
+            if runner.poll() is None:
+                runner.kill()
+                runner.wait()
+    assert runner.returncode == 1 and 'Traceback' not in stderr, stderr
+    assert 'the planner left (planner was killed by SIGKILL)' in stderr, stderr
+    metrics = json.loads((out / 'metrics.json').read_text())
+    assert metrics['outcome'] == 'crashed'
+    assert metrics['outcome_detail'] == 'sim was killed by SIGKILL'
+    assert metrics['collisions'] == 0 and metrics['sim_time'] > 1.0
+    assert (out / 'run.mcap').exists() and not recording.exists()

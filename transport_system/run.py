@@ -142,6 +142,20 @@ class NodeProcess:
         return self.popen.returncode
 
 
+def exit_text(p: NodeProcess) -> str:
+    """How a node's process ended, in words: the signal that killed it (its
+    log's last line would be stale), or its exit code and last line (its
+    error, for a node that refused to go on)."""
+    code = p.popen.returncode
+    if code is not None and code < 0:
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f'signal {-code}'
+        return f'{p.spec.label} was killed by {name}'
+    return f'{p.spec.label} exited with code {code}: {p.last_line()}'
+
+
 def _ignore_stop_signals() -> None:
     """A further Ctrl-C, SIGTERM or SIGHUP once stopping has begun changes
     nothing (no traceback, no node left half-stopped)."""
@@ -250,14 +264,22 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
     last_t, last_change = None, time.monotonic()
     hold_from = None
     watcher = None
+    left: set[NodeProcess] = set()   # nodes whose exit does not end the run
     while True:
         monitor.spin_for(0.05)
         wall = time.monotonic() - t0
         progress.show(_progress_text(monitor, scenario, ready_delay, wall, procs))
         for p in procs:
-            if not p.alive():
-                return Outcome(OutcomeKind.CRASHED, f'{p.spec.label} exited with code '
-                                          f'{p.popen.returncode}: {p.last_line()}')
+            if p.alive() or p in left:
+                continue
+            if p.spec.executable == 'planner' and monitor.plan is not None:
+                # Its work is done: every robot holds the plan (a restarted
+                # planner's copy would change nothing either).
+                left.add(p)
+                _say(f'the planner left ({exit_text(p)}) after publishing the plan; '
+                     'the robots keep it')
+                continue
+            return Outcome(OutcomeKind.CRASHED, exit_text(p))
         if monitor.plan_error and monitor.plan is None:
             return Outcome(OutcomeKind.BAD_PLAN, monitor.plan_error)
         plan = monitor.plan
@@ -525,6 +547,12 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
         _say('no plan was received; nothing to measure')
         return EXIT_FAILED
     plan.write(out / 'plan.json')
+    part = out / 'run.mcap.part'
+    if part.exists() and not (out / 'run.mcap').exists():   # the simulator did not close it
+        from transport_common.ros.recorder import salvage
+        kept = salvage(part, out / 'run.mcap')
+        _say(f'the recording was not closed (the simulator stopped early): kept the '
+             f'{kept} messages written before that in run.mcap')
     try:
         rec = read_recording(out / 'run.mcap', scenario.n_robots)
     except RecordingError as exc:

@@ -106,3 +106,40 @@ class McapRecorder:
         self._writer.finish()
         self._stream.close()
         os.replace(self._part, self.path)
+
+
+def salvage(part: str | Path, path: str | Path) -> int:
+    """Rewrite the unfinished recording ``part`` (its writer was killed: no
+    summary, maybe a truncated last chunk) as a finished MCAP at ``path``,
+    with every message up to the first damaged record, and remove ``part``.
+    Returns the number of messages kept."""
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    part, path = Path(part), Path(path)
+    tmp = path.with_name(path.name + '.salvage')
+    kept = 0
+    with open(part, 'rb') as source, open(tmp, 'wb') as target:
+        writer = Writer(target, compression=CompressionType.ZSTD)
+        writer.start(profile='ros2', library='coop_transport (salvaged)')
+        schemas: dict[int, int] = {}
+        channels: dict[int, int] = {}
+        try:
+            for record in StreamReader(source).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = writer.register_schema(record.name, record.encoding,
+                                                                record.data)
+                elif isinstance(record, Channel) and record.schema_id in schemas:
+                    channels[record.id] = writer.register_channel(
+                        record.topic, record.message_encoding, schemas[record.schema_id],
+                        record.metadata)
+                elif isinstance(record, Message) and record.channel_id in channels:
+                    writer.add_message(channels[record.channel_id], record.log_time,
+                                       record.data, record.publish_time, record.sequence)
+                    kept += 1
+        except Exception:   # the damaged end (EOF mid-record, a cut chunk): stop there
+            pass
+        writer.finish()
+    os.replace(tmp, path)
+    part.unlink()
+    return kept

@@ -29,7 +29,8 @@ class System:
                                              sim_parameters=sim_parameters)}
         self.procs: dict[str, NodeProcess] = {}
         self.monitor = ros_domain.keep(RunMonitor(ros_domain.context(),
-                                                  self.scenario.n_robots))
+                                                  self.scenario.n_robots,
+                                                  ControlGains().ready_delay))
         self._starts: dict[str, int] = {}
 
     def start(self, label: str) -> NodeProcess:
@@ -82,6 +83,8 @@ class System:
         plan = self.monitor.plan
         assert plan is not None, 'no plan was received'
         span = measured_span(rec, plan, self.scenario, ControlGains().ready_delay)
+        counted = self.monitor.counted()
         return compute_metrics(rec, plan, self.scenario, span,
-                               ready_messages=len(self.monitor.ready), wall_time=0.0,
+                               ready_messages=len(counted.accepted) if counted else 0,
+                               wall_time=0.0,
                                mode='lockstep')

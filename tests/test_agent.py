@@ -181,6 +181,9 @@ def test_implausible_announcements_are_refused(open_room):
     assert 'ahead of the latest state' in agent.receive_ready(1, 1, 60.0).refused
     assert agent.receive_ready(0, 1, 2.0) == agent.receive_ready(0, 1, 2.0)   # own echo: ignored
     assert agent.latest_ready == {}
+    assert 'older than the plan' in agent.receive_ready(1, 1, -5.0).refused
+    # Ready for the next cell before the executed one began: no robot could be.
+    assert 'before cell 0 started' in agent.receive_ready(1, 1, 0.5).refused
     news = agent.receive_ready(1, 1, 2.0)
     assert news.new and not news.refused and agent.latest_ready == {1: (1, 2.0)}
 

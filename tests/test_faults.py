@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import re
 import signal
+import time
 from dataclasses import replace
 
 import pytest
@@ -99,3 +100,48 @@ def test_simulator_restarted_robots_stop_then_resume(ros_domain, tmp_path):
     m = system.metrics()   # of the resumed part
     assert m.reached_goal and m.collisions == 0, m
     assert m.invariance_violations == 0, m.first_violations
+
+
+def test_a_flood_on_ready_changes_nothing(ros_domain, tmp_path):
+    """An intruder floods /ready through the whole transport: every
+    announcement heard replayed many times, and random robots, cells and
+    stamps far in the past or ahead of the states. The run is as without it,
+    and the metrics count only the robots' own announcements."""
+    import numpy as np
+
+    from transport_common.ros.interfaces import READY
+    from transport_common.ros.qos import READY_PUB_QOS
+    from transport_msgs.msg import Ready
+    system = System(ros_domain, tmp_path, SCENARIO)
+    intruder = ros_domain.node('intruder')
+    pub = intruder.create_publisher(Ready, READY, READY_PUB_QOS)
+    rng = np.random.default_rng(3)
+    system.start_in_order(['planner', 'sim', 'robot_0', 'robot_1'])
+    system.sim_time_at_least(0.5)
+    sent, until = 0, time.monotonic() + 10.0      # 1 kHz for 10 s, as an attacker did
+    while time.monotonic() < until and not system.at_goal():
+        t = system.monitor.t or 0.0
+        for heard in system.monitor.ready[-4:]:     # replays of the latest heard
+            pub.publish(Ready(robot_id=heard.robot_id, cell_index=heard.cell_index,
+                              stamp=_stamp(heard.stamp)))
+        for _ in range(16):
+            stamp = t + rng.uniform(1.5, 30.0) if rng.random() < 0.5 else -rng.uniform(1, 30)
+            pub.publish(Ready(robot_id=int(rng.integers(0, 5)),
+                              cell_index=int(rng.integers(0, 6)), stamp=_stamp(stamp)))
+        sent += 20
+        pace = time.monotonic() + 0.02
+        while time.monotonic() < pace:
+            system.monitor.spin_for(max(0.0, pace - time.monotonic()))
+    assert sent > 5000
+    _assert_safe_and_at_goal(system)
+    counted = system.monitor.counted()
+    assert counted.refused > 1000
+    # The robots' own announcements (one each for the second cell), and a
+    # few replays spaced at least REPEAT_INTERVAL apart.
+    assert {(r.robot_id, r.cell_index) for r in counted.accepted} == {(0, 1), (1, 1)}
+
+
+def _stamp(seconds: float):
+    from builtin_interfaces.msg import Time
+    sec = int(seconds // 1)   # floor, also below zero: nanosec stays in [0, 1e9)
+    return Time(sec=sec, nanosec=min(int((seconds - sec) * 1e9), 999_999_999))

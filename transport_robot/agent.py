@@ -44,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from transport_common.announcements import FUTURE_STAMP, PAST_STAMP
 from transport_common.plan import CellPlan, PlanStatus, plan_problems
 from transport_common.scenario import Scenario
 from transport_robot.controller import ControlGains, RobotController
@@ -51,8 +52,8 @@ from transport_robot.ppc import OutsideFunnel
 
 # s: an announcement stamped this far past the latest state is refused (a
 # forged one; real ones carry the stamp of a state the robots have seen).
-FUTURE_STAMP = 1.0
 # s: a measurement this long after the last estimate restarts the filter from it.
+PENDING_ANNOUNCEMENTS = 64   # announcements kept until the plan comes (the latest)
 FILTER_RESET = 0.1
 # m or rad: a measurement this far from the prediction is believed at once (a
 # jump the filter would otherwise hide, e.g. a state outside the cell).
@@ -168,6 +169,7 @@ class RobotAgent:
         self.controller: RobotController | None = None
         self.hold_still = False
         self.latest_ready: dict[int, tuple[int, float]] = {}   # robot -> (cell, stamp s)
+        self._pending: deque = deque(maxlen=PENDING_ANNOUNCEMENTS)   # heard before the plan
         self.answered: float | None = None
         self.cell = -1
         self.waiting_reason = ''   # why the first step waits (for the node's log)
@@ -207,6 +209,10 @@ class RobotAgent:
             if problems:
                 return PlanVerdict.REJECTED, f'rejected plan: {problems[0]}; not moving'
             self.plan = plan
+            pending, self._pending = self._pending, deque(maxlen=PENDING_ANNOUNCEMENTS)
+            for k, c, t in pending:
+                if not self._implausible(k, c, t):
+                    self._take(k, c, t)
             return PlanVerdict.PREPARE, (f'received plan: status found, {len(plan.cells)} '
                                          'cells; preparing the harmonic maps')
 
@@ -234,15 +240,29 @@ class RobotAgent:
         with self._lock:
             if robot_id == self.robot_id:
                 return ReadyNews()
+            if self.plan is None:
+                # Judged once the plan says which cells exist (a late joiner
+                # hears the latched announcements before the plan, maybe).
+                if 0 <= robot_id < self.scenario.n_robots:
+                    self._pending.append((robot_id, cell_index, stamp))
+                return ReadyNews()
             refused = self._implausible(robot_id, cell_index, stamp)
             if refused:
                 return ReadyNews(refused=refused)
-            new = cell_index > self.latest_ready.get(robot_id, (-1, 0.0))[0]
-            if new:
-                self.latest_ready[robot_id] = (cell_index, stamp)
+            new = self._take(robot_id, cell_index, stamp)
             late = self.controller is not None and \
                 not self.controller.receive_ready(robot_id, cell_index, stamp)
             return ReadyNews(new=new, late=late)
+
+    def _take(self, robot_id: int, cell_index: int, stamp: float) -> bool:
+        """Remember the announcement: a higher cell, or the same one announced
+        earlier (the first announcement for a cell counts, as in the
+        metrics: a copy stamped later cannot delay the switch). Whether it is new."""
+        cell, first = self.latest_ready.get(robot_id, (-1, math.inf))
+        if cell_index > cell or (cell_index == cell and stamp < first):
+            self.latest_ready[robot_id] = (cell_index, stamp)
+            return cell_index > cell
+        return False
 
     def _implausible(self, robot_id: int, cell_index: int, stamp: float) -> str:
         if not 0 <= robot_id < self.scenario.n_robots:
@@ -253,8 +273,15 @@ class RobotAgent:
         if self.controller is not None and self.controller.started and \
                 cell_index > self.cell + 2:
             return f'cell {cell_index} is more than two ahead of the executed {self.cell}'
+        if not math.isfinite(stamp) or stamp < 0.0:
+            return f'stamp {stamp:.3f} s is older than the plan'
         if self.answered is not None and stamp > self.answered + FUTURE_STAMP:
             return f'stamp {stamp:.3f} s is ahead of the latest state ({self.answered:.3f} s)'
+        started = self.controller.cell_began if self.controller is not None else None
+        if started is not None and cell_index > self.cell and stamp < started - PAST_STAMP:
+            # Ready for a cell after the executed one, the announcer must be
+            # executing it: its stamp cannot precede the cell's start.
+            return f'stamp {stamp:.3f} s is before cell {self.cell} started ({started:.3f} s)'
         return ''
 
     @property

@@ -218,6 +218,7 @@ class RobotController:
         self.t_switch: float | None = None
         self.t_last: float | None = None
         self.stamp_last: float | None = None
+        self.cell_began: float | None = None   # stamp (shared time base) the cell began at
         self.theta_prev: float | None = None
         self.grasp = np.array(self.robot.grasp[:2])
         self.restart_pending = False
@@ -240,10 +241,13 @@ class RobotController:
     def receive_ready(self, robot_id: int, cell_index: int, stamp: float) -> bool:
         """An announcement "robot_id is ready for cell_index", made at time
         ``stamp`` (s, the shared time base of ``step``). Idempotent: only the
-        highest cell per robot counts.
+        highest cell per robot counts, at its earliest stamp (the first
+        announcement for a cell, as the metrics count it: a copy stamped
+        later, forged or replayed, cannot hold the switch back).
         Returns False when it arrived after it should have taken effect (so
         this robot switches later than the others would have)."""
-        if cell_index > self.ready_from.get(robot_id, (-1, 0.0))[0]:
+        cell, first = self.ready_from.get(robot_id, (-1, math.inf))
+        if cell_index > cell or (cell_index == cell and stamp < first):
             self.ready_from[robot_id] = (cell_index, stamp)
         return self.stamp_last is None or stamp + self.gains.ready_delay >= self.stamp_last - 1e-9
 
@@ -314,6 +318,7 @@ class RobotController:
         z, dz = np.asarray(z, float), np.asarray(dz, float)
         p, v = obj_pose[:2], obj_twist[:2]
         resumed = None
+        before = self.cell if self.p_gov is not None else None
         if self.p_gov is None:
             start, announce_start = self.resume_cell(obj_pose, z[3:])
             self._start_cell(start, t, p)
@@ -327,6 +332,8 @@ class RobotController:
         elif self.restart_pending:
             self._start_cell(self.cell, t, p)
             self.t_last = None   # the governor starts from the object, not from the pause
+        if self.cell != before:
+            self.cell_began = stamp
         task = self.tasks[self.cell]
         assert self.t_switch is not None   # set with p_gov, by _start_cell
         tau = t - self.t_switch

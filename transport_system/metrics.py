@@ -17,9 +17,10 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from transport_common.announcements import cell_starts, counted, executing_cell
 from transport_common.plan import TWO_PI, CellPlan, write_atomic
 from transport_common.scenario import Scenario
-from transport_system.recording import ReadyRecord, RunRecording
+from transport_system.recording import RunRecording
 
 GOAL_POSITION_TOLERANCE = 0.01     # m: object centre of mass to the goal position
 GOAL_ORIENTATION_TOLERANCE = 0.01  # rad
@@ -95,26 +96,6 @@ def command_timing(rec: RunRecording, until: float) -> tuple[float, dict]:
 
 
 # --------------------------------------------------------------------- cells
-
-
-def cell_starts(ready: list[ReadyRecord], n_robots: int, n_cells: int,
-                ready_delay: float) -> np.ndarray:
-    """(n_cells,) the time (s) each cell starts: cell 0 at -inf, cell c at the
-    last robot's first announcement for c (or a later cell) plus the delay;
-    inf for a cell never entered."""
-    starts = np.full(n_cells, math.inf)
-    if n_cells:
-        starts[0] = -math.inf
-    for c in range(1, n_cells):
-        per_robot = [min((r.stamp for r in ready if r.robot_id == k and r.cell_index >= c),
-                         default=math.inf) for k in range(n_robots)]
-        starts[c] = max(max(per_robot) + ready_delay, starts[c - 1])
-    return starts
-
-
-def executing_cell(t: np.ndarray, starts: np.ndarray) -> np.ndarray:
-    """(n,) index of the cell executed at each time of ``t``."""
-    return np.searchsorted(starts[1:] - _EPS, t, side='right')
 
 
 def outside_cell(plan: CellPlan, rec: RunRecording, cell: np.ndarray) -> np.ndarray:
@@ -196,7 +177,10 @@ class Span:
 def measured_span(rec: RunRecording, plan: CellPlan, scenario: Scenario,
                   ready_delay: float) -> Span:
     n_cells = len(plan.cells)
-    cell = executing_cell(rec.t, cell_starts(rec.ready, rec.n_robots, n_cells, ready_delay))
+    # Only the announcements a robot could have made start cells (a forged
+    # flood on /ready must not move the measured cells: announcements.py).
+    ready = counted(rec.ready, rec.n_robots, n_cells, ready_delay).accepted
+    cell = executing_cell(rec.t, cell_starts(ready, rec.n_robots, n_cells, ready_delay))
     end = goal_index(rec, scenario, cell, n_cells)
     return Span(cell, len(rec.t) if end is None else end + 1, end is not None)
 

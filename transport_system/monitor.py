@@ -17,6 +17,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from transport_common.announcements import Announcements
 from transport_common.plan import CellPlan, PlanError
 from transport_common.ros import interfaces as topics
 from transport_common.ros.interfaces import odometry_pose_twist, stamp_seconds
@@ -32,10 +33,14 @@ OBSERVER_STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 
 class RunMonitor(Node):
     """``plan`` (CellPlan or None), ``plan_error`` (str), ``ready`` (every
-    announcement seen), ``t``/``pose``/``twist`` (the latest object state:
-    s, [x, y, yaw] m/rad, [vx, vy, omega] world frame)."""
+    announcement seen, with the state time it arrived at), ``t``/``pose``/
+    ``twist`` (the latest object state: s, [x, y, yaw] m/rad, [vx, vy,
+    omega] world frame)."""
 
-    def __init__(self, context: Context, n_robots: int):
+    def __init__(self, context: Context, n_robots: int, ready_delay: float = 0.0):
+        self.n_robots, self.ready_delay = n_robots, ready_delay
+        self._counted: Announcements | None = None
+        self._offered = 0
         super().__init__('transport_run_monitor', context=context)
         self.plan: CellPlan | None = None
         self.plan_error = ''
@@ -80,7 +85,21 @@ class RunMonitor(Node):
             self.plan_error = str(exc)
 
     def _on_ready(self, msg: Ready) -> None:
-        self.ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp)))
+        stamp = stamp_seconds(msg.stamp)
+        self.ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp,
+                                      stamp if self.t is None else self.t))
+
+    def counted(self) -> Announcements | None:
+        """The announcements that count (transport_common.announcements) for
+        the run's plan, brought up to date; None before the plan."""
+        if self.plan is None:
+            return None
+        if self._counted is None:
+            self._counted = Announcements(self.n_robots, len(self.plan.cells), self.ready_delay)
+        for r in self.ready[self._offered:]:
+            self._counted.offer(r, r.received)
+        self._offered = len(self.ready)
+        return self._counted
 
     def _on_odom(self, msg: Odometry) -> None:
         self.t = stamp_seconds(msg.header.stamp)

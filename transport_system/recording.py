@@ -6,6 +6,7 @@ waiting lock-step simulator re-publishes a state; the first copy counts).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -39,11 +40,13 @@ class RecordingError(ValueError):
 
 @dataclass(frozen=True)
 class ReadyRecord:
-    """One announcement as recorded: robot, cell it is ready for, its stamp (s)."""
+    """One announcement as recorded: robot, cell it is ready for, its stamp
+    (s), and when it was received (s, the recorder's clock; nan: unknown)."""
 
     robot_id: int
     cell_index: int
     stamp: float
+    received: float = math.nan
 
 
 @dataclass
@@ -111,7 +114,8 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
                     safety[ns] = (msg.collision_count, msg.max_grasp_violation)
                     contacts += [(ns * 1e-9, c.body1, c.body2) for c in msg.contacts]
             elif topic == READY:
-                ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp)))
+                ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp),
+                                         message.log_time * 1e-9))
             elif topic == PLAN:
                 plan_msg = msg
             else:

@@ -27,7 +27,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from transport_common import exit_codes
@@ -212,14 +211,13 @@ def _planner_progress(procs: Sequence[NodeProcess]) -> str:
 
 def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float,
                    procs: Sequence[NodeProcess] = ()) -> str:
-    from transport_system.metrics import cell_starts, executing_cell, goal_errors
+    from transport_system.metrics import goal_errors
     plan = monitor.plan
     if plan is None or monitor.t is None:
         return f'{_planner_progress(procs)} ({wall:.0f} s wall)' if plan is None else \
             f'plan {plan.status} with {len(plan.cells)} cells; waiting for the first state'
     n = len(plan.cells)
-    cell = int(executing_cell(np.array([monitor.t]), cell_starts(
-        monitor.ready, scenario.n_robots, n, ready_delay))[0]) if n else 0
+    cell = monitor.counted().executing(monitor.t)
     pos, ori = goal_errors(monitor.pose, scenario.goal_object)
     return (f'cell {cell + 1}/{n}  sim t = {monitor.t:7.2f} s  to goal {pos[0]:.3f} m, '
             f'{ori[0]:.3f} rad  ({wall:.0f} s wall)')
@@ -258,7 +256,7 @@ class ProgressWatch:
 
 def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outcome:
     """Spin the observer until the run is over; say how it ended."""
-    from transport_system.metrics import at_goal, cell_starts, executing_cell
+    from transport_system.metrics import at_goal
     ready_delay = args.ready_delay
     t0 = time.monotonic()
     last_t, last_change = None, time.monotonic()
@@ -305,8 +303,7 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
                                plan.reason)
             continue
         n = len(plan.cells)
-        cell = executing_cell(np.array([monitor.t]), cell_starts(
-            monitor.ready, scenario.n_robots, n, ready_delay))[0]
+        cell = monitor.counted().executing(monitor.t)
         if cell == n - 1 and at_goal(monitor.pose, monitor.twist, scenario.goal_object)[0]:
             return Outcome(OutcomeKind.GOAL)
         if watcher is None:
@@ -479,7 +476,7 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
             os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # the observer's too
             context = Context()
             rclpy.init(context=context, domain_id=did)
-            monitor = RunMonitor(context, scenario.n_robots)
+            monitor = RunMonitor(context, scenario.n_robots, args.ready_delay)
             others = monitor.other_nodes(DISCOVERY_WAIT)
             if not others:
                 break
@@ -516,7 +513,11 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
                                          time.monotonic() - t0, procs), final=True)
             _say(f'{outcome.kind}: stopping the nodes')
             stop_all(procs)
-            ready_messages = len(monitor.ready)
+            counted = monitor.counted()
+            ready_messages = len(counted.accepted) if counted is not None else 0
+            if counted is not None and counted.refused:
+                _say(f'{counted.refused} of {len(monitor.ready)} announcements on /ready did not '
+                     'count (no robot could have made them: see docs/robustness.md)')
             plan = monitor.plan
             monitor.destroy_node()
             rclpy.try_shutdown(context=context)

@@ -13,10 +13,16 @@ READY_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+#: Announcements a /ready subscriber buffers between two of its callbacks: a
+#: flood by another publisher must not push a robot's announcement out of
+#: the history before it is read (docs/robustness.md, "Hostile inputs").
+READY_BUFFER = 256
+
+
 def ready_sub_qos(n_robots: int) -> QoSProfile:
     """/ready, subscriber side: depth >= the robot count, so one late join
-    receives every robot's latest announcement."""
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(1, n_robots),
+    receives every robot's latest announcement, and READY_BUFFER more."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(1, n_robots) + READY_BUFFER,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 

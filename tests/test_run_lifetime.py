@@ -125,3 +125,24 @@ def test_the_planner_leaving_goes_on_and_a_dead_simulator_still_gives_metrics(tm
     assert metrics['outcome_detail'] == 'sim was killed by SIGKILL'
     assert metrics['collisions'] == 0 and metrics['sim_time'] > 1.0
     assert (out / 'run.mcap').exists() and not recording.exists()
+
+
+def test_two_runs_with_one_domain_id_the_second_is_refused(tmp_path):
+    """Started together, neither run sees a node of the other yet: the
+    domain is held by the first for its whole life."""
+    with domain_id() as did:
+        first = _start_run(tmp_path / 'a', did)
+        try:
+            _wait(lambda: len(_nodes_in_domain(did)) >= 1, 60, 'the first run to start')
+            second = subprocess.run(
+                [sys.executable, '-m', 'transport_system.run', str(SCENARIO), '--out',
+                 str(tmp_path / 'b'), '--domain-id', str(did), '--quiet'],
+                capture_output=True, text=True, timeout=120)
+            assert second.returncode == 2, second.stderr
+            assert f'ROS domain {did} is in use by another ./transport run (pid ' \
+                   f'{first.pid})' in second.stderr
+            assert 'Traceback' not in second.stderr
+            assert first.poll() is None
+        finally:
+            first.terminate()
+            first.communicate(timeout=120)

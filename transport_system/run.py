@@ -415,13 +415,55 @@ def _check_args(args, planner_spec) -> None:
     check_run_directory(args.out, OUTPUTS)
 
 
+class DomainBusy(Exception):
+    """The requested ROS domain is held by another ``./transport run`` on this host."""
+
+
+@contextlib.contextmanager
+def _run_lock(did: int):
+    """Hold ROS domain ``did`` for this run on this host (a lock file in the
+    temporary directory, released when the process ends, however it ends):
+    two runs started at once with the same ``--domain-id`` see no node of
+    each other yet, but the second cannot take the lock. DomainBusy names
+    the holder."""
+    import fcntl
+    import tempfile
+    path = Path(tempfile.gettempdir()) / f'coop_transport-domain-{did}.lock'
+    with open(path, 'a+') as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            lock.seek(0)
+            holder = lock.read().strip() or 'unknown'
+            raise DomainBusy(f'ROS domain {did} is in use by another ./transport run '
+                             f'(pid {holder})') from None
+        lock.seek(0)
+        lock.truncate()
+        lock.write(f'{os.getpid()}\n')
+        lock.flush()
+        try:
+            yield did
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
 @contextlib.contextmanager
 def _domain(requested: int | None):
     if requested is not None:
-        yield requested
+        with _run_lock(requested):
+            yield requested
         return
     from domain_coordinator import domain_id
-    with domain_id() as did:
+    with contextlib.ExitStack() as stack:
+        for _ in range(DOMAIN_ATTEMPTS):   # one no other run on this host holds
+            did = stack.enter_context(domain_id())
+            try:
+                stack.enter_context(_run_lock(did))
+                break
+            except DomainBusy:
+                continue
+        else:
+            raise DomainBusy(f'no free ROS domain after {DOMAIN_ATTEMPTS} attempts')
         yield did
 
 
@@ -472,7 +514,12 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
         # Never start in a domain where other participants are alive (the nodes
         # of another run would take this run's /ready and states, and its ours).
         for _ in range(DOMAIN_ATTEMPTS):
-            did = domains.enter_context(_domain(args.domain_id))
+            try:
+                did = domains.enter_context(_domain(args.domain_id))
+            except DomainBusy as exc:
+                _say(f'{exc}: choose another --domain-id (or none, for a free one)'
+                     if args.domain_id is not None else str(exc))
+                return EXIT_INVALID_INPUT if args.domain_id is not None else EXIT_FAILED
             os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # the observer's too
             context = Context()
             rclpy.init(context=context, domain_id=did)

@@ -2,6 +2,7 @@
 nothing; stale or NaN state means zero effort. (The whole transport over DDS,
 and what each robot listens to, are in test_run.py.)"""
 import math
+import time
 
 from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import Odometry
@@ -187,4 +188,43 @@ def test_a_second_plan_changes_nothing_and_kills_nothing(ros_domain, tmp_path):
         return bool(efforts)
     probe.wait_for(send_and_check, 30, 'an effort command after the second plans')
     assert any(e != 0.0 for e in efforts[0].effort)
+    assert robot.stop() == 0 and planner.stop() == 0
+
+
+def test_joint_states_are_read_by_name_and_refused_when_they_do_not_fit(ros_domain, tmp_path):
+    planner, robot, probe, odom_pub, js_pub, efforts = _lone_robot(ros_domain, tmp_path)
+
+    def send(stamp, js):
+        odom, _ = _state(stamp)
+        js.header.stamp.sec = stamp
+        odom_pub.publish(odom)
+        js_pub.publish(js)
+
+    def answer(stamp):
+        return next((m for m in efforts if m.header.stamp.sec == stamp), None)
+
+    # The same state with its joints permuted: read by name, answered in order.
+    _, js = _state(1)
+    order = [3, 0, 2, 1]
+    permuted = JointState(name=[js.name[i] for i in order],
+                          position=[js.position[i] for i in order],
+                          velocity=[js.velocity[i] for i in order])
+    probe.wait_for(lambda: (send(1, permuted), answer(1))[-1] is not None, 30,
+                   'the answer to the permuted state')
+    assert list(answer(1).name) == ['base_x', 'base_y', 'base_yaw', 'joint_1']
+    assert any(e != 0.0 for e in answer(1).effort)
+    assert 'refused a joint state' not in robot.output()
+    # Arrays of the wrong length, or a joint that is not this robot's: refused.
+    short = JointState(name=list(js.name), position=list(js.position)[:3],
+                       velocity=list(js.velocity))
+    foreign = JointState(name=['base_x', 'base_y', 'base_yaw', 'joint_9'],
+                         position=list(js.position), velocity=list(js.velocity))
+    for stamp, bad, words in ((2, short, '3 positions and 4 velocities for 4 joints'),
+                              (3, foreign, "are not this robot's")):
+        send(stamp, bad)
+        robot.wait_for_output(words, timeout=30)
+        assert answer(stamp) is None
+        time.sleep(2.1)   # the warning is throttled to one every 2 s
+    # Then no state at all: it brakes as for a stale state.
+    robot.wait_for_output('stopping (braking)', timeout=30)
     assert robot.stop() == 0 and planner.stop() == 0

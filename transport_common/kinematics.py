@@ -25,6 +25,16 @@ if TYPE_CHECKING:   # types only: the scenario model imports this module
 
 
 
+#: Joint names of a robot's base, in the order of its JointState messages.
+BASE_JOINTS = ('base_x', 'base_y', 'base_yaw')
+
+
+def joint_labels(n_arm_joints: int) -> list[str]:
+    """The names of one robot's joints on the wire (``joint_states``,
+    ``effort_command``): base x, y, yaw, then ``joint_1`` ... of its arm."""
+    return list(BASE_JOINTS) + [f'joint_{j + 1}' for j in range(n_arm_joints)]
+
+
 def rotation(theta: float) -> np.ndarray:
     """The 2 x 2 rotation matrix R(theta) (scalar, for control loops)."""
     c, s = math.cos(theta), math.sin(theta)

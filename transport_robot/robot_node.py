@@ -34,6 +34,7 @@ from rclpy.node import Node
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 
+from transport_common.kinematics import joint_labels
 from transport_common.parameters import ParameterError
 from transport_common.plan import PlanError
 from transport_common.resources import resolve_scenario
@@ -52,9 +53,31 @@ from transport_robot.controller import ControlGains
 ANNOUNCEMENT_SETTLE = 0.5  # s of wall time for latched announcements to arrive after matching
 
 
+def joints_by_name(msg: JointState, labels: list[str]) -> JointState:
+    """``msg`` with its joints in the order of ``labels`` (this robot's
+    joints: transport_common.kinematics.joint_labels), read by name, not by
+    position; ValueError saying what does not fit (names, lengths)."""
+    names = list(msg.name)
+    if sorted(names) != sorted(labels):
+        raise ValueError(f'joint names {names} are not this robot\'s {labels}')
+    if len(msg.position) != len(names) or len(msg.velocity) != len(names):
+        raise ValueError(f'{len(msg.position)} positions and {len(msg.velocity)} velocities '
+                         f'for {len(names)} joints')
+    if names == labels:
+        return msg
+    index = [names.index(label) for label in labels]
+    out = JointState(header=msg.header, name=list(labels),
+                     position=[msg.position[i] for i in index],
+                     velocity=[msg.velocity[i] for i in index])
+    if len(msg.effort) == len(names):
+        out.effort = [msg.effort[i] for i in index]
+    return out
+
+
 def measured_state(odom: Odometry, joints: JointState) -> MeasuredState:
     """The agent's input from the object's odometry (twist in the world
-    frame) and this robot's joint states, of the joint states' stamp."""
+    frame) and this robot's joint states (in this robot's joint order: see
+    joints_by_name), of the joint states' stamp."""
     pose, twist = odometry_pose_twist(odom)
     return MeasuredState(stamp_seconds(joints.header.stamp), pose, twist,
                          np.array(joints.position, float), np.array(joints.velocity, float))
@@ -73,6 +96,7 @@ class RobotNode(Node):
             raise ParameterError(f'parameter robot_id: {self.robot_id} but scenario '
                                  f'{self.scenario.name!r} has {self.scenario.n_robots} robots '
                                  f'(0..{self.scenario.n_robots - 1})')
+        self.joint_labels = joint_labels(self.scenario.robots[self.robot_id].n_joints)
         self.robot = self.scenario.robots[self.robot_id]
         self.agent = RobotAgent(self.scenario, self.robot_id, ControlGains.from_parameters(params),
                                 params['max_state_age'])
@@ -152,7 +176,14 @@ class RobotNode(Node):
         self._state_arrived()
 
     def _on_joints(self, msg: JointState) -> None:
-        self.joints = msg
+        try:
+            self.joints = joints_by_name(msg, self.joint_labels)
+        except ValueError as exc:
+            # Not this robot's joints: not a state at all, so the watchdog
+            # brakes as for a stale state if no good one follows.
+            self.get_logger().warning(f'refused a joint state: {exc}',
+                                      throttle_duration_sec=2.0)
+            return
         self._state_arrived()
 
     def _complete_state(self) -> tuple[Odometry, JointState] | None:
@@ -172,8 +203,7 @@ class RobotNode(Node):
     # ------------------------------------------------------------ control
 
     def _publish(self, command: Command, stamp) -> None:
-        cmd = JointState(name=list(self.joints.name) if self.joints else [],
-                         effort=[float(e) for e in command.effort])
+        cmd = JointState(name=list(self.joint_labels), effort=[float(e) for e in command.effort])
         cmd.header.stamp = stamp
         self.effort_pub.publish(cmd)
 

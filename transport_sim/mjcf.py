@@ -43,7 +43,7 @@ from transport_common.footprint import (
     object_name,
     obstacle_name,
 )
-from transport_common.kinematics import se2, se2_inv
+from transport_common.kinematics import joint_labels, se2, se2_inv
 from transport_common.scenario import Scenario
 
 TIMESTEP = 0.001                 # s
@@ -52,20 +52,10 @@ WALL_MARGIN = 0.5                # m of wall drawn outside the boundary
 WELD_SOLREF = '0.002 1'
 WELD_SOLIMP = '0.99 0.999 0.0001'
 
-#: Joint names of robot k's base, in the order of its JointState messages.
-BASE_JOINTS = ('base_x', 'base_y', 'base_yaw')
-
-
-def robot_joint_name(k: int, joint: str | int) -> str:
-    """Model name of robot k's joint: a base joint (``base_x``, ...) or arm joint index."""
-    return f'robot_{k}/{joint}' if isinstance(joint, str) else f'robot_{k}/joint_{joint + 1}'
-
-
 def joint_names(scenario: Scenario, k: int) -> list[str]:
-    """Names of robot k's joints: base x, y, yaw, then its arm joints."""
-    robot = scenario.robots[k]
-    return [robot_joint_name(k, b) for b in BASE_JOINTS] + \
-        [robot_joint_name(k, j) for j in range(robot.n_joints)]
+    """Model names of robot k's joints: ``robot_k/`` and its names on the wire
+    (transport_common.kinematics.joint_labels)."""
+    return [f'robot_{k}/{label}' for label in joint_labels(scenario.robots[k].n_joints)]
 
 
 def _prism_vertices(pts: np.ndarray) -> str:

@@ -29,6 +29,8 @@ def test_share_holds_manifest_launch_and_config():
     assert os.path.isfile(os.path.join(share, 'launch', 'transport.launch.py'))
     assert os.path.isfile(os.path.join(share, 'config', 'parameters.yaml'))
     assert os.path.isfile(os.path.join(share, 'config', 'scenarios', 'warehouse.yaml'))
+    for name in ('warehouse_map.yaml', 'warehouse_floor.yaml', 'warehouse_floor.pgm'):
+        assert os.path.isfile(os.path.join(share, 'config', 'maps', name)), name
 
 
 def test_package_versions_match():

@@ -17,6 +17,9 @@ def summary(scenario) -> str:
     lines = [f'scenario {scenario.name!r} ({scenario.source})',
              f'  workspace: boundary of {len(ws.boundary)} vertices, {len(ws.obstacles)} obstacles,'
              f' free area {ws.free.area:.2f} m^2',
+             *([f'  map: {ws.map_info.source}: {ws.map_info.cells} occupied or unknown cells '
+                f'in {ws.map_info.obstacles} obstacles, grown by at most '
+                f'{ws.map_info.growth:.3f} m'] if ws.map_info else []),
              f'  object: {len(scenario.object.shape)}-gon, {scenario.object.mass} kg',
              f'  robots: {scenario.n_robots}, joints per robot {list(scenario.joint_counts)}',
              f'  start: object {list(scenario.start_object)}, joints '

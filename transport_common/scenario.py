@@ -164,14 +164,28 @@ class Robot:
         return len(self.arm.joints)
 
 
+@dataclass(frozen=True)
+class MapInfo:
+    """Where a workspace read from a map came from: the map file, its
+    blocked (occupied or unknown) cells, the obstacles made of them and the
+    bound on how far an obstacle reaches beyond its cells (m)."""
+
+    source: str
+    cells: int
+    obstacles: int
+    growth: float
+
+
 @dataclass(frozen=True, eq=False)
 class Workspace:
     """``boundary``: outer boundary polygon; ``obstacles``: inner static
-    obstacles (may overlap, touch or cross the boundary). World frame, m."""
+    obstacles (may overlap, touch or cross the boundary). World frame, m.
+    ``map_info``: set when they were made from an occupancy map."""
 
     boundary: np.ndarray
     obstacles: tuple[np.ndarray, ...]
     free: shapely.Geometry  # boundary minus the union of obstacles (closed set)
+    map_info: MapInfo | None = None
 
 
 @dataclass(frozen=True)
@@ -400,24 +414,56 @@ def scenario_from_dict(data: Any, source: str = '<dict>') -> Scenario:
     return scenario
 
 
+def _read_map(rd: _Reader, node: dict) -> tuple[Any, list, MapInfo]:
+    """``workspace: {map: FILE[, resolution: M]}``: the map's polygons
+    (transport_common.occupancy), FILE relative to the scenario file."""
+    from transport_common.occupancy import MapError, load_map
+    ws = rd.mapping(node, 'workspace', ['map'], ['resolution'])
+    name = ws['map']
+    if not isinstance(name, str) or not name:
+        rd.fail('workspace.map', 'expected a file name', name)
+    path = Path(name).expanduser()
+    if not path.is_absolute() and rd.source not in ('<string>', '<dict>'):
+        path = Path(rd.source).parent / path
+    resolution = None
+    if 'resolution' in ws:
+        resolution = rd.number(ws['resolution'], 'workspace.resolution', positive=True)
+    try:
+        m = load_map(path, resolution)
+    except MapError as exc:
+        raise ScenarioError(exc.file, exc.field, exc.problem) from None
+    info = MapInfo(source=str(path), cells=m.cells, obstacles=len(m.obstacles),
+                   growth=m.growth)
+    return m.boundary.tolist(), [o.tolist() for o in m.obstacles], info
+
+
 def _read_workspace(rd: _Reader, node: Any) -> Workspace:
+    map_info = None
+    if isinstance(node, dict) and 'map' in node:
+        boundary_node, obstacles_node, map_info = _read_map(rd, node)
+        boundary = rd.polygon(boundary_node, 'workspace.map (boundary)')
+        return _workspace(rd, boundary, obstacles_node, map_info)
     ws = rd.mapping(node, 'workspace', ['boundary'], ['obstacles'])
     boundary = rd.polygon(ws['boundary'], 'workspace.boundary')
-    obstacles_node = ws.get('obstacles')
+    return _workspace(rd, boundary, ws.get('obstacles'), None)
+
+
+def _workspace(rd: _Reader, boundary: np.ndarray, obstacles_node: Any,
+               map_info: MapInfo | None) -> Workspace:
     if obstacles_node is None:    # absent or empty (`obstacles:`): none
         obstacles_node = []
     rd.sequence(obstacles_node, 'workspace.obstacles')   # 0, false or '' are not lists
     if len(obstacles_node) > MAX_OBSTACLES:
         rd.fail('workspace.obstacles', f'{len(obstacles_node)} obstacles, more than the limit '
                 f'of {MAX_OBSTACLES}')
-    obstacles = tuple(rd.polygon(o, f'workspace.obstacles[{i}]')
-                      for i, o in enumerate(obstacles_node))
+    field = 'workspace.obstacles' if map_info is None else 'workspace.map (obstacles)'
+    obstacles = tuple(rd.polygon(o, f'{field}[{i}]') for i, o in enumerate(obstacles_node))
     free = Polygon(boundary)
     if obstacles:
         free = free.difference(shapely.union_all([Polygon(o) for o in obstacles]))
     if free.is_empty or free.area < _MIN_POLYGON_AREA:
         rd.fail('workspace', 'the obstacles cover the whole boundary: no free workspace')
-    return Workspace(boundary=boundary, obstacles=obstacles, free=free)
+    return Workspace(boundary=boundary, obstacles=obstacles, free=free, map_info=map_info)
 
 
 def _read_body(rd: _Reader, node: Any, field: str, shape_key: str) -> Body:

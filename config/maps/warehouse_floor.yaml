@@ -1,0 +1,11 @@
+# A 16 x 10 m warehouse floor as Nav2's map_server reads it (and map_saver
+# writes it): 5 cm per pixel, 254 free, 0 occupied, 205 unknown (a corner
+# at the top right never mapped). Walls round the hall, two shelf rows 7 m
+# long with 2.4 m aisles, a pillar and a short slanted wall.
+image: warehouse_floor.pgm
+mode: trinary
+resolution: 0.05
+origin: [0.0, 0.0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.25

@@ -127,10 +127,10 @@ def test_a_truncated_or_huge_image_is_refused(tmp_path):
         load_map(path)
 
 
-def _scenario_on(tmp_path, map_name: str, start=(2.5, 1.4, 0.0)) -> str:
+def _scenario_on(tmp_path, map_name: str, start=(3.0, 1.8, 0.0)) -> str:
     text = (MAPS / 'warehouse_map.yaml').read_text()
     text = text.replace('map: warehouse_floor.yaml', f'map: {map_name}')
-    text = text.replace('object: [2.5, 1.4, 0.0]', f'object: {list(start)}')
+    text = text.replace('object: [3.0, 1.8, 0.0]', f'object: {list(start)}')
     path = tmp_path / 'scenario.yaml'
     path.write_text(text)
     return str(path)
@@ -143,7 +143,7 @@ def test_a_scenario_reads_its_map_relative_to_itself_and_refuses_bad_ones(tmp_pa
     assert s.workspace.map_info is not None and s.workspace.map_info.obstacles == 5
     # The start on a shelf: the scenario's own one-line error.
     with pytest.raises(ScenarioError, match='start'):
-        load_scenario(_scenario_on(tmp_path, 'warehouse_floor.yaml', start=(6.0, 3.2, 0.0)))
+        load_scenario(_scenario_on(tmp_path, 'warehouse_floor.yaml', start=(7.0, 4.0, 0.0)))
     with pytest.raises(ScenarioError) as err:
         load_scenario(_scenario_on(tmp_path, 'missing.yaml'))
     assert 'missing.yaml' in str(err.value) and 'cannot read' in str(err.value)
@@ -155,11 +155,15 @@ def _run(*args):
 
 
 def test_the_shipped_map_end_to_end(tmp_path):
+    """check, then the whole system on the map: the walls of the simulator
+    come from the same polygons; the object reaches the goal untouched."""
     r = _run('transport_common.cli', 'check', str(MAPS / 'warehouse_map.yaml'))
     assert r.returncode == 0, r.stderr
     assert '5 obstacles' in r.stdout and 'grown by at most 0.058 m' in r.stdout
-    out = tmp_path / 'plan.json'
-    r = _run('transport_planner.cli', str(MAPS / 'warehouse_map.yaml'), '--out', str(out),
+    out = tmp_path / 'run'
+    r = _run('transport_system.run', str(MAPS / 'warehouse_map.yaml'), '--out', str(out),
              '--quiet')
     assert r.returncode == 0, r.stderr
-    assert json.loads(out.read_text())['status'] == 'found'
+    metrics = json.loads((out / 'metrics.json').read_text())
+    assert metrics['reached_goal'] and metrics['collisions'] == 0
+    assert metrics['invariance_violations'] == 0

@@ -49,7 +49,7 @@ robots:
         - type: revolute
           limits: [-1.8, 1.8]
 start:
-  object: [2.5, 1.4, 0.0]
+  object: [3.0, 1.8, 0.0]
   joints: [[0.0], [0.0]]
 goal:
-  object: [6.5, 8.6, 0.0]
+  object: [8.0, 10.3, 0.0]

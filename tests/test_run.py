@@ -112,18 +112,20 @@ def test_any_start_order_gives_the_same_run(first_run, ros_domain, tmp_path, ord
     system = System(ros_domain, tmp_path, SCENARIO)
     system.start_in_order(order)
     system.sim_time_at_least(expected['sim_time'] + 0.01)
-    # The graph, while it runs: each robot listens to the plan, the object's state,
-    # its own joint states and /ready, and says only its command and /ready.
-    # (Besides ROS's own: /parameter_events, and /clock, which use_sim_time
-    # subscribes; the controller reads no clock, only the states' stamps.)
+    # The graph, while it runs, exactly as the README says (ros2 node info):
+    # each robot listens to the plan, the object's state, its own joint states
+    # and /ready, and (use_sim_time) /clock; it says only its command and
+    # /ready, besides ROS's own /rosout and /parameter_events.
     monitor = system.monitor
     for k in range(2):
         subs = {name for name, _ in monitor.get_subscriber_names_and_types_by_node(
-            'robot', f'/robot_{k}')} - {'/parameter_events', '/clock'}
-        assert subs == {'/plan', '/object/odom', f'/robot_{k}/joint_states', '/ready'}, subs
+            'robot', f'/robot_{k}')}
+        assert subs == {'/plan', '/object/odom', f'/robot_{k}/joint_states', '/ready',
+                        '/clock'}, subs
         pubs = {name for name, _ in monitor.get_publisher_names_and_types_by_node(
-            'robot', f'/robot_{k}')} - {'/parameter_events', '/rosout'}
-        assert pubs == {f'/robot_{k}/effort_command', '/ready'}, pubs
+            'robot', f'/robot_{k}')}
+        assert pubs == {f'/robot_{k}/effort_command', '/ready', '/rosout',
+                        '/parameter_events'}, pubs
     system.stop_all()
     assert _measured(system.metrics().deterministic()) == _measured(expected)
 

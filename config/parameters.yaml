@@ -243,3 +243,7 @@ sim:
     default: 0.05
     range: [0.001, 10.0]
     description: Simulated time between checkpoints, s.
+  end_after_result:
+    type: bool
+    default: false
+    description: End the simulator (exit 0, its recording finished) at the first result, the object at rest at the goal (within 1 cm and 0.01 rad) or a plan that is not found (infeasible or limit), so that a launch for scripted use ends by itself (launch argument end_after_result); false runs until stopped.

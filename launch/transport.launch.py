@@ -1,12 +1,19 @@
 """Start the whole system on a ROS 2 machine:
 
     ros2 launch coop_transport transport.launch.py scenario:=warehouse [mode:=realtime]
-        [record:=/tmp/run.mcap] [rviz:=true]
+        [record:=/tmp/run.mcap] [rviz:=true] [end_after_result:=true]
 
 The nodes and their parameters come from transport_common.system, the same
 source ``./transport run`` uses, so the two start the same system: the
 planner, the simulator and one ``robot`` node per scenario robot in namespace
 ``robot_<i>``, every node but the simulator on the simulator clock.
+
+The launch runs until Ctrl-C (the object at rest at the goal is held there);
+with ``end_after_result:=true`` the simulator ends at the first result (the
+goal, or a plan that is not found) and the launch with it, exit status 0.
+Every parameter is checked before any node starts (a refused one: exit
+status 1, nothing started); a node that exits with an error ends the launch
+with exit status 1.
 """
 from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 from launch import LaunchDescription
@@ -22,9 +29,10 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from transport_common.parameters import ParameterError
 from transport_common.resources import resolve_scenario, share_dir
 from transport_common.scenario import load_scenario
-from transport_common.system import system_nodes
+from transport_common.system import check_node_parameters, system_nodes
 
 
 def _rviz_available() -> bool:
@@ -37,9 +45,13 @@ def _rviz_available() -> bool:
 
 def _end_launch_when_it_exits(node: Node) -> RegisterEventHandler:
     """Any node's exit ends the launch (as ``./transport run`` does): a
-    simulator that refused its parameters must not leave the robots waiting."""
+    simulator that refused its parameters must not leave the robots waiting.
+    An exit with an error also fails the launch: launch sets its exit status
+    to 1 for an exception raised by a handler."""
     def on_exit(event, context):
         reason = f'{event.action.name} exited with code {event.returncode}'
+        if event.returncode != 0 and not getattr(context, 'is_shutdown', False):
+            raise RuntimeError(f'{reason}: the system is shut down (see its log above)')
         return [LogInfo(msg=f'{reason}: shutting the system down'),
                 EmitEvent(event=Shutdown(reason=reason))]
     return RegisterEventHandler(OnProcessExit(target_action=node, on_exit=on_exit))
@@ -53,9 +65,17 @@ def _nodes(context):
                            "'sudo apt install ros-jazzy-rviz2'); nothing was started")
     scenario = resolve_scenario(LaunchConfiguration('scenario').perform(context))
     n_robots = load_scenario(scenario).n_robots
+    end = LaunchConfiguration('end_after_result').perform(context).lower()
+    if end not in ('true', 'false', '1', '0', 'yes', 'no'):
+        raise RuntimeError(f'end_after_result:={end} is not true or false; nothing was started')
     specs = system_nodes(str(scenario), n_robots,
                          mode=LaunchConfiguration('mode').perform(context),
-                         record=LaunchConfiguration('record').perform(context))
+                         record=LaunchConfiguration('record').perform(context),
+                         sim_parameters={'end_after_result': end in ('true', '1', 'yes')})
+    try:
+        check_node_parameters(specs)
+    except ParameterError as exc:
+        raise RuntimeError(f'{exc}; nothing was started') from None
     nodes = [Node(package='coop_transport', executable=spec.executable, name=spec.name,
                   namespace=spec.namespace or None, output='screen',
                   parameters=[spec.all_parameters()])
@@ -75,6 +95,10 @@ def generate_launch_description():
                               description='Simulator mode: lockstep or realtime'),
         DeclareLaunchArgument('record', default_value='',
                               description='MCAP file the simulator records every topic to'),
+        DeclareLaunchArgument('end_after_result', default_value='false',
+                              description='End the launch at the first result (the object at '
+                                          'rest at the goal, or a plan not found), for '
+                                          'scripted use; otherwise it runs until Ctrl-C'),
         DeclareLaunchArgument('rviz', default_value='false',
                               description='Also start RViz with config/transport.rviz '
                                           '(refused before anything starts if rviz2 is missing)'),

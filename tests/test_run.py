@@ -188,6 +188,19 @@ def test_ros_arguments_match_what_launch_passes():
     assert {'mode:=realtime', 'record:=/r.mcap', 'use_sim_time:=false'} <= set(sim[4::2])
 
 
+def test_node_parameters_are_checked_before_any_node_starts():
+    """What the launch file checks first (a node refusing mode:=bogus used to
+    leave a launch that exited 0 after the others stopped)."""
+    from transport_common.parameters import ParameterError
+    from transport_common.system import check_node_parameters
+    check_node_parameters(system_nodes(str(SCENARIO), 2, sim_parameters={
+        'end_after_result': True}))
+    with pytest.raises(ParameterError, match="sim: parameter mode: 'bogus' is not one of"):
+        check_node_parameters(system_nodes(str(SCENARIO), 2, mode='bogus'))
+    with pytest.raises(ParameterError, match="robot_0: unknown parameter 'gain'"):
+        check_node_parameters(system_nodes(str(SCENARIO), 2, robot_parameters={'gain': 1}))
+
+
 def test_planner_flags_pass_through_to_the_planner_node():
     from transport_common.parameters import node_schema
     from transport_common.system import system_nodes

@@ -148,3 +148,25 @@ def test_a_rogue_effort_is_clipped_to_the_effort_limit(ros_domain, tmp_path):
     # At most 2 x 1000 N on the team (1e6 N would have moved it tens of metres).
     assert 0.0 < moved < 1.2 * 0.5 * 2000.0 / team_mass * elapsed ** 2
     assert 'beyond effort_limit 1000: clipped' in (tmp_path / 'sim_rogue.log').read_text()
+
+
+def test_end_after_result_ends_the_simulator_at_the_goal_and_on_a_plan_not_found(
+        ros_domain, tmp_path):
+    """What ``ros2 launch ... end_after_result:=true`` relies on: the real
+    nodes transport open_room and the simulator exits 0 by itself, its
+    recording finished; on an infeasible plan it exits at once."""
+    from transport_common.system import system_nodes
+    runs = {'open_room': 'the object rests at the goal',
+            'doorway_infeasible': 'the plan is not found (status 1'}
+    for name, result in runs.items():
+        scenario = SCENARIOS / f'{name}.yaml'
+        record = tmp_path / f'{name}.mcap'
+        specs = system_nodes(str(scenario), 2, record=str(record),
+                             sim_parameters={'end_after_result': True})
+        procs = [ros_domain.start([executable(s.executable), *s.ros_arguments()],
+                                  f'{name}_{s.label}', tmp_path) for s in specs]
+        sim = procs[1]
+        assert sim.wait(timeout=300) == 0, sim.output()
+        assert f'result: {result}' in sim.output() and record.exists()
+        for proc in procs:
+            proc.stop()

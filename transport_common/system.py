@@ -82,3 +82,21 @@ def system_nodes(scenario_path: str, n_robots: int, mode: str = 'lockstep',
                                                         **(robot_parameters or {})})
               for k in range(n_robots)]
     return nodes
+
+
+def check_node_parameters(specs: list[NodeSpec]) -> None:
+    """Every node's parameters against config/parameters.yaml, before anything
+    starts: what a node would refuse at its start (exit 2), refused here at
+    once, as ParameterError naming the node (launch checks this first)."""
+    from transport_common.parameters import ParameterError, node_schema
+    for spec in specs:
+        schema = node_schema(spec.executable)
+        for key, value in spec.all_parameters().items():
+            if key == 'use_sim_time':
+                continue   # ROS's own
+            if key not in schema:
+                raise ParameterError(f'{spec.label}: unknown parameter {key!r}')
+            try:
+                schema[key].check(value)
+            except ParameterError as exc:
+                raise ParameterError(f'{spec.label}: {exc}') from None

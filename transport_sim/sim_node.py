@@ -31,6 +31,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import rclpy
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
@@ -39,6 +40,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
+from transport_common.goal import at_goal
 from transport_common.parameters import ParameterError
 from transport_common.plan import write_atomic
 from transport_common.resources import resolve_scenario
@@ -108,10 +110,11 @@ class SimNode(Node):
             workspace_markers(self.scenario, self.frame_id))
         self._next_footprint = 0.0
         self.recorder = McapRecorder(p['record']) if p['record'] else None
+        self.end_after_result = p['end_after_result']
+        if self.recorder is not None or self.end_after_result:
+            # Everything else the system says, for the recording (and the plan's status).
+            self.create_subscription(CellPlan, topics.PLAN, self._on_plan, PLAN_QOS)
         if self.recorder is not None:
-            # Everything else the system says, for the recording.
-            self.create_subscription(CellPlan, topics.PLAN,
-                                     lambda m: self._record(topics.PLAN, m), PLAN_QOS)
             self.create_subscription(Ready, topics.READY,
                                      lambda m: self._record(topics.READY, m), ready_sub_qos(n))
         self._last_publish = -1.0
@@ -165,6 +168,16 @@ class SimNode(Node):
             print(f'[sim] recording written to {self.recorder.path} '
                   f'({self.recorder.count} messages)', flush=True)
         return super().destroy_node()
+
+    def _on_plan(self, msg: CellPlan) -> None:
+        self._record(topics.PLAN, msg)
+        if self.end_after_result and msg.status != CellPlan.STATUS_FOUND:
+            self._end(f'the plan is not found (status {msg.status}: {msg.reason or "-"})')
+
+    def _end(self, result: str) -> None:
+        """end_after_result: stop at the first result, as Ctrl-C would (exit 0)."""
+        self.get_logger().info(f'result: {result}; ending (end_after_result)')
+        rclpy.try_shutdown()
 
     def _on_command(self, k: int, msg: JointState) -> None:
         self._record(topics.robot_topic(k, topics.EFFORT_COMMAND), msg)
@@ -301,6 +314,9 @@ class SimNode(Node):
         self.clock_pub.publish(clock)  # state first, then the clock tick
         self._record(topics.CLOCK, clock)
         self._last_publish = self._wall_seconds()
+        if self.end_after_result and t > 0.0 and \
+                at_goal(obj.pose, obj.twist, self.scenario.goal_object)[0]:
+            self._end(f'the object rests at the goal at t = {t:.3f} s')
 
     def _check_safety(self) -> list:
         """The safety monitor on the current state; a new contact is logged."""

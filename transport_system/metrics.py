@@ -12,19 +12,22 @@ first state at or after the last robot's announcement for c plus the delay.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from transport_common.announcements import cell_starts, counted, executing_cell
-from transport_common.plan import TWO_PI, CellPlan, write_atomic
+from transport_common.goal import (  # noqa: F401 (goal_errors: part of this API)
+    GOAL_ORIENTATION_TOLERANCE,
+    GOAL_POSITION_TOLERANCE,
+    GOAL_SPEED_TOLERANCE,
+    at_goal,
+    goal_errors,
+)
+from transport_common.plan import CellPlan, write_atomic
 from transport_common.scenario import Scenario
 from transport_system.recording import RunRecording
 
-GOAL_POSITION_TOLERANCE = 0.01     # m: object centre of mass to the goal position
-GOAL_ORIENTATION_TOLERANCE = 0.01  # rad
-GOAL_SPEED_TOLERANCE = 0.01        # m/s and rad/s: "at the goal" means at rest there
 _EPS = 1e-9
 
 
@@ -110,23 +113,6 @@ def outside_cell(plan: CellPlan, rec: RunRecording, cell: np.ndarray) -> np.ndar
 
 
 # --------------------------------------------------------------------- goal
-
-
-def goal_errors(pose: np.ndarray, goal) -> tuple[np.ndarray, np.ndarray]:
-    """Position (m) and wrapped orientation (rad) errors of poses (n, 3)."""
-    pose = np.atleast_2d(pose)
-    pos = np.hypot(pose[:, 0] - goal[0], pose[:, 1] - goal[1])
-    ori = np.abs(np.remainder(pose[:, 2] - goal[2] + math.pi, TWO_PI) - math.pi)
-    return pos, ori
-
-
-def at_goal(pose: np.ndarray, twist: np.ndarray, goal) -> np.ndarray:
-    """(n,) boolean: at the goal pose within the tolerances, and at rest."""
-    pos, ori = goal_errors(pose, goal)
-    twist = np.atleast_2d(twist)
-    return ((pos <= GOAL_POSITION_TOLERANCE) & (ori <= GOAL_ORIENTATION_TOLERANCE)
-            & (np.hypot(twist[:, 0], twist[:, 1]) <= GOAL_SPEED_TOLERANCE)
-            & (np.abs(twist[:, 2]) <= GOAL_SPEED_TOLERANCE))
 
 
 def goal_index(rec: RunRecording, scenario: Scenario, cell: np.ndarray,

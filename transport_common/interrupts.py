@@ -22,6 +22,9 @@ def _raise_terminated(signum, frame) -> None:
 def run_interruptible(main: Callable[[], int], prog: str) -> int:
     """``main()``'s exit code, or 130 / 143 with ``prog: interrupted`` on stderr."""
     previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    # Ctrl-C interrupts even where SIGINT was inherited as ignored (a command
+    # started in the background by a script): Python then installs no handler.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         return main()
     except KeyboardInterrupt:

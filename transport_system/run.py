@@ -46,6 +46,9 @@ OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'j
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
 PROGRESS_STEP = 0.01    # m closer to the current target that counts as progress
 DISCOVERY_WAIT = 1.0    # s of wall time to see whether a domain has live participants
+# ... when the user named the domain: its refusal is the answer, so look longer
+# (discovery of another host's or a loaded machine's nodes can take seconds).
+REQUESTED_DISCOVERY_WAIT = 3.0
 DOMAIN_ATTEMPTS = 10
 # The planner's flags passed through (the planner's time_limit is --planner-time-limit,
 # since --time-limit is the run's limit of simulated time).
@@ -468,6 +471,10 @@ def _domain(requested: int | None):
 
 
 def main(argv=None) -> int:
+    # Ctrl-C stops the run even where SIGINT was inherited as ignored (a
+    # command started in the background by a script): the nodes must not be
+    # left running unattended.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     specs = node_schema('planner')
     try:
         args = _parser(specs).parse_args(argv)
@@ -524,7 +531,8 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
             context = Context()
             rclpy.init(context=context, domain_id=did)
             monitor = RunMonitor(context, scenario.n_robots, args.ready_delay)
-            others = monitor.other_nodes(DISCOVERY_WAIT)
+            others = monitor.other_nodes(DISCOVERY_WAIT if args.domain_id is None
+                                         else REQUESTED_DISCOVERY_WAIT)
             if not others:
                 break
             monitor.destroy_node()

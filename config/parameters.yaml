@@ -107,9 +107,9 @@ robot:
     description: How long the energy margin must have been negative before the governor's recovery acts, s; a brief dip (noise) is left to the paper's law, which holds the governor where it is, deeper in the region than an object pushed towards a wall.
   lambda_theta:
     type: double
-    default: 2.0
+    default: 4.0
     range: [0.01, 100.0]
-    description: Contraction rate of the orientation's performance functions, 1/s (paper Eq. 17, Table 2 value 2).
+    description: Contraction rate of the orientation's performance functions, 1/s (paper Eq. 17, Table 2 value 2; twice that halves the time a turning cell takes, docs/method.md, "Speed").
   k1_theta:
     type: double
     default: 1.0
@@ -122,9 +122,9 @@ robot:
     description: Orientation PPC gain K2 before the damping term (paper Eq. 18, Table 2 value 1).
   lambda_q:
     type: double
-    default: 2.0
+    default: 4.0
     range: [0.01, 100.0]
-    description: Contraction rate of the joints' performance functions, 1/s (paper Eq. 39, Table 2 value 2).
+    description: Contraction rate of the joints' performance functions, 1/s (paper Eq. 39, Table 2 value 2; doubled as lambda_theta).
   k1_q:
     type: double
     default: 1.0
@@ -182,9 +182,14 @@ robot:
     description: Likewise for each joint's goal interval, rad or m.
   ready_speed:
     type: double
+    default: 0.3
+    range: [0.0, 10.0]
+    description: A robot announces ready only below this object speed, m/s and rad/s, and only where the next cell's energy margin at that velocity is positive (docs/method.md, "Speed"); 0.05 stopped the object at every one of a plan's transitions.
+  rest_speed:
+    type: double
     default: 0.05
     range: [0.0, 10.0]
-    description: A robot announces ready only below this object speed, m/s and rad/s (transitions start near rest).
+    description: The object counts as at rest below this speed, m/s and rad/s, every component (the team brake ends there, docs/method.md, "Team brake").
   final_theta_half_width:
     type: double
     default: 0.05

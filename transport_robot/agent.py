@@ -438,7 +438,7 @@ class RobotAgent:
         robots all command the same object acceleration, so the object departs
         from this robot's command only when another robot does not follow the
         law (stopped, its drives braking). Brake above mismatch_accel, until
-        the object is at rest (ready_speed): every robot sees the same object,
+        the object is at rest (rest_speed): every robot sees the same object,
         so the robots stop braking together, whichever of them started.
         mismatch_accel 0 turns the team brake off."""
         g, est = self.gains, self._estimate_at
@@ -446,7 +446,7 @@ class RobotAgent:
             return False   # the team brake is off
         if not self.team_braking:
             self.team_braking = float(np.abs(self.mismatch).max()) > g.mismatch_accel
-        elif est is not None and float(np.abs(est.twist).max()) < g.ready_speed:
+        elif est is not None and float(np.abs(est.twist).max()) < g.rest_speed:
             self.team_braking = False
             if self.controller is not None:
                 self.controller.restart_cell()

@@ -85,6 +85,7 @@ class ControlGains:
     ready_margin_theta: float = _DEFAULTS['ready_margin_theta']    # rad
     ready_margin_q: float = _DEFAULTS['ready_margin_q']            # rad or m
     ready_speed: float = _DEFAULTS['ready_speed']                  # m/s, rad/s
+    rest_speed: float = _DEFAULTS['rest_speed']                    # m/s, rad/s
     final_theta_half_width: float = _DEFAULTS['final_theta_half_width']  # rad (§8.5)
     # s: an announcement stamped s takes effect at the first state at or after
     # s + ready_delay, on every robot alike (the announcer too). The robots thus
@@ -109,6 +110,7 @@ class ControlGains:
                    ready_margin_p=p['ready_margin_p'],
                    ready_margin_theta=p['ready_margin_theta'],
                    ready_margin_q=p['ready_margin_q'], ready_speed=p['ready_speed'],
+                   rest_speed=p['rest_speed'],
                    final_theta_half_width=p['final_theta_half_width'],
                    ready_delay=p['ready_delay'])
 

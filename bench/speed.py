@@ -1,0 +1,117 @@
+"""Benchmark: how fast the object moves, from the recordings of whole runs.
+
+    ./transport env -- python bench/speed.py [--scenarios warehouse pillar_room ...]
+        [--compare]
+
+Each scenario is run with ``./transport run`` (lock-step: the figures are the
+same on every machine), and its recording measured up to the goal: the
+simulated time to the goal, the object's path length and mean speed, the
+time it spends below 5 cm/s, and the longest such stretch outside the final
+approach (the last cell). ``--compare`` also runs every scenario with the
+gains before issue 22 (``ready_speed`` 0.05 m/s, ``lambda_theta`` and
+``lambda_q`` 2/s, the paper's), side by side. Prints a markdown table.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+SCENARIOS = ['warehouse', 'pillar_room', 'open_room', 'three_robots', 'four_robots',
+             'maps/warehouse_map']
+SLOW = 0.05   # m/s
+BEFORE = ['--robot-param', 'ready_speed=0.05', '--robot-param', 'lambda_theta=2.0',
+          '--robot-param', 'lambda_q=2.0']
+
+
+def _path(name: str) -> Path:
+    if name.startswith('maps/'):
+        return REPO / 'config' / f'{name}.yaml'
+    return REPO / 'config' / 'scenarios' / f'{name}.yaml'
+
+
+def measure(out: Path, n_robots: int) -> dict:
+    """The figures of the run recorded in ``out``, up to its first state at the goal."""
+    from transport_common.announcements import counted, executing_cell
+    from transport_robot.controller import ControlGains
+    from transport_system.recording import read_recording
+    rec = read_recording(out / 'run.mcap', n_robots)
+    metrics = json.loads((out / 'metrics.json').read_text())
+    n_cells = metrics['cells']
+    starts = counted(rec.ready, n_robots, n_cells, ControlGains().ready_delay).starts
+    cell = executing_cell(rec.t, starts)
+    stop = int(np.searchsorted(rec.t, metrics['sim_time'], side='right'))
+    t, v = rec.t[:stop], np.hypot(rec.twist[:stop, 0], rec.twist[:stop, 1])
+    dt = np.diff(t, append=t[-1])
+    slow = v < SLOW
+    longest, run, since = 0.0, 0.0, 0.0
+    for i in range(len(t)):   # stretches below SLOW, outside the last cell
+        if slow[i] and cell[i] < n_cells - 1:
+            run += float(dt[i])
+            if run > longest:
+                longest, since = run, float(t[i]) - run
+        else:
+            run = 0.0
+    path = float(np.sum(v * dt))
+    return {'reached': metrics['reached_goal'], 'sim_time': metrics['sim_time'],
+            'cells': n_cells, 'path': path, 'mean_speed': path / max(metrics['sim_time'], 1e-9),
+            'slow_time': float(dt[slow].sum()), 'longest_slow': longest, 'at': since,
+            'collisions': metrics['collisions'],
+            'violations': metrics['invariance_violations'],
+            'internal_force': metrics['max_internal_force']}
+
+
+def run(name: str, extra: list[str]) -> dict:
+    from transport_common.scenario import load_scenario
+    scenario = load_scenario(_path(name))
+    with tempfile.TemporaryDirectory(prefix='speed-') as tmp:
+        out = Path(tmp) / 'run'
+        proc = subprocess.run([sys.executable, '-m', 'transport_system.run', str(_path(name)),
+                               '--out', str(out), '--quiet', '--time-limit', '300', *extra],
+                              capture_output=True, text=True)
+        if not (out / 'metrics.json').exists():
+            return {'error': proc.stderr.strip().splitlines()[-1:]}
+        return measure(out, scenario.n_robots)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--scenarios', nargs='*', default=SCENARIOS)
+    parser.add_argument('--compare', action='store_true',
+                        help='also run with the gains before issue 22')
+    args = parser.parse_args()
+    configs: list[tuple[str, list[str]]] = [('now', [])] + (
+        [('before', BEFORE)] if args.compare else [])
+    print('| scenario | gains | at the goal | sim time [s] | cells | path [m] | mean speed '
+          '[m/s] | below 5 cm/s [s] | longest below 5 cm/s outside the last cell [s] | '
+          'collisions | violations | internal force [N] |')
+    print('|---|---|---|---|---|---|---|---|---|---|---|---|')
+    means: dict[str, list[float]] = {c: [] for c, _ in configs}
+    for name in args.scenarios:
+        for label, extra in configs:
+            r = run(name, extra)
+            if 'error' in r:
+                print(f'| {name} | {label} | error: {r["error"]} |', flush=True)
+                continue
+            means[label].append(r['mean_speed'])
+            print(f'| {name} | {label} | {"yes" if r["reached"] else "no"} | '
+                  f'{r["sim_time"]:.2f} | {r["cells"]} | {r["path"]:.2f} | '
+                  f'{r["mean_speed"]:.3f} | {r["slow_time"]:.2f} | {r["longest_slow"]:.2f} '
+                  f'(t = {r["at"]:.2f}) | {r["collisions"]} | {r["violations"]} | '
+                  f'{r["internal_force"]:.2f} |', flush=True)
+    for label, values in means.items():
+        if values:
+            print(f'\n{label}: median mean speed {np.median(values):.3f} m/s over '
+                  f'{len(values)} runs')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -107,9 +107,9 @@ robot:
     description: How long the energy margin must have been negative before the governor's recovery acts, s; a brief dip (noise) is left to the paper's law, which holds the governor where it is, deeper in the region than an object pushed towards a wall.
   lambda_theta:
     type: double
-    default: 4.0
+    default: 2.0
     range: [0.01, 100.0]
-    description: Contraction rate of the orientation's performance functions, 1/s (paper Eq. 17, Table 2 value 2; twice that halves the time a turning cell takes, docs/method.md, "Speed").
+    description: Contraction rate of the orientation's performance functions, 1/s (paper Eq. 17, Table 2 value 2; 4 takes a turning cell in half the time at four to eight times the internal force, docs/method.md, "Speed").
   k1_theta:
     type: double
     default: 1.0
@@ -122,9 +122,9 @@ robot:
     description: Orientation PPC gain K2 before the damping term (paper Eq. 18, Table 2 value 1).
   lambda_q:
     type: double
-    default: 4.0
+    default: 2.0
     range: [0.01, 100.0]
-    description: Contraction rate of the joints' performance functions, 1/s (paper Eq. 39, Table 2 value 2; doubled as lambda_theta).
+    description: Contraction rate of the joints' performance functions, 1/s (paper Eq. 39, Table 2 value 2).
   k1_q:
     type: double
     default: 1.0

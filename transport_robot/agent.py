@@ -50,10 +50,10 @@ from transport_common.scenario import Scenario
 from transport_robot.controller import ControlGains, RobotController
 from transport_robot.ppc import OutsideFunnel
 
-# s: an announcement stamped this far past the latest state is refused (a
-# forged one; real ones carry the stamp of a state the robots have seen).
+# Announcements heard before the plan, kept (the latest) until it says which cells exist.
+# (Which announcements count: transport_common/announcements.py, FUTURE_STAMP, PAST_STAMP.)
+PENDING_ANNOUNCEMENTS = 64
 # s: a measurement this long after the last estimate restarts the filter from it.
-PENDING_ANNOUNCEMENTS = 64   # announcements kept until the plan comes (the latest)
 FILTER_RESET = 0.1
 # m or rad: a measurement this far from the prediction is believed at once (a
 # jump the filter would otherwise hide, e.g. a state outside the cell).

@@ -432,7 +432,12 @@ def _run_lock(did: int):
     import fcntl
     import tempfile
     path = Path(tempfile.gettempdir()) / f'coop_transport-domain-{did}.lock'
-    with open(path, 'a+') as lock:
+    try:
+        lock_file = open(path, 'a+')
+    except OSError:   # another user's lock file: the discovery check still applies
+        yield did
+        return
+    with lock_file as lock:
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:

@@ -1,15 +1,16 @@
 """Benchmark: how fast the object moves, from the recordings of whole runs.
 
     ./transport env -- python bench/speed.py [--scenarios warehouse pillar_room ...]
-        [--compare]
+        [--robot-param NAME=VALUE ...]
 
 Each scenario is run with ``./transport run`` (lock-step: the figures are the
 same on every machine), and its recording measured up to the goal: the
 simulated time to the goal, the object's path length and mean speed, the
 time it spends below 5 cm/s, and the longest such stretch outside the final
-approach (the last cell). ``--compare`` also runs every scenario with the
-gains before issue 22 (``ready_speed`` 0.05 m/s, ``lambda_theta`` and
-``lambda_q`` 2/s, the paper's), side by side. Prints a markdown table.
+approach (the last cell). ``--robot-param NAME=VALUE`` (repeatable) also
+runs every scenario with those robot gains, side by side with the defaults,
+e.g. ``--robot-param ready_speed=0.3`` (docs/method.md, "Speed"). Prints a
+markdown table.
 """
 from __future__ import annotations
 
@@ -26,8 +27,6 @@ REPO = Path(__file__).resolve().parent.parent
 SCENARIOS = ['warehouse', 'pillar_room', 'open_room', 'three_robots', 'four_robots',
              'maps/warehouse_map']
 SLOW = 0.05   # m/s
-BEFORE = ['--robot-param', 'ready_speed=0.05', '--robot-param', 'lambda_theta=2.0',
-          '--robot-param', 'lambda_q=2.0']
 
 
 def _path(name: str) -> Path:
@@ -84,11 +83,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--scenarios', nargs='*', default=SCENARIOS)
-    parser.add_argument('--compare', action='store_true',
-                        help='also run with the gains before issue 22')
+    parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
+                        help='robot gains to run besides the defaults')
     args = parser.parse_args()
-    configs: list[tuple[str, list[str]]] = [('now', [])] + (
-        [('before', BEFORE)] if args.compare else [])
+    other = [a for p in args.robot_param for a in ('--robot-param', p)]
+    configs: list[tuple[str, list[str]]] = [('defaults', [])] + (
+        [(' '.join(args.robot_param), other)] if other else [])
     print('| scenario | gains | at the goal | sim time [s] | cells | path [m] | mean speed '
           '[m/s] | below 5 cm/s [s] | longest below 5 cm/s outside the last cell [s] | '
           'collisions | violations | internal force [N] |')

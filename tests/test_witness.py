@@ -101,3 +101,15 @@ def test_a_start_close_to_an_obstacle_is_planned_not_refused(tmp_path):
     result = plan_scenario(scenario, PlannerConfig())
     assert result.plan.status == PlanStatus.FOUND, result.plan.reason
     assert plan_violations(scenario, result.plan) == []
+
+
+def test_progress_goes_on_during_a_witness_attempt():
+    """The progress callback is polled inside an attempt (every RRT-Connect
+    iteration and certified cell), not only between attempts: a long one
+    (a ten-robot team) used to show no progress line for many minutes."""
+    calls = []
+    result = plan_scenario(load_scenario(SCENARIOS / 'warehouse.yaml'), PlannerConfig(),
+                           lambda it, dec, elapsed: calls.append(dec.witness_attempts))
+    assert result.plan.status == PlanStatus.FOUND
+    first = [a for a in calls if a == 1]
+    assert len(first) > 100, len(first)

@@ -624,7 +624,16 @@ def connect_configs(dec: Decomposition,
                     dec.witness_attempts = witness.attempts + 1
                     if progress is not None:   # say so: an attempt may take a while
                         progress(iteration, dec, time.monotonic() - t0)
-                    cells = witness.attempt(lambda: time.monotonic() > dec.deadline)
+
+                    def poll(it=iteration) -> bool:
+                        # Polled at every RRT-Connect iteration and certified cell:
+                        # progress goes on during a long attempt (the callback
+                        # rate-limits itself); only the wall-clock limit stops it.
+                        now = time.monotonic()
+                        if progress is not None:
+                            progress(it, dec, now - t0)
+                        return now > dec.deadline
+                    cells = witness.attempt(poll)
                     if cells is not None:
                         return result(PlanStatus.FOUND, '', cells=cells)
                     dec.check_limits()

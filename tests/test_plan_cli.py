@@ -149,6 +149,10 @@ def test_run_interruptible_gives_the_shells_codes(capsys):
     assert run_interruptible(terminated, 'check') == 143
     assert run_interruptible(interrupted, 'check') == 130
     assert run_interruptible(lambda: 0, 'check') == 0
+
+    def reader_gone():
+        raise BrokenPipeError
+    assert run_interruptible(reader_gone, 'check') == 141
     assert capsys.readouterr().err.count('check: interrupted') == 2
 
 

@@ -4,11 +4,14 @@ Their outputs are written atomically (transport_common.plan.write_atomic),
 so an interrupted command leaves no half-written file."""
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from typing import Callable
 
 from transport_common.exit_codes import INTERRUPTED, TERMINATED
+
+BROKEN_PIPE = 141     # 128 + SIGPIPE, as a shell reports a tool whose reader left
 
 
 class Terminated(BaseException):
@@ -27,6 +30,16 @@ def run_interruptible(main: Callable[[], int], prog: str) -> int:
     signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         return main()
+    except BrokenPipeError:
+        # The reader went away (`./transport check ... | head -1`): as a shell
+        # tool, quietly, with the code a SIGPIPE would give; stdout is pointed
+        # at /dev/null so that the interpreter's final flush cannot fail again.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return BROKEN_PIPE
     except KeyboardInterrupt:
         code, why = INTERRUPTED, 'Ctrl-C'
     except Terminated:

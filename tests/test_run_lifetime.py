@@ -31,9 +31,9 @@ def _wait(condition, timeout: float, what: str) -> None:
         time.sleep(0.05)
 
 
-def _start_run(tmp_path, did: int) -> subprocess.Popen:
+def _start_run(tmp_path, did: int, scenario=SCENARIO) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, '-m', 'transport_system.run', str(SCENARIO), '--out',
+        [sys.executable, '-m', 'transport_system.run', str(scenario), '--out',
          str(tmp_path / 'out'), '--domain-id', str(did), '--quiet'],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env=dict(os.environ, PYTHONUNBUFFERED='1'))
@@ -101,11 +101,12 @@ def test_the_planner_leaving_goes_on_and_a_dead_simulator_still_gives_metrics(tm
     import json
     out = tmp_path / 'out'
     with domain_id() as did:
-        runner = _start_run(tmp_path, did)
+        # The warehouse: long enough a transport (70 s simulated) to outlive both kills.
+        runner = _start_run(tmp_path, did, SCENARIOS / 'warehouse.yaml')
         try:
             _wait(lambda: len(_nodes_in_domain(did)) == 4, 60, 'the four nodes')
             recording = out / 'run.mcap.part'
-            _wait(lambda: recording.exists() and recording.stat().st_size > 100_000, 120,
+            _wait(lambda: recording.exists() and recording.stat().st_size > 100_000, 180,
                   'the transport to be under way')
             os.kill(_node_pid(did, 'planner'), signal.SIGKILL)
             size = recording.stat().st_size
@@ -133,7 +134,9 @@ def test_two_runs_with_one_domain_id_the_second_is_refused(tmp_path):
     with domain_id() as did:
         first = _start_run(tmp_path / 'a', did)
         try:
-            _wait(lambda: len(_nodes_in_domain(did)) >= 1, 60, 'the first run to start')
+            # Its first line comes once it holds the domain (not a node that may
+            # be another test's, leaving).
+            assert f'ROS domain {did}' in first.stderr.readline()
             second = subprocess.run(
                 [sys.executable, '-m', 'transport_system.run', str(SCENARIO), '--out',
                  str(tmp_path / 'b'), '--domain-id', str(did), '--quiet'],

@@ -122,9 +122,8 @@ def read_map_server(path: str | Path) -> OccupancyMap:
     image = path.parent / meta['image']
     pixels = _read_image(image, file)
     if mode == 'raw':
-        # The pixel is the occupancy in per cent; anything above 100 is unknown.
-        value = pixels.astype(float)
-        blocked = ~(value < free * 100.0) | (value > 100.0)
+        # The pixel is the occupancy in per cent (above 100: unknown, so blocked too).
+        blocked = ~(pixels.astype(float) < free * 100.0)
     else:
         occ = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
         blocked = ~(occ < free)   # occupied (> occupied_thresh) and unknown alike

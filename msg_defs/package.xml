@@ -3,7 +3,7 @@
 <package format="3">
   <name>transport_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of the cooperative object transportation system: the cell plan, the ready announcements and the simulator's safety report.</description>
+  <description>Messages of the cooperative object transportation system: the cell plan, the ready announcements, the simulator's safety report and the TransportObject action.</description>
   <maintainer email="maintainers@coop-transport.invalid">coop_transport maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,6 +13,7 @@
   <depend>builtin_interfaces</depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>action_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
 

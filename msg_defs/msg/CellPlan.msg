@@ -1,10 +1,13 @@
-# The cell plan, published once by the planner on /plan
+# The cell plan, published once per goal by the planner on /plan
 # (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1: late subscribers still receive it).
 
 uint8 STATUS_FOUND=0       # a sequence of under-approximation cells connects start and goal
 uint8 STATUS_INFEASIBLE=1  # proved: no path of over-approximation cells exists
 uint8 STATUS_LIMIT=2       # a time, iteration or minimum-slice limit was reached before either proof
 
+uint32 plan_id             # 0: the run's one plan; each goal served (TransportObject) after it: one more.
+                           # A robot replaces its plan only by one with a higher plan_id that starts
+                           # where it is (README, "Goals as actions")
 std_msgs/Header header     # stamp: time of publication; frame_id: world frame of all positions ("map")
 uint8 status
 string scenario            # scenario name, as in the scenario file

@@ -243,3 +243,66 @@ def test_the_team_brake_can_be_turned_off(open_room):
     gains = ControlGains.from_parameters({'mismatch_accel': 0.0})
     agent = _agent(scenario, plan, gains=gains)
     assert set(_decelerating(agent, scenario)[0]) == {Reason.CONTROL}
+
+
+# ------------------------------------------------------------ served goals: later plans
+
+
+def _executing(scenario, plan) -> RobotAgent:
+    agent = _agent(scenario, plan)
+    assert agent.answer(_start_state(scenario, stamp=0.0)).command.is_control
+    return agent
+
+
+def test_a_later_plan_that_starts_where_the_robot_is_replaces_the_current_one(open_room):
+    scenario, plan = open_room
+    agent = _executing(scenario, plan)
+    agent.receive_ready(1, 1, 0.0, plan_id=0)
+    later = dataclasses.replace(plan, plan_id=1)
+    agent.receive_ready(1, 1, 0.0, plan_id=1)       # heard before this robot has plan 1
+    verdict, text = agent.consider_plan(later)
+    assert verdict is PlanVerdict.PREPARE and 'plan 1' in text
+    assert agent.plan is plan                       # the current one runs until adopted
+    assert agent.adopt(agent.prepare(later))
+    assert agent.plan is later and agent.cell == -1
+    assert agent.latest_ready == {1: (1, 0.0)}      # plan 1's announcement, kept for it
+    agent.receive_ready(1, 2, 0.005, plan_id=0)     # the finished plan's: ignored
+    assert agent.latest_ready == {1: (1, 0.0)}
+    assert agent.answer(_start_state(scenario, stamp=0.01)).command.is_control
+
+
+def test_a_later_plan_that_starts_elsewhere_is_rejected_and_changes_nothing(open_room):
+    scenario, plan = open_room
+    agent = _executing(scenario, plan)
+    last = plan.cells[-1]
+    elsewhere = dataclasses.replace(plan, plan_id=1, cells=(last,))   # where the goal is
+    if last.contains(*scenario.start_object, scenario.start_joints):
+        pytest.skip('the last cell holds the start')
+    verdict, text = agent.consider_plan(elsewhere)
+    assert verdict is PlanVerdict.REJECTED and 'does not start where this robot is' in text
+    assert agent.plan is plan and agent.answer(_start_state(scenario, stamp=0.01)).command.is_control
+
+
+def test_a_later_plan_not_found_holds_still_at_once_and_an_older_one_is_ignored(open_room):
+    scenario, plan = open_room
+    agent = _executing(scenario, plan)
+    cancel = dataclasses.replace(plan, plan_id=2, status='limit', cells=(), reason='canceled')
+    verdict, text = agent.consider_plan(cancel)
+    assert verdict is PlanVerdict.HOLD and 'canceled' in text
+    answer = agent.answer(_start_state(scenario, stamp=0.01))
+    assert answer.command.reason is Reason.HOLD and agent.controller is not None   # braking
+    verdict, text = agent.consider_plan(dataclasses.replace(plan, plan_id=1))
+    assert verdict is PlanVerdict.DIFFERENT and 'older' in text
+    # After the hold, the next goal's plan from where the robots rest is taken.
+    assert agent.consider_plan(dataclasses.replace(plan, plan_id=3))[0] is PlanVerdict.PREPARE
+    assert agent.adopt(agent.prepare(agent._next)) and not agent.hold_still
+
+
+def test_a_replacement_prepared_too_late_is_not_adopted(open_room):
+    scenario, plan = open_room
+    agent = _executing(scenario, plan)
+    later = dataclasses.replace(plan, plan_id=1)
+    assert agent.consider_plan(later)[0] is PlanVerdict.PREPARE
+    controller = agent.prepare(later)
+    agent.consider_plan(dataclasses.replace(plan, plan_id=2, status='limit', cells=()))
+    assert not agent.adopt(controller) and agent.hold_still and agent.plan.plan_id == 2

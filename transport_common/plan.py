@@ -94,16 +94,35 @@ class PlanStats:
     unclassified_volume: float = 0.0
 
 
+@dataclass(frozen=True)
+class Task:
+    """What a plan goes from and to: the object's start pose and the robots'
+    start joints (a Configuration's fields: x, y in m, theta in rad, world
+    frame; per robot its joint values), and the object's goal pose."""
+
+    start_object: tuple[float, float, float]
+    start_joints: tuple[tuple[float, ...], ...]
+    goal_object: tuple[float, float, float]
+
+
 @dataclass(frozen=True, eq=False)
 class CellPlan:
     """A planner result. ``cells`` is empty unless ``status == 'found'``;
-    ``reason`` explains an ``infeasible`` or ``limit`` status."""
+    ``reason`` explains an ``infeasible`` or ``limit`` status.
+
+    ``plan_id`` numbers the plans of one system (0: the run's one plan; each
+    goal served after it, README "Goals as actions", one more); ``task`` is
+    the start and goal the plan answers when they are not the scenario's
+    (None: the scenario's). Neither is in the JSON format: a plan file is the
+    scenario's plan."""
 
     scenario: str
     status: PlanStatus
     stats: PlanStats
     cells: tuple[PlanCell, ...] = field(default_factory=tuple)
     reason: str = ''
+    plan_id: int = 0
+    task: Task | None = None
 
     def to_json(self) -> dict[str, Any]:
         out = {

@@ -10,11 +10,12 @@ the offending value. Callers print it and exit with code 2; no traceback.
 """
 from __future__ import annotations
 
+
 import math
 import os
 import reprlib
 import stat
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -234,6 +235,16 @@ class Scenario:
     @property
     def n_robots(self) -> int:
         return len(self.robots)
+
+    def with_task(self, start_object, start_joints, goal_object) -> 'Scenario':
+        """This scenario from another start (the object's pose, every robot's
+        joints) to another goal pose: a goal served from the system's current
+        state (README, "Goals as actions"). Not validated here: see
+        configuration_problems and object_pose_problems."""
+        return replace(
+            self, start_object=tuple(float(v) for v in start_object),
+            start_joints=tuple(tuple(float(v) for v in qk) for qk in start_joints),
+            goal_object=tuple(float(v) for v in goal_object))
 
 
 # ---------------------------------------------------------------------------

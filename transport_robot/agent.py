@@ -5,7 +5,9 @@ The ``robot`` node (robot_node.py) and the in-process closed loop
 and benchmarks measure is what the nodes do. Events in, commands out:
 
 * ``consider_plan`` decides what a received plan means (prepare it, the same
-  plan again, a different plan while executing one, hold still, or refuse);
+  plan again, a different plan while executing one, hold still, or refuse;
+  a later plan of a served goal replaces the current one when it starts
+  where the robot is);
   ``prepare`` builds the controller (slow: one harmonic map per cell; the node
   runs it off its executor thread) and ``adopt`` installs it;
 * ``receive_ready`` records another robot's (or its own) announcement;
@@ -166,6 +168,7 @@ class RobotAgent:
         self.gains = gains
         self.max_state_age = max_state_age
         self.plan: CellPlan | None = None
+        self._next: CellPlan | None = None    # a replacement being prepared
         self.controller: RobotController | None = None
         self.hold_still = False
         self.latest_ready: dict[int, tuple[int, float]] = {}   # robot -> (cell, stamp s)
@@ -192,45 +195,122 @@ class RobotAgent:
 
     def consider_plan(self, plan: CellPlan) -> tuple[PlanVerdict, str]:
         """What ``plan`` means now, and a sentence saying so. A plan to
-        prepare is remembered; call ``prepare`` and ``adopt`` next."""
+        prepare is remembered; call ``prepare`` and ``adopt`` next.
+
+        The first plan is taken as it comes. After it, only a plan with a
+        higher ``plan_id`` replaces the current one (a goal served after it,
+        README "Goals as actions"): one that is not found (a cancel, or no
+        route) at once, to hold still; a found one only when it starts where
+        this robot is (its last state in the new first cell), so that nothing
+        jumps. The same plan again changes nothing; any other is ignored."""
         with self._lock:
-            if self.plan is not None and self.plan.status == PlanStatus.FOUND:
-                # A restarted planner publishes again; the execution must not restart.
-                if plan.same_route(self.plan):
-                    return PlanVerdict.SAME, ('the same plan again (planner restarted?): '
-                                              'continuing the current execution')
-                return PlanVerdict.DIFFERENT, ('a different plan arrived while executing one: '
-                                               'ignored (restart the robots to adopt it)')
+            current = self._next or self.plan
+            if current is not None:
+                return self._consider_replacement(current, plan)
             if plan.status != PlanStatus.FOUND:
                 self.plan, self.hold_still = plan, True
-                return PlanVerdict.HOLD, (f'plan status {plan.status}: holding still'
-                                          + (f' ({plan.reason})' if plan.reason else ''))
+                return PlanVerdict.HOLD, self._hold_text(plan)
             problems = plan_problems(plan, self.scenario.joint_counts)
             if problems:
                 return PlanVerdict.REJECTED, f'rejected plan: {problems[0]}; not moving'
             self.plan = plan
-            pending, self._pending = self._pending, deque(maxlen=PENDING_ANNOUNCEMENTS)
-            for k, c, t in pending:
-                if not self._implausible(k, c, t):
-                    self._take(k, c, t)
-            return PlanVerdict.PREPARE, (f'received plan: status found, {len(plan.cells)} '
-                                         'cells; preparing the harmonic maps')
+            self._take_pending(plan.plan_id)
+            return PlanVerdict.PREPARE, self._prepare_text(plan)
+
+    def _consider_replacement(self, current: CellPlan, plan: CellPlan) -> tuple[PlanVerdict, str]:
+        if plan.plan_id == current.plan_id:
+            if plan.same_route(current):
+                # A restarted planner publishes again; the execution must not restart.
+                return PlanVerdict.SAME, ('the same plan again (planner restarted?): '
+                                          'continuing the current execution')
+            return PlanVerdict.DIFFERENT, (f'a different plan {plan.plan_id} arrived while '
+                                           f'executing plan {current.plan_id}: ignored')
+        if plan.plan_id < current.plan_id:
+            return PlanVerdict.DIFFERENT, (f'plan {plan.plan_id} is older than the current '
+                                           f'plan {current.plan_id}: ignored')
+        if plan.status != PlanStatus.FOUND:
+            self._next = None
+            self._switch(plan)
+            self.hold_still = True
+            return PlanVerdict.HOLD, self._hold_text(plan)
+        problems = plan_problems(plan, self.scenario.joint_counts)
+        if problems:
+            return PlanVerdict.REJECTED, f'rejected plan {plan.plan_id}: {problems[0]}; ' \
+                'keeping the current one'
+        s = self._last_valid
+        if s is None or not plan.cells[0].contains_states(
+                s.pose, {self.robot_id: [s.z[3:]]})[0]:
+            where = 'no state yet' if s is None else \
+                f'the object at ({s.pose[0]:.3f}, {s.pose[1]:.3f}, {s.pose[2]:.3f})'
+            return PlanVerdict.REJECTED, (f'rejected plan {plan.plan_id}: it does not start '
+                                          f'where this robot is ({where}); keeping the '
+                                          'current one')
+        self._next = plan
+        return PlanVerdict.PREPARE, self._prepare_text(plan)
+
+    @staticmethod
+    def _hold_text(plan: CellPlan) -> str:
+        return f'plan {plan.plan_id} status {plan.status}: holding still' + \
+            (f' ({plan.reason})' if plan.reason else '')
+
+    @staticmethod
+    def _prepare_text(plan: CellPlan) -> str:
+        return (f'received plan {plan.plan_id}: status found, {len(plan.cells)} cells; '
+                'preparing the harmonic maps')
+
+    def _switch(self, plan: CellPlan) -> None:
+        """Make ``plan`` the current one: the announcements of the last one no
+        longer count, those heard for this one do."""
+        self.plan = plan
+        self.latest_ready = {}
+        self.cell = -1
+        self.team_braking = False
+        self._take_pending(plan.plan_id)
+
+    def _take_pending(self, plan_id: int) -> None:
+        pending, self._pending = self._pending, deque(maxlen=PENDING_ANNOUNCEMENTS)
+        for k, c, t, p in pending:
+            if p > plan_id:
+                self._pending.append((k, c, t, p))   # for a plan still to come
+            elif p == plan_id and not self._implausible(k, c, t):
+                self._take(k, c, t)
+
+    def scenario_of(self, plan: CellPlan) -> Scenario:
+        """The scenario with the plan's start and goal (a served goal's)."""
+        t = plan.task
+        return self.scenario if t is None else \
+            self.scenario.with_task(t.start_object, t.start_joints, t.goal_object)
 
     def prepare(self, plan: CellPlan) -> RobotController:
         """The controller for ``plan`` (no lock: it may take seconds)."""
-        return RobotController(self.scenario, plan, self.robot_id, self.gains)
+        return RobotController(self.scenario_of(plan), plan, self.robot_id, self.gains)
 
-    def adopt(self, controller: RobotController) -> None:
-        """Start using ``controller``, with every announcement heard so far."""
+    def adopt(self, controller: RobotController) -> bool:
+        """Start using ``controller``, with every announcement heard so far
+        for its plan. False (nothing changes) when its plan is no longer the
+        one to execute (a later plan arrived while it was prepared)."""
         with self._lock:
+            plan = controller.plan
+            if self._next is not None and plan is self._next:
+                self._next = None
+                self.controller = None   # its announcements are judged for the new plan alone
+                self._switch(plan)
+                self.hold_still = False
+            elif plan is not self.plan:
+                return False
             for k, (cell, stamp) in self.latest_ready.items():
                 controller.receive_ready(k, cell, stamp)
             self.controller = controller
+            return True
 
     # ------------------------------------------------------------ announcements
 
-    def receive_ready(self, robot_id: int, cell_index: int, stamp: float) -> ReadyNews:
-        """``robot_id`` is ready for ``cell_index`` (announced at ``stamp``).
+    def receive_ready(self, robot_id: int, cell_index: int, stamp: float,
+                      plan_id: int = 0) -> ReadyNews:
+        """``robot_id`` is ready for ``cell_index`` of plan ``plan_id``
+        (announced at ``stamp``). One for an earlier plan is ignored (the
+        latched announcements of a finished plan), one for a later plan kept
+        until that plan comes.
         This robot's own announcements are its controller's business (the
         echo from /ready is ignored); an implausible one is refused with the
         reason (docs/robustness.md, "Hostile inputs"): no such robot or cell,
@@ -240,11 +320,13 @@ class RobotAgent:
         with self._lock:
             if robot_id == self.robot_id:
                 return ReadyNews()
-            if self.plan is None:
+            if self.plan is None or plan_id > self.plan.plan_id:
                 # Judged once the plan says which cells exist (a late joiner
                 # hears the latched announcements before the plan, maybe).
                 if 0 <= robot_id < self.scenario.n_robots:
-                    self._pending.append((robot_id, cell_index, stamp))
+                    self._pending.append((robot_id, cell_index, stamp, plan_id))
+                return ReadyNews()
+            if plan_id < self.plan.plan_id:
                 return ReadyNews()
             refused = self._implausible(robot_id, cell_index, stamp)
             if refused:

@@ -16,7 +16,9 @@ limit means: hold still. Stale inputs (no state for ``state_timeout`` of wall
 time), NaN in them, or (under use_sim_time) a state older than
 ``max_state_age`` on the simulator's clock mean a brake and a throttled
 warning; a malformed plan is rejected with an error and nothing moves. The
-same plan published again (a restarted planner) changes nothing.
+same plan published again (a restarted planner) changes nothing; a later
+plan (a served goal: README, "Goals as actions") replaces it only by the
+agent's rule (higher plan_id, starting where the robot is).
 
 A robot (re)started while the others execute waits for their latest
 announcements (transient local) before its first step, and starts in the
@@ -149,15 +151,18 @@ class RobotNode(Node):
         except Exception as exc:  # a plan the controller cannot use: stay still, say why
             self.get_logger().error(f'cannot prepare the plan: {exc}; not moving')
             return
-        self.agent.adopt(controller)
-        self.get_logger().info(f'controller ready for {len(plan.cells)} cells')
+        if self.agent.adopt(controller):
+            self.get_logger().info(f'controller ready for plan {plan.plan_id}: '
+                                   f'{len(plan.cells)} cells')
+        else:
+            self.get_logger().info(f'plan {plan.plan_id} was replaced while it was prepared')
         self._try_answer()
 
     # ------------------------------------------------------------ inputs
 
     def _on_ready(self, msg: Ready) -> None:
         stamp = stamp_seconds(msg.stamp)
-        news = self.agent.receive_ready(msg.robot_id, msg.cell_index, stamp)
+        news = self.agent.receive_ready(msg.robot_id, msg.cell_index, stamp, msg.plan_id)
         if news.refused:
             self.get_logger().warning(f'ignored an announcement "robot_{msg.robot_id} ready for '
                                       f'cell {msg.cell_index}": {news.refused}',
@@ -220,8 +225,9 @@ class RobotNode(Node):
             return
         self._report(answer)
         if answer.announce is not None:
-            self.ready_pub.publish(Ready(robot_id=self.robot_id, cell_index=answer.announce,
-                                         stamp=joints.header.stamp))
+            plan_id = self.agent.plan.plan_id if self.agent.plan is not None else 0
+            self.ready_pub.publish(Ready(plan_id=plan_id, robot_id=self.robot_id,
+                                         cell_index=answer.announce, stamp=joints.header.stamp))
             self.get_logger().info(f'ready for cell {answer.announce} at t = '
                                    f'{stamp_seconds(joints.header.stamp):.3f} s')
         self._publish(answer.command, joints.header.stamp)

@@ -7,7 +7,7 @@ from geometry_msgs.msg import Pose2D
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
 
-from transport_common.plan import CellPlan, PlanCell, PlanError, PlanStats, PlanStatus
+from transport_common.plan import CellPlan, PlanCell, PlanError, PlanStats, PlanStatus, Task
 from transport_common.scenario import Scenario
 from transport_msgs.msg import Cell, Interval, PlannerStats, PolygonWithHoles, Ring
 from transport_msgs.msg import CellPlan as CellPlanMsg
@@ -39,18 +39,20 @@ def _ring_coords(ring: Ring, where: str) -> list[tuple[float, float]]:
 
 
 def plan_to_msg(plan: CellPlan, scenario: Scenario, frame_id: str) -> CellPlanMsg:
-    """The message for ``plan`` (header stamp left for the publisher to set)."""
-    msg = CellPlanMsg()
+    """The message for ``plan`` (header stamp left for the publisher to set):
+    its start and goal are the plan's task, else the scenario's."""
+    msg = CellPlanMsg(plan_id=plan.plan_id)
+    task = plan.task or Task(scenario.start_object, scenario.start_joints,
+                             scenario.goal_object)
     msg.header.frame_id = frame_id
     msg.status = STATUS_TO_MSG[plan.status]
     msg.scenario = plan.scenario
     msg.reason = plan.reason
     msg.joint_counts = list(scenario.joint_counts)
-    msg.start = Pose2D(x=scenario.start_object[0], y=scenario.start_object[1],
-                       theta=scenario.start_object[2])
-    msg.start_joints = [float(v) for qk in scenario.start_joints for v in qk]
-    msg.goal = Pose2D(x=scenario.goal_object[0], y=scenario.goal_object[1],
-                      theta=scenario.goal_object[2])
+    msg.start = Pose2D(x=task.start_object[0], y=task.start_object[1],
+                       theta=task.start_object[2])
+    msg.start_joints = [float(v) for qk in task.start_joints for v in qk]
+    msg.goal = Pose2D(x=task.goal_object[0], y=task.goal_object[1], theta=task.goal_object[2])
     for cell in plan.cells:
         msg.cells.append(Cell(
             theta=Interval(lo=cell.theta[0], hi=cell.theta[1]),
@@ -95,4 +97,23 @@ def plan_from_msg(msg: CellPlanMsg) -> CellPlan:
                     stats=PlanStats(seconds=s.seconds, iterations=s.iterations,
                                     slices=s.slices, cells=s.cells,
                                     unclassified_volume=s.unclassified_volume),
-                    cells=tuple(cells), reason=msg.reason)
+                    cells=tuple(cells), reason=msg.reason, plan_id=msg.plan_id,
+                    task=_task_from_msg(msg, counts))
+
+
+def _task_from_msg(msg: CellPlanMsg, counts: list[int]) -> Task:
+    """The start and goal the message's plan answers (PlanError when
+    start_joints does not fit joint_counts or a value is not finite)."""
+    values = [msg.start.x, msg.start.y, msg.start.theta, msg.goal.x, msg.goal.y,
+              msg.goal.theta, *msg.start_joints]
+    if not all(math.isfinite(v) for v in values):
+        raise PlanError('start or goal: non-finite value')
+    if len(msg.start_joints) != sum(counts):
+        raise PlanError(f'start_joints: {len(msg.start_joints)} values, joint_counts '
+                        f'{counts} need {sum(counts)}')
+    joints, pos = [], 0
+    for n in counts:
+        joints.append(tuple(float(v) for v in msg.start_joints[pos:pos + n]))
+        pos += n
+    return Task((msg.start.x, msg.start.y, msg.start.theta), tuple(joints),
+                (msg.goal.x, msg.goal.y, msg.goal.theta))

@@ -54,6 +54,15 @@ planner:
     type: string
     default: map
     description: World frame of the plan and its markers.
+  serve:
+    type: bool
+    default: false
+    description: Serve goals (README, "Goals as actions"); the action server /transport_object (transport_msgs/action/TransportObject) takes goals one after another, each planned from the system's current state and published on /plan with the next plan_id; the scenario's goal is the first. false plans the scenario once (./transport run).
+  no_progress_time:
+    type: double
+    default: 60.0
+    range: [1.0, 86400.0]
+    description: Serving goals, simulated seconds with neither a transition nor the object coming 1 cm closer to its current target before the goal ends as stalled (the robots then brake and hold).
 robot:
   scenario:
     type: string

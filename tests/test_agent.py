@@ -250,7 +250,8 @@ def test_the_team_brake_can_be_turned_off(open_room):
 
 def _executing(scenario, plan) -> RobotAgent:
     agent = _agent(scenario, plan)
-    assert agent.answer(_start_state(scenario, stamp=0.0)).command.is_control
+    answer = agent.answer(_start_state(scenario, stamp=0.0))
+    assert answer is not None and answer.command.is_control
     return agent
 
 
@@ -268,7 +269,23 @@ def test_a_later_plan_that_starts_where_the_robot_is_replaces_the_current_one(op
     assert agent.latest_ready == {1: (1, 0.0)}      # plan 1's announcement, kept for it
     agent.receive_ready(1, 2, 0.005, plan_id=0)     # the finished plan's: ignored
     assert agent.latest_ready == {1: (1, 0.0)}
-    assert agent.answer(_start_state(scenario, stamp=0.01)).command.is_control
+
+
+def test_a_later_plan_starts_when_the_whole_team_has_it(open_room):
+    scenario, plan = open_room
+    agent = _executing(scenario, plan)
+    later = dataclasses.replace(plan, plan_id=1)
+    agent.consider_plan(later)
+    assert agent.adopt(agent.prepare(later))
+    delay = agent.gains.ready_delay
+    first = agent.answer(_start_state(scenario, stamp=1.0))
+    assert first.command.reason is Reason.TEAM_START and first.announce == 0
+    assert 'robot_1' in first.command.detail
+    agent.receive_ready(1, 0, 1.02, plan_id=1)      # the teammate has it too, a little later
+    held = agent.answer(_start_state(scenario, stamp=1.02 + delay - 0.005))
+    assert held.command.reason is Reason.TEAM_START and held.announce is None
+    started = agent.answer(_start_state(scenario, stamp=1.02 + delay))
+    assert started.command.is_control and started.cell == 0
 
 
 def test_a_later_plan_that_starts_elsewhere_is_rejected_and_changes_nothing(open_room):
@@ -280,7 +297,8 @@ def test_a_later_plan_that_starts_elsewhere_is_rejected_and_changes_nothing(open
         pytest.skip('the last cell holds the start')
     verdict, text = agent.consider_plan(elsewhere)
     assert verdict is PlanVerdict.REJECTED and 'does not start where this robot is' in text
-    assert agent.plan is plan and agent.answer(_start_state(scenario, stamp=0.01)).command.is_control
+    assert agent.plan is plan
+    assert agent.answer(_start_state(scenario, stamp=0.01)).command.is_control
 
 
 def test_a_later_plan_not_found_holds_still_at_once_and_an_older_one_is_ignored(open_room):

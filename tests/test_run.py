@@ -277,12 +277,12 @@ def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
 
 
 def test_progress_watch_resets_on_transitions_and_on_coming_closer():
+    from transport_common.progress import ProgressWatch
     from transport_common.scenario import load_scenario
     from transport_planner.decomposition import PlannerConfig, plan_scenario
-    from transport_system.run import ProgressWatch
     scenario = load_scenario(SCENARIO)
     plan = plan_scenario(scenario, PlannerConfig()).plan
-    watch = ProgressWatch(plan, scenario, window=1.0)
+    watch = ProgressWatch(plan, scenario.goal_object, window=1.0)
     far = (0.0, 0.0)
     assert watch.update(0.0, 0, far) is None
     assert watch.update(0.9, 0, far) is None

@@ -10,7 +10,6 @@ the offending value. Callers print it and exit with code 2; no traceback.
 """
 from __future__ import annotations
 
-
 import math
 import os
 import reprlib
@@ -242,9 +241,14 @@ class Scenario:
         state (README, "Goals as actions"). Not validated here: see
         configuration_problems and object_pose_problems."""
         return replace(
-            self, start_object=tuple(float(v) for v in start_object),
+            self, start_object=_pose3(start_object),
             start_joints=tuple(tuple(float(v) for v in qk) for qk in start_joints),
-            goal_object=tuple(float(v) for v in goal_object))
+            goal_object=_pose3(goal_object))
+
+
+def _pose3(values) -> tuple[float, float, float]:
+    x, y, theta = (float(v) for v in values)
+    return (x, y, theta)
 
 
 # ---------------------------------------------------------------------------

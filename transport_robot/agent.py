@@ -82,6 +82,7 @@ class Reason(enum.Enum):
     OUTSIDE = 'state outside the cell'   # the funnels are undefined there
     MISMATCH = 'the object does not move as commanded'   # a teammate brakes ("Team brake")
     STALE = 'no state'                   # none for state_timeout
+    TEAM_START = 'waiting for the team to start the plan'   # a later plan (a served goal)
 
 
 @dataclass(frozen=True)
@@ -169,6 +170,10 @@ class RobotAgent:
         self.max_state_age = max_state_age
         self.plan: CellPlan | None = None
         self._next: CellPlan | None = None    # a replacement being prepared
+        # A replacement starts with the team (_start_with_team): robot -> stamp of its
+        # announcement of the plan's cell 0.
+        self._team_start = False
+        self._start_ready: dict[int, float] = {}
         self.controller: RobotController | None = None
         self.hold_still = False
         self.latest_ready: dict[int, tuple[int, float]] = {}   # robot -> (cell, stamp s)
@@ -263,6 +268,8 @@ class RobotAgent:
         longer count, those heard for this one do."""
         self.plan = plan
         self.latest_ready = {}
+        self._start_ready = {}
+        self._team_start = plan.status == PlanStatus.FOUND
         self.cell = -1
         self.team_braking = False
         self._take_pending(plan.plan_id)
@@ -272,8 +279,8 @@ class RobotAgent:
         for k, c, t, p in pending:
             if p > plan_id:
                 self._pending.append((k, c, t, p))   # for a plan still to come
-            elif p == plan_id and not self._implausible(k, c, t):
-                self._take(k, c, t)
+            elif p == plan_id:
+                self._offer(k, c, t)
 
     def scenario_of(self, plan: CellPlan) -> Scenario:
         """The scenario with the plan's start and goal (a served goal's)."""
@@ -328,6 +335,8 @@ class RobotAgent:
                 return ReadyNews()
             if plan_id < self.plan.plan_id:
                 return ReadyNews()
+            if cell_index == 0:
+                return ReadyNews(new=self._offer(robot_id, 0, stamp))
             refused = self._implausible(robot_id, cell_index, stamp)
             if refused:
                 return ReadyNews(refused=refused)
@@ -335,6 +344,21 @@ class RobotAgent:
             late = self.controller is not None and \
                 not self.controller.receive_ready(robot_id, cell_index, stamp)
             return ReadyNews(new=new, late=late)
+
+    def _offer(self, robot_id: int, cell_index: int, stamp: float) -> bool:
+        """Take an announcement of the current plan if plausible: cell 0 is a
+        robot ready to start a later plan with the team (_start_with_team),
+        counted only while this robot waits for that (finite stamps), any
+        other cell as ``_take``. Whether it is new."""
+        if cell_index == 0:
+            if not self._team_start or not math.isfinite(stamp) or \
+                    robot_id in self._start_ready:
+                return False
+            self._start_ready[robot_id] = stamp
+            return True
+        if self._implausible(robot_id, cell_index, stamp):
+            return False
+        return self._take(robot_id, cell_index, stamp)
 
     def _take(self, robot_id: int, cell_index: int, stamp: float) -> bool:
         """Remember the announcement: a higher cell, or the same one announced
@@ -406,7 +430,29 @@ class RobotAgent:
                     Reason.TOO_OLD, f'{age * 1000:.1f} ms old, more than max_state_age '
                                     f'{self.max_state_age * 1000:.1f} ms',
                     state.stamp + age), age)
+            if self._team_start:
+                return self._start_with_team(state, age, t)
             return self._control(state, age, t)
+
+    def _start_with_team(self, state: MeasuredState, age: float, t: float | None) -> Answer:
+        """A later plan starts when the whole team has it (README, "Goals as
+        actions"): this robot announces cell 0 of it once, holds still, and
+        starts at the first state ``ready_delay`` after the last robot's
+        announcement, as cells switch, so that no robot pulls the object
+        while a teammate still holds it."""
+        announce = None
+        if self.robot_id not in self._start_ready:
+            self._start_ready[self.robot_id] = state.stamp
+            announce = 0
+        if len(self._start_ready) == self.scenario.n_robots and \
+                state.stamp >= max(self._start_ready.values()) + self.gains.ready_delay - 1e-9:
+            self._team_start = False
+            return self._control(state, age, t)
+        waiting = [f'robot_{k}' for k in range(self.scenario.n_robots)
+                   if k not in self._start_ready]
+        return self._answer(self._brake(
+            Reason.TEAM_START, 'waiting for ' + (', '.join(waiting) or 'the ready delay'),
+            state.stamp + age), age, announce=announce)
 
     def _fits_a_cell(self, state: MeasuredState) -> bool:
         """Whether the first step can start: the state lies in the cell the

@@ -41,7 +41,12 @@ from transport_common.parameters import ParameterError
 from transport_common.plan import PlanError
 from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
-from transport_common.ros.interfaces import odometry_pose_twist, stamp_ns, stamp_seconds
+from transport_common.ros.interfaces import (
+    joints_by_name,
+    odometry_pose_twist,
+    stamp_ns,
+    stamp_seconds,
+)
 from transport_common.ros.node_params import checked_override, declare_parameters
 from transport_common.ros.plan_msgs import plan_from_msg
 from transport_common.ros.qos import PLAN_QOS, READY_PUB_QOS, STATE_QOS, ready_sub_qos
@@ -53,27 +58,6 @@ from transport_robot.agent import Answer, Command, MeasuredState, PlanVerdict, R
 from transport_robot.controller import ControlGains
 
 ANNOUNCEMENT_SETTLE = 0.5  # s of wall time for latched announcements to arrive after matching
-
-
-def joints_by_name(msg: JointState, labels: list[str]) -> JointState:
-    """``msg`` with its joints in the order of ``labels`` (this robot's
-    joints: transport_common.kinematics.joint_labels), read by name, not by
-    position; ValueError saying what does not fit (names, lengths)."""
-    names = list(msg.name)
-    if sorted(names) != sorted(labels):
-        raise ValueError(f'joint names {names} are not this robot\'s {labels}')
-    if len(msg.position) != len(names) or len(msg.velocity) != len(names):
-        raise ValueError(f'{len(msg.position)} positions and {len(msg.velocity)} velocities '
-                         f'for {len(names)} joints')
-    if names == labels:
-        return msg
-    index = [names.index(label) for label in labels]
-    out = JointState(header=msg.header, name=list(labels),
-                     position=[msg.position[i] for i in index],
-                     velocity=[msg.velocity[i] for i in index])
-    if len(msg.effort) == len(names):
-        out.effort = [msg.effort[i] for i in index]
-    return out
 
 
 def measured_state(odom: Odometry, joints: JointState) -> MeasuredState:
@@ -228,7 +212,9 @@ class RobotNode(Node):
             plan_id = self.agent.plan.plan_id if self.agent.plan is not None else 0
             self.ready_pub.publish(Ready(plan_id=plan_id, robot_id=self.robot_id,
                                          cell_index=answer.announce, stamp=joints.header.stamp))
-            self.get_logger().info(f'ready for cell {answer.announce} at t = '
+            what = f'to start plan {plan_id}' if answer.announce == 0 else \
+                f'for cell {answer.announce}'
+            self.get_logger().info(f'ready {what} at t = '
                                    f'{stamp_seconds(joints.header.stamp):.3f} s')
         self._publish(answer.command, joints.header.stamp)
 
@@ -243,6 +229,9 @@ class RobotNode(Node):
         elif command.reason is Reason.INVALID:
             self.get_logger().warning('state with NaN or wrong size: braking',
                                       throttle_duration_sec=2.0)
+        elif command.reason is Reason.TEAM_START:
+            self.get_logger().info(f'holding: {command.reason.value} ({command.detail})',
+                                   throttle_duration_sec=2.0)
         elif command.reason is Reason.MISMATCH:
             self.get_logger().warning(f'{command.reason.value}: {command.detail}',
                                       throttle_duration_sec=2.0)

@@ -165,7 +165,8 @@ def measured_span(rec: RunRecording, plan: CellPlan, scenario: Scenario,
     n_cells = len(plan.cells)
     # Only the announcements a robot could have made start cells (a forged
     # flood on /ready must not move the measured cells: announcements.py).
-    ready = counted(rec.ready, rec.n_robots, n_cells, ready_delay).accepted
+    ready = counted([r for r in rec.ready if r.plan_id == plan.plan_id], rec.n_robots, n_cells,
+                    ready_delay).accepted
     cell = executing_cell(rec.t, cell_starts(ready, rec.n_robots, n_cells, ready_delay))
     end = goal_index(rec, scenario, cell, n_cells)
     return Span(cell, len(rec.t) if end is None else end + 1, end is not None)

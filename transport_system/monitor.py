@@ -15,20 +15,16 @@ from nav_msgs.msg import Odometry
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from transport_common.announcements import Announcements
 from transport_common.plan import CellPlan, PlanError
 from transport_common.ros import interfaces as topics
 from transport_common.ros.interfaces import odometry_pose_twist, stamp_seconds
 from transport_common.ros.plan_msgs import plan_from_msg
-from transport_common.ros.qos import PLAN_QOS, ready_sub_qos
+from transport_common.ros.qos import OBSERVER_STATE_QOS, PLAN_QOS, ready_sub_qos
 from transport_msgs.msg import CellPlan as CellPlanMsg
 from transport_msgs.msg import Ready
 from transport_system.recording import ReadyRecord
-
-OBSERVER_STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                                reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
 class RunMonitor(Node):
@@ -37,8 +33,10 @@ class RunMonitor(Node):
     ``twist`` (the latest object state: s, [x, y, yaw] m/rad, [vx, vy,
     omega] world frame)."""
 
-    def __init__(self, context: Context, n_robots: int, ready_delay: float = 0.0):
+    def __init__(self, context: Context, n_robots: int, ready_delay: float = 0.0,
+                 follow_plans: bool = False):
         self.n_robots, self.ready_delay = n_robots, ready_delay
+        self.follow_plans = follow_plans   # serving goals: each later plan_id is the current plan
         self._counted: Announcements | None = None
         self._offered = 0
         super().__init__('transport_run_monitor', context=context)
@@ -74,20 +72,24 @@ class RunMonitor(Node):
     def _on_plan(self, msg: CellPlanMsg) -> None:
         # The first plan is the run's: the robots keep executing it whatever is
         # published later (a restarted planner's copy, or anybody's forgery), so
-        # a later plan, malformed or not, changes nothing here either.
-        if self.plan is not None:
+        # a later plan, malformed or not, changes nothing here either. Serving
+        # goals, a plan with a higher plan_id replaces it, as on the robots.
+        later = self.follow_plans and self.plan is not None and msg.plan_id > self.plan.plan_id
+        if self.plan is not None and not later:
             self.ignored_plans += 1
             return
         try:
-            self.plan = plan_from_msg(msg)
-            self.plan_error = ''
+            plan = plan_from_msg(msg)
         except PlanError as exc:
             self.plan_error = str(exc)
+            return
+        self.plan, self.plan_error = plan, ''
+        self._counted, self._offered = None, 0
 
     def _on_ready(self, msg: Ready) -> None:
         stamp = stamp_seconds(msg.stamp)
         self.ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp,
-                                      stamp if self.t is None else self.t))
+                                      stamp if self.t is None else self.t, msg.plan_id))
 
     def counted(self) -> Announcements | None:
         """The announcements that count (transport_common.announcements) for
@@ -97,7 +99,8 @@ class RunMonitor(Node):
         if self._counted is None:
             self._counted = Announcements(self.n_robots, len(self.plan.cells), self.ready_delay)
         for r in self.ready[self._offered:]:
-            self._counted.offer(r, r.received)
+            if r.plan_id == self.plan.plan_id:
+                self._counted.offer(r, r.received)
         self._offered = len(self.ready)
         return self._counted
 

@@ -41,12 +41,14 @@ class RecordingError(ValueError):
 @dataclass(frozen=True)
 class ReadyRecord:
     """One announcement as recorded: robot, cell it is ready for, its stamp
-    (s), and when it was received (s, the recorder's clock; nan: unknown)."""
+    (s), when it was received (s, the recorder's clock; nan: unknown), and
+    the plan whose cells it counts (Ready.plan_id)."""
 
     robot_id: int
     cell_index: int
     stamp: float
     received: float = math.nan
+    plan_id: int = 0
 
 
 @dataclass
@@ -115,7 +117,7 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
                     contacts += [(ns * 1e-9, c.body1, c.body2) for c in msg.contacts]
             elif topic == READY:
                 ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp),
-                                         message.log_time * 1e-9))
+                                         message.log_time * 1e-9, msg.plan_id))
             elif topic == PLAN:
                 plan_msg = msg
             else:

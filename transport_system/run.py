@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import enum
-import math
 import os
 import signal
 import subprocess
@@ -33,6 +32,7 @@ from transport_common import exit_codes
 from transport_common.outputs import RUN_MARKER, OutputError, check_run_directory
 from transport_common.parameters import ParameterError, node_schema
 from transport_common.plan import CellPlan, PlanStatus
+from transport_common.progress import PROGRESS_STEP, ProgressWatch
 from transport_common.resources import resolve_scenario
 from transport_common.scenario import Scenario, ScenarioError, load_scenario
 from transport_common.system import NodeSpec, system_nodes
@@ -44,7 +44,6 @@ EXIT_INVALID_INPUT, EXIT_INFEASIBLE = exit_codes.INVALID_INPUT, exit_codes.INFEA
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
            'forces.png', 'run.mp4', 'run.gif')
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
-PROGRESS_STEP = 0.01    # m closer to the current target that counts as progress
 DISCOVERY_WAIT = 1.0    # s of wall time to see whether a domain has live participants
 # ... when the user named the domain: its refusal is the answer, so look longer
 # (discovery of another host's or a loaded machine's nodes can take seconds).
@@ -103,7 +102,7 @@ class Terminated(Exception):
     """The runner got SIGTERM or SIGHUP: stop the nodes in order, as on Ctrl-C."""
 
 
-def _on_terminate(signum, frame) -> None:
+def on_terminate(signum, frame) -> None:
     raise Terminated(signal.Signals(signum).name)
 
 
@@ -158,7 +157,7 @@ def exit_text(p: NodeProcess) -> str:
     return f'{p.spec.label} exited with code {code}: {p.last_line()}'
 
 
-def _ignore_stop_signals() -> None:
+def ignore_stop_signals() -> None:
     """A further Ctrl-C, SIGTERM or SIGHUP once stopping has begun changes
     nothing (no traceback, no node left half-stopped)."""
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
@@ -168,7 +167,7 @@ def _ignore_stop_signals() -> None:
 def stop_all(procs: list[NodeProcess]) -> None:
     """SIGINT the robots, then the simulator (which finishes its recording),
     then the planner; SIGKILL what does not exit within 20 s."""
-    _ignore_stop_signals()
+    ignore_stop_signals()
     order = sorted(procs, key=lambda p: {'robot': 0, 'sim': 1}.get(p.spec.executable, 2))
     for group in (0, 1, 2):
         members = [p for p in order
@@ -185,8 +184,8 @@ def stop_all(procs: list[NodeProcess]) -> None:
 class Progress:
     """One line every second on a terminal (rewritten), every 5 s otherwise."""
 
-    def __init__(self, quiet: bool):
-        self.quiet = quiet
+    def __init__(self, quiet: bool, prefix: str = 'run'):
+        self.quiet, self.prefix = quiet, prefix
         self.tty = sys.stderr.isatty()
         self.last = -1e9
         self.t0 = time.monotonic()
@@ -197,11 +196,11 @@ class Progress:
             return
         self.last = now
         end = '\n' if final or not self.tty else ''
-        print(f'\rrun: {text}\033[K' if self.tty else f'run: {text}', end=end,
+        print(f'\r{self.prefix}: {text}\033[K' if self.tty else f'{self.prefix}: {text}', end=end,
               file=sys.stderr, flush=True)
 
 
-def _planner_progress(procs: Sequence[NodeProcess]) -> str:
+def planner_progress(procs: Sequence[NodeProcess]) -> str:
     """The planner's latest progress line from its log (iterations, slices,
     unclassified volume, how close to the goal the start reaches so far)."""
     for p in procs:
@@ -217,44 +216,13 @@ def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float,
     from transport_system.metrics import goal_errors
     plan = monitor.plan
     if plan is None or monitor.t is None:
-        return f'{_planner_progress(procs)} ({wall:.0f} s wall)' if plan is None else \
+        return f'{planner_progress(procs)} ({wall:.0f} s wall)' if plan is None else \
             f'plan {plan.status} with {len(plan.cells)} cells; waiting for the first state'
     n = len(plan.cells)
     cell = monitor.counted().executing(monitor.t)
     pos, ori = goal_errors(monitor.pose, scenario.goal_object)
     return (f'cell {cell + 1}/{n}  sim t = {monitor.t:7.2f} s  to goal {pos[0]:.3f} m, '
             f'{ori[0]:.3f} rad  ({wall:.0f} s wall)')
-
-
-class ProgressWatch:
-    """Whether the transport still makes progress: a transition, or the object
-    coming at least ``PROGRESS_STEP`` m closer to its current target (the
-    next transition point, or the goal in the last cell). ``update`` returns
-    the words for a run with neither for ``window`` s of simulated time, else
-    None."""
-
-    def __init__(self, plan, scenario: Scenario, window: float):
-        from transport_common.plan import transition_point
-        cells = plan.cells
-        self.targets = [transition_point(a, b) for a, b in zip(cells, cells[1:])] + \
-            [tuple(scenario.goal_object[:2])]
-        self.window = window
-        self.cell, self.best, self.since = -1, math.inf, 0.0
-
-    def update(self, t: float, cell: int, position) -> str | None:
-        tx, ty = self.targets[cell]
-        d = math.hypot(position[0] - tx, position[1] - ty)
-        if cell != self.cell or d < self.best - PROGRESS_STEP:
-            self.cell, self.best, self.since = cell, d, t
-            return None
-        if t - self.since < self.window:
-            return None
-        what = 'the goal' if cell == len(self.targets) - 1 else \
-            f'the transition point to cell {cell + 2}'
-        return (f'no progress for {t - self.since:.1f} s of simulated time in cell {cell + 1} '
-                f'of {len(self.targets)}: the object at ({position[0]:.3f}, '
-                f'{position[1]:.3f}) m, {d:.3f} m from {what} ({tx:.3f}, {ty:.3f}), no '
-                f'closer since t = {self.since:.2f} s')
 
 
 def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outcome:
@@ -310,7 +278,7 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
         if cell == n - 1 and at_goal(monitor.pose, monitor.twist, scenario.goal_object)[0]:
             return Outcome(OutcomeKind.GOAL)
         if watcher is None:
-            watcher = ProgressWatch(plan, scenario, args.no_progress_time)
+            watcher = ProgressWatch(plan, scenario.goal_object, args.no_progress_time)
         stalled = watcher.update(monitor.t, int(cell), monitor.pose)
         if stalled:
             return Outcome(OutcomeKind.STALLED, stalled)
@@ -322,15 +290,9 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
 # ------------------------------------------------------------------ main
 
 
-def _parser(specs: dict) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='./transport run', description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('scenario', help='scenario YAML file (or a shipped scenario name)')
-    parser.add_argument('--out', required=True, help='directory to write the results into')
-    parser.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep',
-                        help='simulator mode (default lockstep: exactly reproducible)')
-    parser.add_argument('--time-limit', type=float, default=120.0,
-                        help='simulated seconds before the run counts as failed (default 120)')
+def add_node_flags(parser: argparse.ArgumentParser, specs: dict) -> None:
+    """The planner's flags (--planner-time-limit, --max-iterations, ...) and
+    --robot-param: what ``run`` and ``serve`` pass to the nodes."""
     parser.add_argument('--planner-time-limit', type=float,
                         default=specs['time_limit'].default,
                         help=f'the planner\'s time_limit parameter, s; 0 is none (default '
@@ -344,6 +306,18 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
     parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
                         help='a robot node parameter for every robot (repeatable), e.g. '
                              '--robot-param damping=0.5; see config/parameters.yaml')
+
+
+def _parser(specs: dict) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='./transport run', description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('scenario', help='scenario YAML file (or a shipped scenario name)')
+    parser.add_argument('--out', required=True, help='directory to write the results into')
+    parser.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep',
+                        help='simulator mode (default lockstep: exactly reproducible)')
+    parser.add_argument('--time-limit', type=float, default=120.0,
+                        help='simulated seconds before the run counts as failed (default 120)')
+    add_node_flags(parser, specs)
     parser.add_argument('--control-period', type=float, default=None, metavar='S',
                         help='the simulator\'s control_period, s (default: the mode\'s own, '
                              '0.01 in both; 0.001 is the paper\'s 1 kHz)')
@@ -509,12 +483,68 @@ def main(argv=None) -> int:
     return _run(args, scenario, scenario_path, out)
 
 
-def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
+class DomainRefused(Exception):
+    """No ROS domain for this run; ``code`` is the exit code (the message was said)."""
+
+    def __init__(self, code: int):
+        super().__init__(code)
+        self.code = code
+
+
+@contextlib.contextmanager
+def isolated_domain(requested: int | None, n_robots: int, ready_delay: float,
+                    follow_plans: bool = False):
+    """A ROS domain no other participant is alive in (the nodes of another
+    run would take this run's /ready and states, and its ours), held for
+    this run, with the run's observer in it: yields (domain id, monitor).
+    DomainRefused when there is none (said on stderr)."""
     import rclpy
     from rclpy.context import Context
 
     from transport_system.monitor import RunMonitor
+    with contextlib.ExitStack() as domains:
+        for _ in range(DOMAIN_ATTEMPTS):
+            try:
+                did = domains.enter_context(_domain(requested))
+            except DomainBusy as exc:
+                _say(f'{exc}: choose another --domain-id (or none, for a free one)'
+                     if requested is not None else str(exc))
+                raise DomainRefused(EXIT_INVALID_INPUT if requested is not None
+                                    else EXIT_FAILED) from None
+            os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # the observer's too
+            context = Context()
+            rclpy.init(context=context, domain_id=did)
+            monitor = RunMonitor(context, n_robots, ready_delay, follow_plans)
+            others = monitor.other_nodes(DISCOVERY_WAIT if requested is None
+                                         else REQUESTED_DISCOVERY_WAIT)
+            if not others:
+                break
+            monitor.destroy_node()
+            rclpy.try_shutdown(context=context)
+            if requested is not None:
+                _say(f'ROS domain {did} is in use by {", ".join(others)}: choose another '
+                     '--domain-id (or none, for a free one)')
+                raise DomainRefused(EXIT_INVALID_INPUT)
+            _say(f'ROS domain {did} is in use by {", ".join(others)}: trying another')
+        else:
+            _say(f'no free ROS domain after {DOMAIN_ATTEMPTS} attempts')
+            raise DomainRefused(EXIT_FAILED)
+        try:
+            yield did, monitor
+        finally:
+            monitor.destroy_node()
+            rclpy.try_shutdown(context=context)
 
+
+def node_environment(did: int) -> dict[str, str]:
+    """The nodes' environment: this run's domain, this host only."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(did), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONUNBUFFERED='1')
+    env.pop('ROS_STATIC_PEERS', None)
+    return env
+
+
+def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
     specs = system_nodes(str(scenario_path), scenario.n_robots, mode=args.mode,
                          record=str((out / 'run.mcap').resolve()),
                          planner_parameters=args.planner_parameters,
@@ -522,65 +552,36 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
                          sim_parameters=args.sim_parameters)
     progress = Progress(args.quiet)
     t0 = time.monotonic()
-    with contextlib.ExitStack() as domains:
-        # Never start in a domain where other participants are alive (the nodes
-        # of another run would take this run's /ready and states, and its ours).
-        for _ in range(DOMAIN_ATTEMPTS):
+    try:
+        with isolated_domain(args.domain_id, scenario.n_robots, args.ready_delay) as (did, monitor):
+            _say(f'{scenario.name}: {scenario.n_robots} robots, {args.mode} mode, ROS domain '
+                 f'{did} (to look: ROS_DOMAIN_ID={did} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST '
+                 f'ros2 topic list); logs in {out / "logs"}')
+            procs = []
+            outcome = Outcome(OutcomeKind.INTERRUPTED, 'stopped by Ctrl-C')
             try:
-                did = domains.enter_context(_domain(args.domain_id))
-            except DomainBusy as exc:
-                _say(f'{exc}: choose another --domain-id (or none, for a free one)'
-                     if args.domain_id is not None else str(exc))
-                return EXIT_INVALID_INPUT if args.domain_id is not None else EXIT_FAILED
-            os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # the observer's too
-            context = Context()
-            rclpy.init(context=context, domain_id=did)
-            monitor = RunMonitor(context, scenario.n_robots, args.ready_delay)
-            others = monitor.other_nodes(DISCOVERY_WAIT if args.domain_id is None
-                                         else REQUESTED_DISCOVERY_WAIT)
-            if not others:
-                break
-            monitor.destroy_node()
-            rclpy.try_shutdown(context=context)
-            if args.domain_id is not None:
-                _say(f'ROS domain {did} is in use by {", ".join(others)}: choose another '
-                     '--domain-id (or none, for a free one)')
-                return EXIT_INVALID_INPUT
-            _say(f'ROS domain {did} is in use by {", ".join(others)}: trying another')
-        else:
-            _say(f'no free ROS domain after {DOMAIN_ATTEMPTS} attempts')
-            return EXIT_FAILED
-        env = dict(os.environ, ROS_DOMAIN_ID=str(did), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-                   PYTHONUNBUFFERED='1')
-        env.pop('ROS_STATIC_PEERS', None)
-        _say(f'{scenario.name}: {scenario.n_robots} robots, {args.mode} mode, ROS domain {did} '
-             f'(to look: ROS_DOMAIN_ID={did} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ros2 topic '
-             f'list); logs in {out / "logs"}')
-        procs = []
-        outcome = Outcome(OutcomeKind.INTERRUPTED, 'stopped by Ctrl-C')
-        try:
-            for sig in (signal.SIGTERM, signal.SIGHUP):
-                signal.signal(sig, _on_terminate)
-            procs = [NodeProcess(spec, env, out / 'logs') for spec in specs]
-            outcome = watch(monitor, procs, scenario, args, progress)
-        except KeyboardInterrupt:
-            pass
-        except Terminated as exc:
-            outcome = Outcome(OutcomeKind.INTERRUPTED, f'stopped by {exc}')
-        finally:
-            _ignore_stop_signals()
-            progress.show(_progress_text(monitor, scenario, args.ready_delay,
-                                         time.monotonic() - t0, procs), final=True)
-            _say(f'{outcome.kind}: stopping the nodes')
-            stop_all(procs)
-            counted = monitor.counted()
-            ready_messages = len(counted.accepted) if counted is not None else 0
-            if counted is not None and counted.refused:
-                _say(f'{counted.refused} of {len(monitor.ready)} announcements on /ready did not '
-                     'count (no robot could have made them: see docs/robustness.md)')
-            plan = monitor.plan
-            monitor.destroy_node()
-            rclpy.try_shutdown(context=context)
+                for sig in (signal.SIGTERM, signal.SIGHUP):
+                    signal.signal(sig, on_terminate)
+                procs = [NodeProcess(spec, node_environment(did), out / 'logs') for spec in specs]
+                outcome = watch(monitor, procs, scenario, args, progress)
+            except KeyboardInterrupt:
+                pass
+            except Terminated as exc:
+                outcome = Outcome(OutcomeKind.INTERRUPTED, f'stopped by {exc}')
+            finally:
+                ignore_stop_signals()
+                progress.show(_progress_text(monitor, scenario, args.ready_delay,
+                                             time.monotonic() - t0, procs), final=True)
+                _say(f'{outcome.kind}: stopping the nodes')
+                stop_all(procs)
+                counted = monitor.counted()
+                ready_messages = len(counted.accepted) if counted is not None else 0
+                if counted is not None and counted.refused:
+                    _say(f'{counted.refused} of {len(monitor.ready)} announcements on /ready did '
+                         'not count (no robot could have made them: see docs/robustness.md)')
+                plan = monitor.plan
+    except DomainRefused as exc:
+        return exc.code
     wall = time.monotonic() - t0
     return _report(scenario, plan, outcome, ready_messages, wall, args.mode, out,
                    args.ready_delay)
@@ -593,6 +594,16 @@ def _write_video(scenario: Scenario, plan: CellPlan, rec, span, out: Path) -> No
         write_video(scenario, plan, rec, span.cell, span.stop, out)
     except Exception as exc:   # the run's results are already written
         _say(f'no video: {exc}')
+
+
+def salvage_recording(out: Path) -> None:
+    """run.mcap from run.mcap.part when the simulator could not close it."""
+    part = out / 'run.mcap.part'
+    if part.exists() and not (out / 'run.mcap').exists():
+        from transport_common.ros.recorder import salvage
+        kept = salvage(part, out / 'run.mcap')
+        _say(f'the recording was not closed (the simulator stopped early): kept the '
+             f'{kept} messages written before that in run.mcap')
 
 
 def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_messages: int,
@@ -608,12 +619,7 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
         _say('no plan was received; nothing to measure')
         return EXIT_FAILED
     plan.write(out / 'plan.json')
-    part = out / 'run.mcap.part'
-    if part.exists() and not (out / 'run.mcap').exists():   # the simulator did not close it
-        from transport_common.ros.recorder import salvage
-        kept = salvage(part, out / 'run.mcap')
-        _say(f'the recording was not closed (the simulator stopped early): kept the '
-             f'{kept} messages written before that in run.mcap')
+    salvage_recording(out)
     try:
         rec = read_recording(out / 'run.mcap', scenario.n_robots)
     except RecordingError as exc:

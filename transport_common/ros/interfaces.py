@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 from builtin_interfaces.msg import Time as TimeMsg
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
 
 from transport_common.kinematics import quaternion_xyzw_to_yaw, yaw_to_quaternion_xyzw
 
@@ -24,6 +25,7 @@ SAFETY = '/safety'
 CLOCK = '/clock'
 FOOTPRINT = '/footprint'
 WORKSPACE_MARKERS = '/workspace_markers'
+TRANSPORT_OBJECT = '/transport_object'   # the action (transport_msgs/action/TransportObject)
 
 # A robot's own topics, relative to its namespace robot_<i>.
 JOINT_STATES = 'joint_states'
@@ -86,3 +88,24 @@ def odometry_message(pose, twist, stamp: TimeMsg, frame_id: str,
     odom.twist.twist.linear.x, odom.twist.twist.linear.y = float(twist[0]), float(twist[1])
     odom.twist.twist.angular.z = float(twist[2])
     return odom
+
+
+def joints_by_name(msg: JointState, labels: list[str]) -> JointState:
+    """``msg`` with its joints in the order of ``labels`` (this robot's
+    joints: transport_common.kinematics.joint_labels), read by name, not by
+    position; ValueError saying what does not fit (names, lengths)."""
+    names = list(msg.name)
+    if sorted(names) != sorted(labels):
+        raise ValueError(f'joint names {names} are not this robot\'s {labels}')
+    if len(msg.position) != len(names) or len(msg.velocity) != len(names):
+        raise ValueError(f'{len(msg.position)} positions and {len(msg.velocity)} velocities '
+                         f'for {len(names)} joints')
+    if names == labels:
+        return msg
+    index = [names.index(label) for label in labels]
+    out = JointState(header=msg.header, name=list(labels),
+                     position=[msg.position[i] for i in index],
+                     velocity=[msg.velocity[i] for i in index])
+    if len(msg.effort) == len(names):
+        out.effort = [msg.effort[i] for i in index]
+    return out

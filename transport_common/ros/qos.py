@@ -32,3 +32,9 @@ def ready_sub_qos(n_robots: int) -> QoSProfile:
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
+
+# An observer of the states (the run's monitor, the planner serving goals):
+# best effort, depth 1, so that it never slows the simulator down (a reliable
+# reader that falls behind would).
+OBSERVER_STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                                reliability=ReliabilityPolicy.BEST_EFFORT)

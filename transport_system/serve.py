@@ -1,0 +1,157 @@
+"""``./transport serve SCENARIO.yaml [--domain-id N] [--out DIR] [--mode M]``
+
+Starts the whole system as ``./transport run`` does (the planner, the
+simulator and one robot per scenario robot, in an isolated ROS domain, with
+the recording and the observer), with the planner serving goals (parameter
+``serve``): the action ``/transport_object``
+(transport_msgs/action/TransportObject) takes goals one after another, each
+planned from where the object rests, while every node keeps running. The
+scenario's goal is the first. Runs until Ctrl-C (or SIGTERM), then stops
+the nodes in order and leaves in DIR (default ``out/serve``) the recording
+``run.mcap`` (every topic, every plan) and each node's log in ``logs/``.
+
+Send a goal (another terminal, with the ROS_DOMAIN_ID it prints):
+  ros2 action send_goal --feedback /transport_object \\
+      transport_msgs/action/TransportObject "{x: 2.0, y: 1.5, theta: 0.0}"
+
+Exit codes: 0 stopped by Ctrl-C or a signal with every node running; 1 a
+node exited while serving; 2 invalid input (nothing started).
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+
+from transport_common.exit_codes import FAILED, INVALID_INPUT, OK
+from transport_common.goal import goal_errors
+from transport_common.outputs import RUN_MARKER, OutputError, check_run_directory
+from transport_common.parameters import ParameterError, node_schema
+from transport_common.resources import resolve_scenario
+from transport_common.scenario import ScenarioError, load_scenario
+from transport_common.system import system_nodes
+from transport_robot.controller import ControlGains
+from transport_system import run as runner
+
+OUTPUTS = ('run.mcap',)
+
+
+def _say(text: str) -> None:
+    print(f'serve: {text}', file=sys.stderr, flush=True)
+
+
+def _parser(specs: dict) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='./transport serve', description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('scenario', help='scenario YAML file (or a shipped scenario name)')
+    parser.add_argument('--out', default='out/serve',
+                        help='directory for the recording and the logs (default out/serve)')
+    parser.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep',
+                        help='simulator mode (default lockstep: exactly reproducible)')
+    parser.add_argument('--domain-id', type=int,
+                        help='ROS domain to serve in (default: a free one, reserved)')
+    parser.add_argument('--no-progress-time', type=float,
+                        default=specs['no_progress_time'].default,
+                        help='the planner\'s no_progress_time: simulated seconds without '
+                             'progress before a goal ends as stalled (default '
+                             f'{specs["no_progress_time"].default})')
+    runner.add_node_flags(parser, specs)
+    parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
+    return parser
+
+
+def progress_text(monitor, procs) -> str:
+    """The current plan's cell and the object's distance to its goal."""
+    plan = monitor.plan
+    if plan is None or monitor.t is None:
+        return runner.planner_progress(procs) if plan is None else \
+            f'plan {plan.plan_id} {plan.status}; waiting for the first state'
+    if not plan.cells:
+        return (f'plan {plan.plan_id} {plan.status}: holding still  sim t = {monitor.t:7.2f} s'
+                '; waiting for a goal')
+    goal = plan.task.goal_object if plan.task is not None else None
+    cell = monitor.counted().executing(monitor.t)
+    to_goal = '' if goal is None else \
+        f'  to goal {goal_errors(monitor.pose, goal)[0][0]:.3f} m'
+    return (f'plan {plan.plan_id}: cell {cell + 1}/{len(plan.cells)}  sim t = '
+            f'{monitor.t:7.2f} s{to_goal}')
+
+
+def serve(monitor, procs, progress: runner.Progress) -> str:
+    """Spin the observer until a node exits (what it says) or Ctrl-C."""
+    while True:
+        monitor.spin_for(0.05)
+        progress.show(progress_text(monitor, procs))
+        for p in procs:
+            if not p.alive():
+                return runner.exit_text(p)
+
+
+def main(argv=None) -> int:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    specs = node_schema('planner')
+    try:
+        args = _parser(specs).parse_args(argv)
+    except SystemExit as exc:
+        return INVALID_INPUT if exc.code else OK
+    try:
+        if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+            raise ParameterError(f'--domain-id: must be in 0..232, got {args.domain_id}')
+        planner = runner.planner_parameters(args, specs)
+        planner['serve'] = True
+        planner['no_progress_time'] = specs['no_progress_time'].check(args.no_progress_time)
+        robots = runner.robot_parameters(args)
+        ready_delay = ControlGains.from_parameters(robots).ready_delay
+        out = check_run_directory(args.out, OUTPUTS)
+        scenario_path = resolve_scenario(args.scenario).resolve()
+        scenario = load_scenario(scenario_path)
+    except (ScenarioError, ParameterError, OutputError) as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return INVALID_INPUT
+    out.mkdir(parents=True, exist_ok=True)
+    (out / RUN_MARKER).touch()
+    for name in ('run.mcap', 'run.mcap.part'):
+        (out / name).unlink(missing_ok=True)
+    (out / 'logs').mkdir(exist_ok=True)
+    for old in (out / 'logs').glob('*.log'):
+        old.unlink()
+    nodes = system_nodes(str(scenario_path), scenario.n_robots, mode=args.mode,
+                          record=str((out / 'run.mcap').resolve()),
+                          planner_parameters=planner, robot_parameters=robots)
+    progress = runner.Progress(args.quiet, 'serve')
+    code = OK
+    try:
+        with runner.isolated_domain(args.domain_id, scenario.n_robots, ready_delay,
+                             follow_plans=True) as (did, monitor):
+            _say(f'{scenario.name}: {scenario.n_robots} robots, {args.mode} mode, ROS domain '
+                 f'{did}; logs in {out / "logs"}. Goals: ROS_DOMAIN_ID={did} '
+                 'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ros2 action send_goal --feedback '
+                 '/transport_object transport_msgs/action/TransportObject '
+                 '"{x: X, y: Y, theta: THETA}". Ctrl-C stops.')
+            procs: list[runner.NodeProcess] = []
+            why = 'stopped by Ctrl-C'
+            try:
+                for sig in (signal.SIGTERM, signal.SIGHUP):
+                    signal.signal(sig, runner.on_terminate)
+                procs = [runner.NodeProcess(spec, runner.node_environment(did), out / 'logs')
+                         for spec in nodes]
+                why = serve(monitor, procs, progress)
+                code = FAILED
+            except KeyboardInterrupt:
+                pass
+            except runner.Terminated as exc:
+                why = f'stopped by {exc}'
+            finally:
+                runner.ignore_stop_signals()
+                progress.show(progress_text(monitor, procs), final=True)
+                _say(f'{why}: stopping the nodes')
+                runner.stop_all(procs)
+    except runner.DomainRefused as exc:
+        return exc.code
+    runner.salvage_recording(out)
+    _say(f'recording in {out / "run.mcap"}, logs in {out / "logs"}')
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

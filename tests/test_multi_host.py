@@ -148,7 +148,7 @@ def test_hosts_in_network_namespaces_transport_and_survive_a_cut_link(network, r
     scenario = load_scenario(SCENARIO)
     rec = read_recording(record, 2)
     from transport_common.ros.plan_msgs import plan_from_msg
-    plan = plan_from_msg(rec.plan_msg)
+    plan = plan_from_msg(rec.plan_msgs[0])
     span = measured_span(rec, plan, scenario, ControlGains().ready_delay)
     m = compute_metrics(rec, plan, scenario, span, ready_messages=0, wall_time=0.0)
     assert m.reached_goal and m.collisions == 0 and m.invariance_violations == 0, m

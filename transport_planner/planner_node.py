@@ -234,10 +234,14 @@ class GoalServer:
             served = self.service.current
             feedback, result = self.service.update(stamp_seconds(self.odom.header.stamp),
                                                    pose, twist)
-            if served is not None and feedback is not None and served.handle is not None:
-                served.handle.publish_feedback(TransportObject.Feedback(
-                    phase=str(feedback.phase), cell=feedback.cell, cells=feedback.cells,
-                    distance_to_goal=feedback.distance))
+            news = self.service.queued()
+            if served is not None and feedback is not None:
+                news.append((served, feedback))
+            for goal, fb in news:
+                if goal.handle is not None:
+                    goal.handle.publish_feedback(TransportObject.Feedback(
+                        phase=str(fb.phase), cell=fb.cell, cells=fb.cells,
+                        distance_to_goal=fb.distance))
             if served is not None:
                 self._resolve(served, result)
 

@@ -236,6 +236,10 @@ class GoalService:
 
     # ------------------------------------------------------------ goals out
 
+    def queued(self) -> list[tuple[Goal, Feedback]]:
+        """The goals waiting for their turn, with their feedback."""
+        return [(g, self.feedback(g)) for g in self.queue]
+
     def feedback(self, goal: Goal) -> Feedback:
         cells = len(goal.plan.cells) if goal.plan is not None else 0
         cell = 0

@@ -61,7 +61,8 @@ class RunRecording:
     ``wrench[k]`` (n, 3) the force (N) and torque about the object's centre of
     mass (N m) robot k's grasp applies to the object; ``collisions`` (n,) the
     safety monitor's running count; ``grasp_violation`` (n,) m; ``ready``:
-    every announcement; ``plan_msg``: the plan as published (or None);
+    every announcement; ``plan_msgs``: every plan published, in order (one
+    for a run; one per goal, and per brake, when serving goals);
     ``commands[k]`` (m, 2) robot k's effort commands as the simulator received
     them: its simulated time at arrival and the stamp of the state answered (s)."""
 
@@ -74,7 +75,7 @@ class RunRecording:
     grasp_violation: np.ndarray
     contacts: list[tuple[float, str, str]] = field(default_factory=list)
     ready: list[ReadyRecord] = field(default_factory=list)
-    plan_msg: CellPlanMsg | None = None
+    plan_msgs: list[CellPlanMsg] = field(default_factory=list)
     commands: list[np.ndarray] = field(default_factory=list)
 
     @property
@@ -102,7 +103,7 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
     wrench: list[dict[int, tuple]] = [dict() for _ in range(n_robots)]
     ready: list[ReadyRecord] = []
     contacts: list[tuple[float, str, str]] = []
-    plan_msg = None
+    plan_msgs = []
     commands: list[list[tuple[float, float]]] = [[] for _ in range(n_robots)]
     with open(path, 'rb') as stream:
         for _, channel, message in make_reader(stream).iter_messages(topics=list(types)):
@@ -119,7 +120,7 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
                 ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp),
                                          message.log_time * 1e-9, msg.plan_id))
             elif topic == PLAN:
-                plan_msg = msg
+                plan_msgs.append(msg)
             else:
                 k, name = own[topic]
                 ns = stamp_ns(msg.header.stamp)
@@ -142,4 +143,4 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
         collisions=np.array([safety[s][0] for s in stamps]),
         grasp_violation=np.array([safety[s][1] for s in stamps]),
         contacts=contacts, ready=sorted(ready, key=lambda r: (r.stamp, r.robot_id)),
-        plan_msg=plan_msg, commands=[np.array(c, float).reshape(-1, 2) for c in commands])
+        plan_msgs=plan_msgs, commands=[np.array(c, float).reshape(-1, 2) for c in commands])

@@ -23,6 +23,20 @@
           <topics subscribe="ALLOW">
             <topic>/parameter_events</topic>
           </topics>
+          <!-- Serving goals (parameter serve): the system's state to plan from and to
+               follow the goal, and the /transport_object action. -->
+          <topics subscribe="ALLOW">
+            <topic>/clock</topic>
+            <topic>/object/odom</topic>
+            <topic>/ready</topic>
+            <topic>/robot_0/joint_states</topic>
+            <topic>/robot_1/joint_states</topic>
+            <topic>/robot_2/joint_states</topic>
+            <topic>/robot_3/joint_states</topic>
+          </topics>
+          <actions execute="ALLOW">
+            <action>/transport_object</action>
+          </actions>
           <services reply="ALLOW">
             <service>~/describe_parameters</service>
             <service>~/get_parameter_types</service>

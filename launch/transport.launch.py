@@ -1,7 +1,7 @@
 """Start the whole system on a ROS 2 machine:
 
     ros2 launch coop_transport transport.launch.py scenario:=warehouse [mode:=realtime]
-        [record:=/tmp/run.mcap] [rviz:=true] [end_after_result:=true]
+        [record:=/tmp/run.mcap] [rviz:=true] [end_after_result:=true] [serve:=true]
 
 The nodes and their parameters come from transport_common.system, the same
 source ``./transport run`` uses, so the two start the same system: the
@@ -13,7 +13,10 @@ with ``end_after_result:=true`` the simulator ends at the first result (the
 goal, or a plan that is not found) and the launch with it, exit status 0.
 Every parameter is checked before any node starts (a refused one: exit
 status 1, nothing started); a node that exits with an error ends the launch
-with exit status 1.
+with exit status 1. With ``serve:=true`` the planner serves goals on the
+action ``/transport_object`` after the scenario's own (README, "Goals as
+actions"), as ``./transport serve`` does; end_after_result cannot be combined
+with it.
 """
 from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 from launch import LaunchDescription
@@ -57,6 +60,13 @@ def _end_launch_when_it_exits(node: Node) -> RegisterEventHandler:
     return RegisterEventHandler(OnProcessExit(target_action=node, on_exit=on_exit))
 
 
+def _flag(context, name: str) -> bool:
+    text = LaunchConfiguration(name).perform(context).lower()
+    if text not in ('true', 'false', '1', '0', 'yes', 'no'):
+        raise RuntimeError(f'{name}:={text} is not true or false; nothing was started')
+    return text in ('true', '1', 'yes')
+
+
 def _nodes(context):
     # Everything is checked before anything starts, so nothing is left behind.
     rviz = LaunchConfiguration('rviz').perform(context).lower() in ('true', '1', 'yes')
@@ -65,13 +75,16 @@ def _nodes(context):
                            "'sudo apt install ros-jazzy-rviz2'); nothing was started")
     scenario = resolve_scenario(LaunchConfiguration('scenario').perform(context))
     n_robots = load_scenario(scenario).n_robots
-    end = LaunchConfiguration('end_after_result').perform(context).lower()
-    if end not in ('true', 'false', '1', '0', 'yes', 'no'):
-        raise RuntimeError(f'end_after_result:={end} is not true or false; nothing was started')
+    end = _flag(context, 'end_after_result')
+    serve = _flag(context, 'serve')
+    if end and serve:
+        raise RuntimeError('end_after_result:=true and serve:=true: a launch serving goals '
+                           'runs until Ctrl-C; nothing was started')
     specs = system_nodes(str(scenario), n_robots,
                          mode=LaunchConfiguration('mode').perform(context),
                          record=LaunchConfiguration('record').perform(context),
-                         sim_parameters={'end_after_result': end in ('true', '1', 'yes')})
+                         planner_parameters={'serve': serve},
+                         sim_parameters={'end_after_result': end})
     try:
         check_node_parameters(specs)
     except ParameterError as exc:
@@ -99,6 +112,10 @@ def generate_launch_description():
                               description='End the launch at the first result (the object at '
                                           'rest at the goal, or a plan not found), for '
                                           'scripted use; otherwise it runs until Ctrl-C'),
+        DeclareLaunchArgument('serve', default_value='false',
+                              description='Serve goals on the action /transport_object '
+                                          '(transport_msgs/action/TransportObject) after the '
+                                          'scenario\'s own, until Ctrl-C'),
         DeclareLaunchArgument('rviz', default_value='false',
                               description='Also start RViz with config/transport.rviz '
                                           '(refused before anything starts if rviz2 is missing)'),

@@ -39,7 +39,7 @@ def test_plan_reaches_late_subscribers(ros_domain, tmp_path):
 
     robot = ros_domain.start([executable('robot'), '--ros-args', '-p', 'robot_id:=0', '-p',
                               f'scenario:={SCENARIOS / "open_room"}.yaml'], 'robot', tmp_path)
-    robot.wait_for_output(f'received plan: status found, {len(plan.cells)} cells', timeout=30)
+    robot.wait_for_output(f'received plan 0: status found, {len(plan.cells)} cells', timeout=30)
     assert robot.stop() == 0
     assert planner.stop() == 0
 

@@ -154,7 +154,8 @@ def test_a_late_state_is_not_acted_on(ros_domain, tmp_path):
 
 def test_a_second_plan_changes_nothing_and_kills_nothing(ros_domain, tmp_path):
     """After the real plan: its copy with one region shifted by 1 m (a
-    plausible forgery), a malformed plan and the real plan again. The robot
+    plausible forgery), the same as a later plan (plan_id 1), a malformed
+    plan and the real plan again. The robot
     logs each, keeps its plan, and still answers states with effort."""
     planner, robot, probe, odom_pub, js_pub, efforts = _lone_robot(ros_domain, tmp_path)
     plans = []
@@ -163,18 +164,24 @@ def test_a_second_plan_changes_nothing_and_kills_nothing(ros_domain, tmp_path):
     real = plans[0]
     forged = CellPlan(status=real.status, scenario=real.scenario,
                       joint_counts=list(real.joint_counts), start=real.start, goal=real.goal,
-                      cells=list(real.cells))
+                      start_joints=list(real.start_joints), cells=list(real.cells))
     shifted = Cell(theta=real.cells[0].theta, joints=list(real.cells[0].joints))
     for poly in real.cells[0].region:
         shifted.region.append(PolygonWithHoles(
             outer=Ring(x=[v + 1.0 for v in poly.outer.x], y=list(poly.outer.y)),
             holes=list(poly.holes)))
     forged.cells[0] = shifted
+    # The same forgery as a later plan (a served goal's id): it does not start
+    # where the robot is, so it is refused too.
+    later = CellPlan(plan_id=1, status=real.status, scenario=real.scenario,
+                     joint_counts=list(real.joint_counts), start=real.start, goal=real.goal,
+                     start_joints=list(real.start_joints), cells=list(forged.cells))
     malformed = CellPlan(status=CellPlan.STATUS_FOUND, scenario='open_room',
                          joint_counts=[1, 1], cells=MALFORMED['NaN'])
     pub = probe.create_publisher(CellPlan, '/plan', PLAN_QOS)
     probe.wait_for(lambda: pub.get_subscription_count() >= 2, 30, 'the robot to match /plan')
-    for msg, answer in ((forged, 'a different plan arrived while executing one: ignored'),
+    for msg, answer in ((forged, 'a different plan 0 arrived while executing plan 0: ignored'),
+                        (later, 'rejected plan 1: it does not start where this robot is'),
                         (malformed, 'rejected malformed plan'),
                         (real, 'the same plan again')):
         pub.publish(msg)

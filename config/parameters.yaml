@@ -54,6 +54,15 @@ planner:
     type: string
     default: map
     description: World frame of the plan and its markers.
+  map_topic:
+    type: string
+    default: ''
+    description: A latched nav_msgs/OccupancyGrid topic (e.g. /map, as map_server serves it) whose map replaces the scenario's workspace (conservative polygons, as from a map file; README "Maps"); empty (the default) is the scenario's own workspace. The node waits up to map_timeout for it.
+  map_timeout:
+    type: double
+    default: 60.0
+    range: [0.1, 86400.0]
+    description: Wall time to wait for the map on map_topic at start, s; without it the node stops (exit 2) rather than start on the wrong walls.
   serve:
     type: bool
     default: false
@@ -261,3 +270,12 @@ sim:
     type: bool
     default: false
     description: End the simulator (exit 0, its recording finished) at the first result, the object at rest at the goal (within 1 cm and 0.01 rad) or a plan that is not found (infeasible or limit), so that a launch for scripted use ends by itself (launch argument end_after_result); false runs until stopped.
+  map_topic:
+    type: string
+    default: ''
+    description: A latched nav_msgs/OccupancyGrid topic (e.g. /map, as map_server serves it) whose map replaces the scenario's workspace (conservative polygons, as from a map file; README "Maps"); empty (the default) is the scenario's own workspace. The simulator builds its walls from it, waiting up to map_timeout.
+  map_timeout:
+    type: double
+    default: 60.0
+    range: [0.1, 86400.0]
+    description: Wall time to wait for the map on map_topic at start, s; without it the node stops (exit 2) rather than start on the wrong walls.

@@ -2,6 +2,7 @@
 
     ros2 launch coop_transport transport.launch.py scenario:=warehouse [mode:=realtime]
         [record:=/tmp/run.mcap] [rviz:=true] [end_after_result:=true] [serve:=true]
+        [map_topic:=/map]
 
 The nodes and their parameters come from transport_common.system, the same
 source ``./transport run`` uses, so the two start the same system: the
@@ -77,14 +78,15 @@ def _nodes(context):
     n_robots = load_scenario(scenario).n_robots
     end = _flag(context, 'end_after_result')
     serve = _flag(context, 'serve')
+    map_topic = LaunchConfiguration('map_topic').perform(context)
     if end and serve:
         raise RuntimeError('end_after_result:=true and serve:=true: a launch serving goals '
                            'runs until Ctrl-C; nothing was started')
     specs = system_nodes(str(scenario), n_robots,
                          mode=LaunchConfiguration('mode').perform(context),
                          record=LaunchConfiguration('record').perform(context),
-                         planner_parameters={'serve': serve},
-                         sim_parameters={'end_after_result': end})
+                         planner_parameters={'serve': serve, 'map_topic': map_topic},
+                         sim_parameters={'end_after_result': end, 'map_topic': map_topic})
     try:
         check_node_parameters(specs)
     except ParameterError as exc:
@@ -112,6 +114,10 @@ def generate_launch_description():
                               description='End the launch at the first result (the object at '
                                           'rest at the goal, or a plan not found), for '
                                           'scripted use; otherwise it runs until Ctrl-C'),
+        DeclareLaunchArgument('map_topic', default_value='',
+                              description='A latched nav_msgs/OccupancyGrid topic (e.g. /map) '
+                                          'whose map replaces the scenario\'s workspace for the '
+                                          'planner and the simulator'),
         DeclareLaunchArgument('serve', default_value='false',
                               description='Serve goals on the action /transport_object '
                                           '(transport_msgs/action/TransportObject) after the '

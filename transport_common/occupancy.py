@@ -194,6 +194,33 @@ def read_movingai(path: str | Path, resolution: float) -> OccupancyMap:
     return OccupancyMap(blocked, float(resolution), (0.0, 0.0, 0.0), file)
 
 
+# nav_msgs/OccupancyGrid values: -1 unknown, 0..100 the occupancy in per cent.
+# A cell is free below map_server's default free_thresh (0.196), as read_map_server
+# counts an image's pixels; unknown and anything above is blocked.
+GRID_FREE_BELOW = 19.6
+
+
+def occupancy_from_grid(values, width: int, height: int, resolution: float,
+                        origin: tuple[float, float, float], source: str) -> OccupancyMap:
+    """A ``nav_msgs/OccupancyGrid``'s cells (``values`` row-major from the
+    cell at ``origin``, i.e. the lowest y first, as the message orders them),
+    ``resolution`` m per cell, ``origin`` (x, y, yaw) of that cell's corner.
+    MapError names ``source`` (the topic) and the field that does not fit."""
+    if not (math.isfinite(resolution) and resolution > 0.0):
+        raise MapError(source, 'info.resolution', f'must be > 0 m per cell, got {resolution}')
+    if not all(math.isfinite(v) for v in origin):
+        raise MapError(source, 'info.origin', f'not finite: {origin}')
+    if width <= 0 or height <= 0 or width * height > MAX_CELLS:
+        raise MapError(source, 'info.width', f'{width} x {height} cells: need 1 to '
+                                             f'{MAX_CELLS} cells')
+    data = np.asarray(values, dtype=np.int16)
+    if data.size != width * height:
+        raise MapError(source, 'data', f'{data.size} values for {width} x {height} cells')
+    occupancy = data.reshape(height, width)[::-1]   # row 0 at the top, as read_map_server's
+    blocked = ~((occupancy >= 0) & (occupancy < GRID_FREE_BELOW))
+    return OccupancyMap(blocked, float(resolution), origin, source)
+
+
 def _cell_union(blocked: np.ndarray):
     """The union of the blocked cells in grid units (x right, y up, the
     lower-left corner of the grid at 0): row runs as boxes."""

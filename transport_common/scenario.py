@@ -452,6 +452,20 @@ def _read_map(rd: _Reader, node: dict) -> tuple[Any, list, MapInfo]:
     return m.boundary.tolist(), [o.tolist() for o in m.obstacles], info
 
 
+def scenario_on_map(scenario: Scenario, boundary, obstacles, info: MapInfo,
+                    source: str) -> Scenario:
+    """``scenario`` with the workspace of a map received at run time (the
+    planner's and simulator's ``map_topic``: transport_common.occupancy),
+    the start and goal checked on it; ScenarioError names ``source`` (the
+    topic) when the map is unusable or they are not free on it."""
+    rd = _Reader(source)
+    workspace = _workspace(rd, rd.polygon(np.asarray(boundary).tolist(), 'map (boundary)'),
+                           [np.asarray(o).tolist() for o in obstacles], info)
+    out = replace(scenario, workspace=workspace)
+    _check_start_and_goal(rd, out)
+    return out
+
+
 def _read_workspace(rd: _Reader, node: Any) -> Workspace:
     map_info = None
     if isinstance(node, dict) and 'map' in node:

@@ -35,6 +35,7 @@ from transport_common.plan import CellPlan, PlanStatus, Task
 from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
 from transport_common.ros.interfaces import joints_by_name, odometry_pose_twist, stamp_seconds
+from transport_common.ros.map_topic import wait_for_map
 from transport_common.ros.node_params import declare_parameters
 from transport_common.ros.plan_markers import plan_markers
 from transport_common.ros.plan_msgs import plan_to_msg
@@ -59,6 +60,9 @@ class PlannerNode(Node):
         super().__init__('planner')
         self.params = declare_parameters(self, 'planner')
         self.scenario = load_scenario(resolve_scenario(self.params['scenario']))
+        if self.params['map_topic']:
+            self.scenario = wait_for_map(self, self.scenario, self.params['map_topic'],
+                                         self.params['map_timeout'])
         self.plan_pub = self.create_publisher(CellPlanMsg, topics.PLAN, PLAN_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, topics.PLAN_MARKERS, PLAN_QOS)
         self._last_log = 0.0

@@ -47,6 +47,7 @@ from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
 from transport_common.ros.footprint_markers import footprint_markers, workspace_markers
 from transport_common.ros.interfaces import odometry_message, stamp_from_seconds, stamp_seconds
+from transport_common.ros.map_topic import wait_for_map
 from transport_common.ros.node_params import declare_parameters
 from transport_common.ros.qos import PLAN_QOS, STATE_QOS, ready_sub_qos
 from transport_common.ros.recorder import McapRecorder
@@ -73,6 +74,8 @@ class SimNode(Node):
         self.frame_id = p['frame_id']
         self.mode = p['mode']
         self.scenario = load_scenario(resolve_scenario(p['scenario']))
+        if p['map_topic']:   # the walls of the map a map_server serves, as the planner's
+            self.scenario = wait_for_map(self, self.scenario, p['map_topic'], p['map_timeout'])
         self.sim = Simulation(self.scenario)
         if 0.0 < p['control_period'] < TIMESTEP:
             raise ParameterError(f"parameter control_period: {p['control_period']!r} is outside "

@@ -163,7 +163,7 @@ def test_a_state_outside_the_cell_brakes(open_room):
     agent = _agent(scenario, plan)
     assert agent.answer(_start_state(scenario, 0.0)).command.is_control
     lo, hi = plan.cells[0].theta
-    outside = _start_state(scenario, 0.001)
+    outside = _start_state(scenario, 2.0)   # 2 s later: a turn that far is physical
     outside = dataclasses.replace(outside, pose=outside.pose + [0.0, 0.0, (hi - lo) + 0.5])
     answer = agent.answer(outside)
     assert answer.command.reason is Reason.OUTSIDE and 'outside the funnel' in \
@@ -324,3 +324,36 @@ def test_a_replacement_prepared_too_late_is_not_adopted(open_room):
     controller = agent.prepare(later)
     agent.consider_plan(dataclasses.replace(plan, plan_id=2, status='limit', cells=()))
     assert not agent.adopt(controller) and agent.hold_still and agent.plan.plan_id == 2
+
+
+# ------------------------------------------------------------ states that jump
+
+
+def _moved(state: MeasuredState, stamp: float, dx: float) -> MeasuredState:
+    """``state`` at ``stamp`` with the object and the bases dx m further in x."""
+    z = state.z.copy()
+    z[0] += dx
+    return dataclasses.replace(state, stamp=stamp, pose=state.pose + [dx, 0.0, 0.0], z=z)
+
+
+def test_a_teleported_state_is_braked_on_and_the_real_ones_around_it_are_followed(open_room):
+    scenario, plan = open_room
+    agent = _executing(scenario, plan)
+    real = _start_state(scenario, stamp=0.0)
+    forged = agent.answer(_moved(real, 0.005, 1.0))          # 1 m in 5 ms
+    assert forged.command.reason is Reason.JUMP and 'jumped 1.000' in forged.command.detail
+    for i in range(1, 6):                                    # real states, forgeries between
+        answer = agent.answer(_moved(real, 0.01 * i, 0.001 * i))
+        assert answer.command.is_control, answer.command
+        assert agent.answer(_moved(real, 0.01 * i + 0.005, 1.0)).command.reason is Reason.JUMP
+
+
+def test_a_world_that_really_moved_is_believed_after_half_a_second(open_room):
+    from transport_robot.plausibility import NEW_TRACK_TIME
+    scenario, plan = open_room
+    agent = _executing(scenario, plan)
+    real = _start_state(scenario, stamp=0.0)
+    reasons = [agent.answer(_moved(real, 0.01 * i, 5.0)).command.reason
+               for i in range(1, int(NEW_TRACK_TIME / 0.01) + 3)]
+    assert reasons[0] is Reason.JUMP and reasons[-1] is not Reason.JUMP
+    assert reasons.count(Reason.JUMP) == int(NEW_TRACK_TIME / 0.01)

@@ -50,6 +50,7 @@ from transport_common.announcements import FUTURE_STAMP, PAST_STAMP
 from transport_common.plan import CellPlan, PlanStatus, plan_problems
 from transport_common.scenario import Scenario
 from transport_robot.controller import ControlGains, RobotController
+from transport_robot.plausibility import JumpGuard
 from transport_robot.ppc import OutsideFunnel
 
 # Announcements heard before the plan, kept (the latest) until it says which cells exist.
@@ -83,6 +84,8 @@ class Reason(enum.Enum):
     MISMATCH = 'the object does not move as commanded'   # a teammate brakes ("Team brake")
     STALE = 'no state'                   # none for state_timeout
     TEAM_START = 'waiting for the team to start the plan'   # a later plan (a served goal)
+    JUMP = 'state not physical'          # further from the last believable one than possible
+    ALARM = 'two publishers'             # on an input topic (transport_common/sources.py)
 
 
 @dataclass(frozen=True)
@@ -182,6 +185,7 @@ class RobotAgent:
         self.cell = -1
         self.waiting_reason = ''   # why the first step waits (for the node's log)
         self._last_valid: MeasuredState | None = None
+        self._jumps = JumpGuard()   # a state that jumps is a fault (plausibility.py)
         self._estimate_at: MeasuredState | None = None   # the filtered state (_estimate)
         self._issued: deque[_Issued] = deque()
         # The object's acceleration beyond this robot's commands (m/s², rad/s²), and
@@ -419,12 +423,15 @@ class RobotAgent:
             self.answered = state.stamp
             age = 0.0 if now is None else max(0.0, now - state.stamp)
             valid = state.is_valid(self.n_joints)
-            if valid:
+            jumped = self._jumps.check(state) if valid else ''
+            if valid and not jumped:
                 self._last_valid = state
             if self.hold_still:
                 return self._answer(self._brake(Reason.HOLD, ''), age)
             if not valid:
                 return self._answer(self._brake(Reason.INVALID, 'NaN or wrong size'), age)
+            if jumped:
+                return self._answer(self._brake(Reason.JUMP, jumped, state.stamp + age), age)
             if age > self.max_state_age:
                 return self._answer(self._brake(
                     Reason.TOO_OLD, f'{age * 1000:.1f} ms old, more than max_state_age '
@@ -474,6 +481,12 @@ class RobotAgent:
         """The command when no state has arrived for too long."""
         with self._lock:
             return self._brake(Reason.STALE, detail)
+
+    def alarm(self, detail: str) -> Command:
+        """The command while an input cannot be trusted (a second publisher
+        on the object's odometry or this robot's joint states)."""
+        with self._lock:
+            return self._brake(Reason.ALARM, detail)
 
     def _answer(self, command: Command, age: float, announce=None, resumed=False) -> Answer:
         return Answer(command, announce, self.cell, False, resumed, age)

@@ -52,6 +52,7 @@ from transport_common.ros.plan_msgs import plan_from_msg
 from transport_common.ros.qos import PLAN_QOS, READY_PUB_QOS, STATE_QOS, ready_sub_qos
 from transport_common.ros.runner import run_node
 from transport_common.scenario import load_scenario
+from transport_common.sources import SourceWatch, publishers_text
 from transport_msgs.msg import CellPlan as CellPlanMsg
 from transport_msgs.msg import Ready
 from transport_robot.agent import Answer, Command, MeasuredState, PlanVerdict, Reason, RobotAgent
@@ -97,8 +98,15 @@ class RobotNode(Node):
                                                   ready_sub_qos(self.scenario.n_robots))
         # (count, wall time it last changed)
         self._ready_publishers: tuple[int, Time] = (-1, self.wall.now())
-        self.create_subscription(Odometry, topics.OBJECT_ODOM, self._on_odom, STATE_QOS)
-        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joints, STATE_QOS)
+        # (Two-argument callbacks: rclpy passes the message info, for SourceWatch.)
+        self.create_subscription(Odometry, topics.OBJECT_ODOM, self._on_odom,  # type: ignore[arg-type]
+                                 STATE_QOS)
+        self.joints_sub = self.create_subscription(
+            JointState, topics.JOINT_STATES, self._on_joints, STATE_QOS)  # type: ignore[arg-type]
+        # One publisher each, or an alarm (transport_common/sources.py).
+        self.sources = {topics.OBJECT_ODOM: SourceWatch(),
+                        self.joints_sub.topic_name: SourceWatch()}
+        self._alarm_answered: float | None = None
         self.effort_pub = self.create_publisher(JointState, topics.EFFORT_COMMAND, STATE_QOS)
         self.ready_pub = self.create_publisher(Ready, topics.READY, READY_PUB_QOS)
         self.create_timer(0.1, self._watchdog, clock=self.wall)
@@ -160,11 +168,28 @@ class RobotNode(Node):
                 'arrived after it should have taken effect: switching late '
                 '(a lock-step run is then not exactly reproducible)')
 
-    def _on_odom(self, msg: Odometry) -> None:
+    def _on_odom(self, msg: Odometry, info) -> None:
+        self._sampled(topics.OBJECT_ODOM, info)
         self.odom = msg
         self._state_arrived()
 
-    def _on_joints(self, msg: JointState) -> None:
+    def _sampled(self, topic: str, info) -> None:
+        self.sources[topic].sample(info.get('publication_sequence_number'), self._wall_seconds())
+
+    def _wall_seconds(self) -> float:
+        return self.wall.now().nanoseconds * 1e-9
+
+    def _alarm(self) -> str:
+        """Which input has two publishers now, and who they are ('' none)."""
+        now = self._wall_seconds()
+        for topic, watch in self.sources.items():
+            if watch.alarm(now):
+                who = publishers_text(self.get_publishers_info_by_topic(topic))
+                return f'{topic} has more than one publisher ({who})'
+        return ''
+
+    def _on_joints(self, msg: JointState, info) -> None:
+        self._sampled(self.joints_sub.topic_name, info)
         try:
             self.joints = joints_by_name(msg, self.joint_labels)
         except ValueError as exc:
@@ -201,6 +226,14 @@ class RobotNode(Node):
         if state is None:
             return
         odom, joints = state
+        alarm = self._alarm()
+        if alarm:
+            stamp = stamp_seconds(joints.header.stamp)
+            if stamp != self._alarm_answered:   # one brake per state: the state is not believed
+                self._alarm_answered = stamp
+                self.get_logger().error(f'{alarm}: braking', throttle_duration_sec=2.0)
+                self._publish(self.agent.alarm(alarm), joints.header.stamp)
+            return
         answer = self.agent.answer(measured_state(odom, joints), now=self._now(),
                                    announcements_settled=self._announcements_settled())
         if answer is None:
@@ -226,6 +259,9 @@ class RobotNode(Node):
         elif command.reason is Reason.TOO_OLD:
             self.get_logger().warning(f'state {command.detail}: braking',
                                       throttle_duration_sec=2.0)
+        elif command.reason is Reason.JUMP:
+            self.get_logger().error(f'{command.reason.value}: {command.detail}: braking',
+                                    throttle_duration_sec=2.0)
         elif command.reason is Reason.INVALID:
             self.get_logger().warning('state with NaN or wrong size: braking',
                                       throttle_duration_sec=2.0)

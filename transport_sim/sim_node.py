@@ -53,6 +53,7 @@ from transport_common.ros.qos import PLAN_QOS, STATE_QOS, ready_sub_qos
 from transport_common.ros.recorder import McapRecorder
 from transport_common.ros.runner import run_node
 from transport_common.scenario import Configuration, load_scenario
+from transport_common.sources import SourceWatch, publishers_text
 from transport_msgs.msg import CellPlan, Contact, Ready, SafetyStatus
 from transport_sim.mjcf import TIMESTEP
 from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
@@ -87,6 +88,8 @@ class SimNode(Node):
         n = self.scenario.n_robots
         self.joint_labels = [[name.split('/', 1)[1] for name in self.sim.joint_names[k]]
                              for k in range(n)]
+        # One publisher per command topic, or an alarm (transport_common/sources.py).
+        self.sources = [SourceWatch() for _ in range(n)]
         self.commands = CommandBuffer([len(x) for x in self.joint_labels], p['command_timeout'])
         self.monitor = SafetyMonitor()
         self.checkpoint = Path(p['checkpoint']) if p['checkpoint'] else None
@@ -106,7 +109,7 @@ class SimNode(Node):
             self.wrench_pubs.append(self.create_publisher(
                 WrenchStamped, topics.robot_topic(k, topics.GRASP_WRENCH), STATE_QOS))
             self.create_subscription(JointState, topics.robot_topic(k, topics.EFFORT_COMMAND),
-                                     lambda msg, k=k: self._on_command(k, msg), STATE_QOS)
+                                     self._command_callback(k), STATE_QOS)
         # For RViz: the walls once (latched), the footprint at 20 Hz of simulated time.
         self.footprint_pub = self.create_publisher(MarkerArray, topics.FOOTPRINT, STATE_QOS)
         self.create_publisher(MarkerArray, topics.WORKSPACE_MARKERS, PLAN_QOS).publish(
@@ -182,6 +185,24 @@ class SimNode(Node):
         self.get_logger().info(f'result: {result}; ending (end_after_result)')
         rclpy.try_shutdown()
 
+    def _command_callback(self, k: int):
+        def on_command(msg: JointState, info) -> None:
+            self.sources[k].sample(info.get('publication_sequence_number'),
+                                   self._wall_seconds())
+            self._on_command(k, msg)
+        return on_command
+
+    def _alarmed(self, k: int) -> bool:
+        """Whether robot k's command topic has two publishers: its drives
+        brake instead (the command cannot be trusted), and the log says who."""
+        if not self.sources[k].alarm(self._wall_seconds()):
+            return False
+        topic = topics.robot_topic(k, topics.EFFORT_COMMAND)
+        who = publishers_text(self.get_publishers_info_by_topic(topic))
+        self.get_logger().error(f'{topic} has more than one publisher ({who}): robot_{k}\'s '
+                                'drives brake', throttle_duration_sec=2.0)
+        return True
+
     def _on_command(self, k: int, msg: JointState) -> None:
         self._record(topics.robot_topic(k, topics.EFFORT_COMMAND), msg)
         effort = list(msg.effort)
@@ -231,6 +252,8 @@ class SimNode(Node):
         """One control period: the physics step by step, each state checked by
         the safety monitor and recorded (so metrics.json sees every 1 ms state
         whatever the control period), the last one published to the robots."""
+        efforts = [self.sim.drive_brake(k, self.drive_brake_rate) if self._alarmed(k) else e
+                   for k, e in enumerate(efforts)]
         for i in range(self.steps_per_period):
             self.sim.step(efforts, 1)
             if i < self.steps_per_period - 1:

@@ -3,6 +3,7 @@ what a plan means, which states are answered, braking on stale, NaN, old or
 outside-the-cell states, the delay prediction, and one answer per stamp even
 from two threads. (The nodes' wiring over DDS: test_robot_node.py.)"""
 import dataclasses
+import math
 import threading
 
 import numpy as np
@@ -326,34 +327,25 @@ def test_a_replacement_prepared_too_late_is_not_adopted(open_room):
     assert not agent.adopt(controller) and agent.hold_still and agent.plan.plan_id == 2
 
 
-# ------------------------------------------------------------ states that jump
+# ------------------------------------------------------------ measurements that jump
 
 
-def _moved(state: MeasuredState, stamp: float, dx: float) -> MeasuredState:
-    """``state`` at ``stamp`` with the object and the bases dx m further in x."""
-    z = state.z.copy()
-    z[0] += dx
-    return dataclasses.replace(state, stamp=stamp, pose=state.pose + [dx, 0.0, 0.0], z=z)
+def test_a_teleported_measurement_is_refused_and_the_real_ones_around_it_taken():
+    from transport_robot.plausibility import JumpGuard
+    guard = JumpGuard(angles=(2,))
+    assert guard.check(0.0, [3.0, 4.5, 0.0]) == ''
+    assert 'jumped 1.000' in guard.check(0.005, [4.0, 4.5, 0.0])     # 1 m in 5 ms
+    for i in range(1, 6):                                            # forgeries in between
+        assert guard.check(0.01 * i, [3.0 + 0.001 * i, 4.5, 0.0]) == ''
+        assert guard.check(0.01 * i + 0.005, [4.0, 4.5, 0.0]) != ''
+    assert guard.check(0.06, [3.005, 4.5, 2.0 * math.pi]) == ''     # a whole turn is no jump
 
 
-def test_a_teleported_state_is_braked_on_and_the_real_ones_around_it_are_followed(open_room):
-    scenario, plan = open_room
-    agent = _executing(scenario, plan)
-    real = _start_state(scenario, stamp=0.0)
-    forged = agent.answer(_moved(real, 0.005, 1.0))          # 1 m in 5 ms
-    assert forged.command.reason is Reason.JUMP and 'jumped 1.000' in forged.command.detail
-    for i in range(1, 6):                                    # real states, forgeries between
-        answer = agent.answer(_moved(real, 0.01 * i, 0.001 * i))
-        assert answer.command.is_control, answer.command
-        assert agent.answer(_moved(real, 0.01 * i + 0.005, 1.0)).command.reason is Reason.JUMP
-
-
-def test_a_world_that_really_moved_is_believed_after_half_a_second(open_room):
-    from transport_robot.plausibility import NEW_TRACK_TIME
-    scenario, plan = open_room
-    agent = _executing(scenario, plan)
-    real = _start_state(scenario, stamp=0.0)
-    reasons = [agent.answer(_moved(real, 0.01 * i, 5.0)).command.reason
+def test_a_world_that_really_moved_is_believed_after_half_a_second():
+    from transport_robot.plausibility import NEW_TRACK_TIME, JumpGuard
+    guard = JumpGuard()
+    guard.check(0.0, [0.0, 0.0])
+    refused = [bool(guard.check(0.01 * i, [5.0, 0.0]))
                for i in range(1, int(NEW_TRACK_TIME / 0.01) + 3)]
-    assert reasons[0] is Reason.JUMP and reasons[-1] is not Reason.JUMP
-    assert reasons.count(Reason.JUMP) == int(NEW_TRACK_TIME / 0.01)
+    assert refused[0] and not refused[-1]
+    assert refused.count(True) == int(NEW_TRACK_TIME / 0.01)

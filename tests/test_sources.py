@@ -15,17 +15,18 @@ from transport_common.sources import WINDOW, SourceWatch
 SCENARIO = str(SCENARIOS / 'open_room.yaml')
 
 
-def test_one_publisher_or_a_restart_is_no_alarm_two_at_once_are():
+def test_one_publisher_is_no_alarm_two_at_once_are_and_a_restart_for_a_while():
     one = SourceWatch()
     assert not any(one.sample(n, 0.01 * n) for n in range(1, 200))
+    two = SourceWatch()
+    alarms = [two.sample(n, 0.01 * i) for i, n in enumerate([500, 1, 501, 2, 502, 3])]
+    assert alarms[0] is False and all(alarms[1:])      # from the first forged sample on
+    assert two.alarm(0.05 + WINDOW * 0.5) and not two.alarm(0.05 + WINDOW + 0.01)
     restarted = SourceWatch()
     for n in range(1, 50):
         restarted.sample(n, 0.01 * n)
-    assert not any(restarted.sample(n, 1.0 + 0.01 * n) for n in range(1, 50))   # once back
-    two = SourceWatch()
-    alarms = [two.sample(n, 0.01 * i) for i, n in enumerate([500, 1, 501, 2, 502, 3])]
-    assert alarms[:3] == [False, False, False] and all(alarms[3:])
-    assert two.alarm(0.05 + WINDOW * 0.5) and not two.alarm(0.05 + WINDOW + 0.01)
+    after = [restarted.sample(n, 1.0 + 0.01 * n) for n in range(1, 200)]
+    assert all(after[:int(WINDOW / 0.01)]) and not any(after[int(WINDOW / 0.01) + 1:])
     assert not SourceWatch().sample(None, 0.0)   # a middleware without numbers: no alarm
 
 
@@ -55,7 +56,7 @@ def test_a_second_odometry_publisher_makes_the_robot_brake_naming_it(ros_domain,
                         position=[4.2, 4.5, math.pi, 0.0], velocity=[0.0] * 4)
         js.header.stamp = odom.header.stamp
         js_pub.publish(js)
-        return 'more than one publisher' in robot.output()
+        return 'more than one publisher (/intruder, /stand_in_sim)' in robot.output()
     stamp = [0]
 
     def step():
@@ -83,8 +84,8 @@ def test_a_second_command_publisher_makes_the_simulator_brake_that_robot(ros_dom
         for pub in pubs:   # robot_1's topic too, from both: stamp 0 answers the first state
             pub.publish(JointState(name=names, effort=[0.0] * 4))
         first.executor_.spin_once(timeout_sec=0.01)
-        return 'more than one publisher' in sim.output()
-    first.wait_for(send, 30, 'the alarm')
+        return 'more than one publisher (/intruder, /robot_stand_in)' in sim.output()
+    first.wait_for(send, 30, 'the alarm naming both nodes')
     assert "/robot_0/effort_command has more than one publisher (/intruder, /robot_stand_in): " \
-           "robot_0's drives brake" in sim.output()
+           "every robot's drives brake" in sim.output()
     assert sim.stop() == 0

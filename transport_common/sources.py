@@ -6,11 +6,12 @@ The graph alone cannot say it: a killed publisher stays in it until its
 lease runs out, and a restarted one is a second entry meanwhile. The
 samples can: every DDS writer numbers its own samples
 (``publication_sequence_number`` of rclpy's message info), so one publisher's
-numbers only rise, a restarted one starts again once, and two publishing at
-once make them step back again and again. ``SourceWatch`` raises the alarm
-at the second step back within ``WINDOW`` s and holds it until ``WINDOW``
-s pass without one. (Who the publishers are comes from the graph:
-``publishers_text``.)
+numbers only rise, and a second one makes them step back. ``SourceWatch``
+raises the alarm at a step back and holds it until ``WINDOW`` s pass
+without one: two publishing at once hold it for as long as both publish.
+A restarted publisher (its numbers start again) raises it once, for
+``WINDOW`` s: a safe stop, the price of stopping a forgery at its first
+sample. (Who the publishers are comes from the graph: ``publishers_text``.)
 """
 from __future__ import annotations
 
@@ -39,10 +40,14 @@ class SourceWatch:
     def alarm(self, now: float) -> bool:
         while self._back and self._back[0] < now - self.window:
             self._back.popleft()
-        return len(self._back) >= 2
+        return bool(self._back)
 
 
 def publishers_text(infos) -> str:
-    """The publishing nodes of rclpy's ``get_publishers_info_by_topic``, in words."""
-    names = sorted({f'{i.node_namespace.rstrip("/")}/{i.node_name}' for i in infos})
-    return ', '.join(names) if names else 'unknown nodes'
+    """The publishing nodes of rclpy's ``get_publishers_info_by_topic``, in
+    words (a node whose name discovery has not brought yet is counted)."""
+    known = sorted({f'{i.node_namespace.rstrip("/")}/{i.node_name}' for i in infos
+                    if not i.node_name.startswith('_NODE_NAME_UNKNOWN')})
+    unknown = len(infos) - len(known)
+    return ', '.join(known + ([f'{unknown} not yet named'] if unknown else [])) or \
+        'no publisher in the graph yet'

@@ -84,7 +84,6 @@ class Reason(enum.Enum):
     MISMATCH = 'the object does not move as commanded'   # a teammate brakes ("Team brake")
     STALE = 'no state'                   # none for state_timeout
     TEAM_START = 'waiting for the team to start the plan'   # a later plan (a served goal)
-    JUMP = 'state not physical'          # further from the last believable one than possible
     ALARM = 'two publishers'             # on an input topic (transport_common/sources.py)
 
 
@@ -185,7 +184,9 @@ class RobotAgent:
         self.cell = -1
         self.waiting_reason = ''   # why the first step waits (for the node's log)
         self._last_valid: MeasuredState | None = None
-        self._jumps = JumpGuard()   # a state that jumps is a fault (plausibility.py)
+        # Measurements that jump are faults, dropped by the node (plausibility.py).
+        self.odom_guard = JumpGuard(angles=(2,))     # the object's x, y, theta
+        self.joints_guard = JumpGuard(angles=(2,))   # base x, y, yaw, the arm
         self._estimate_at: MeasuredState | None = None   # the filtered state (_estimate)
         self._issued: deque[_Issued] = deque()
         # The object's acceleration beyond this robot's commands (m/s², rad/s²), and
@@ -407,11 +408,13 @@ class RobotAgent:
     # ------------------------------------------------------------ states
 
     def answer(self, state: MeasuredState, now: float | None = None,
-               announcements_settled: bool = True, t: float | None = None) -> Answer | None:
+               announcements_settled: bool = True, t: float | None = None,
+               alarm: str = '') -> Answer | None:
         """The answer to ``state``; ``now`` (s, shared time base) is the time
         it is answered at (None: unknown, the state is taken as current);
-        ``t`` the robot's own clock (default: the state's time, predicted).
-        None when the state must not be answered (yet)."""
+        ``t`` the robot's own clock (default: the state's time, predicted);
+        ``alarm``: why an input cannot be trusted now (a brake, from this
+        state). None when the state must not be answered (yet)."""
         with self._lock:
             if not (self.hold_still or self.controller is not None):
                 return None  # no usable plan yet: let a lock-step simulation wait
@@ -423,15 +426,14 @@ class RobotAgent:
             self.answered = state.stamp
             age = 0.0 if now is None else max(0.0, now - state.stamp)
             valid = state.is_valid(self.n_joints)
-            jumped = self._jumps.check(state) if valid else ''
-            if valid and not jumped:
+            if valid:
                 self._last_valid = state
             if self.hold_still:
                 return self._answer(self._brake(Reason.HOLD, ''), age)
             if not valid:
                 return self._answer(self._brake(Reason.INVALID, 'NaN or wrong size'), age)
-            if jumped:
-                return self._answer(self._brake(Reason.JUMP, jumped, state.stamp + age), age)
+            if alarm:
+                return self._answer(self._brake(Reason.ALARM, alarm, state.stamp + age), age)
             if age > self.max_state_age:
                 return self._answer(self._brake(
                     Reason.TOO_OLD, f'{age * 1000:.1f} ms old, more than max_state_age '
@@ -481,12 +483,6 @@ class RobotAgent:
         """The command when no state has arrived for too long."""
         with self._lock:
             return self._brake(Reason.STALE, detail)
-
-    def alarm(self, detail: str) -> Command:
-        """The command while an input cannot be trusted (a second publisher
-        on the object's odometry or this robot's joint states)."""
-        with self._lock:
-            return self._brake(Reason.ALARM, detail)
 
     def _answer(self, command: Command, age: float, announce=None, resumed=False) -> Answer:
         return Answer(command, announce, self.cell, False, resumed, age)

@@ -106,7 +106,6 @@ class RobotNode(Node):
         # One publisher each, or an alarm (transport_common/sources.py).
         self.sources = {topics.OBJECT_ODOM: SourceWatch(),
                         self.joints_sub.topic_name: SourceWatch()}
-        self._alarm_answered: float | None = None
         self.effort_pub = self.create_publisher(JointState, topics.EFFORT_COMMAND, STATE_QOS)
         self.ready_pub = self.create_publisher(Ready, topics.READY, READY_PUB_QOS)
         self.create_timer(0.1, self._watchdog, clock=self.wall)
@@ -170,8 +169,20 @@ class RobotNode(Node):
 
     def _on_odom(self, msg: Odometry, info) -> None:
         self._sampled(topics.OBJECT_ODOM, info)
+        pose, _ = odometry_pose_twist(msg)
+        if self._implausible(topics.OBJECT_ODOM, self.agent.odom_guard, msg.header.stamp, pose):
+            return
         self.odom = msg
         self._state_arrived()
+
+    def _implausible(self, topic: str, guard, stamp, values) -> bool:
+        """A measurement that jumps further than physics allows is dropped,
+        not followed (transport_robot/plausibility.py), with a warning."""
+        why = guard.check(stamp_seconds(stamp), values)
+        if why:
+            self.get_logger().warning(f'dropped a message on {topic}: {why}',
+                                      throttle_duration_sec=2.0)
+        return bool(why)
 
     def _sampled(self, topic: str, info) -> None:
         self.sources[topic].sample(info.get('publication_sequence_number'), self._wall_seconds())
@@ -191,13 +202,17 @@ class RobotNode(Node):
     def _on_joints(self, msg: JointState, info) -> None:
         self._sampled(self.joints_sub.topic_name, info)
         try:
-            self.joints = joints_by_name(msg, self.joint_labels)
+            joints = joints_by_name(msg, self.joint_labels)
         except ValueError as exc:
             # Not this robot's joints: not a state at all, so the watchdog
             # brakes as for a stale state if no good one follows.
             self.get_logger().warning(f'refused a joint state: {exc}',
                                       throttle_duration_sec=2.0)
             return
+        if self._implausible(self.joints_sub.topic_name, self.agent.joints_guard,
+                             msg.header.stamp, joints.position):
+            return
+        self.joints = joints
         self._state_arrived()
 
     def _complete_state(self) -> tuple[Odometry, JointState] | None:
@@ -227,15 +242,9 @@ class RobotNode(Node):
             return
         odom, joints = state
         alarm = self._alarm()
-        if alarm:
-            stamp = stamp_seconds(joints.header.stamp)
-            if stamp != self._alarm_answered:   # one brake per state: the state is not believed
-                self._alarm_answered = stamp
-                self.get_logger().error(f'{alarm}: braking', throttle_duration_sec=2.0)
-                self._publish(self.agent.alarm(alarm), joints.header.stamp)
-            return
         answer = self.agent.answer(measured_state(odom, joints), now=self._now(),
-                                   announcements_settled=self._announcements_settled())
+                                   announcements_settled=self._announcements_settled(),
+                                   alarm=alarm)
         if answer is None:
             if self.agent.waiting_reason:
                 self.get_logger().warning(self.agent.waiting_reason, throttle_duration_sec=2.0)
@@ -259,15 +268,14 @@ class RobotNode(Node):
         elif command.reason is Reason.TOO_OLD:
             self.get_logger().warning(f'state {command.detail}: braking',
                                       throttle_duration_sec=2.0)
-        elif command.reason is Reason.JUMP:
-            self.get_logger().error(f'{command.reason.value}: {command.detail}: braking',
-                                    throttle_duration_sec=2.0)
         elif command.reason is Reason.INVALID:
             self.get_logger().warning('state with NaN or wrong size: braking',
                                       throttle_duration_sec=2.0)
         elif command.reason is Reason.TEAM_START:
             self.get_logger().info(f'holding: {command.reason.value} ({command.detail})',
                                    throttle_duration_sec=2.0)
+        elif command.reason is Reason.ALARM:
+            self.get_logger().error(f'{command.detail}: braking', throttle_duration_sec=2.0)
         elif command.reason is Reason.MISMATCH:
             self.get_logger().warning(f'{command.reason.value}: {command.detail}',
                                       throttle_duration_sec=2.0)

@@ -192,16 +192,17 @@ class SimNode(Node):
             self._on_command(k, msg)
         return on_command
 
-    def _alarmed(self, k: int) -> bool:
-        """Whether robot k's command topic has two publishers: its drives
-        brake instead (the command cannot be trusted), and the log says who."""
-        if not self.sources[k].alarm(self._wall_seconds()):
-            return False
-        topic = topics.robot_topic(k, topics.EFFORT_COMMAND)
-        who = publishers_text(self.get_publishers_info_by_topic(topic))
-        self.get_logger().error(f'{topic} has more than one publisher ({who}): robot_{k}\'s '
-                                'drives brake', throttle_duration_sec=2.0)
-        return True
+    def _alarm(self) -> str:
+        """Which robot's command topic has two publishers ('' none): then
+        every robot's drives brake (the command cannot be trusted, and a team
+        must stop together: one robot braking alone would pull at the grasps)."""
+        now = self._wall_seconds()
+        for k, watch in enumerate(self.sources):
+            if watch.alarm(now):
+                topic = topics.robot_topic(k, topics.EFFORT_COMMAND)
+                who = publishers_text(self.get_publishers_info_by_topic(topic))
+                return f'{topic} has more than one publisher ({who})'
+        return ''
 
     def _on_command(self, k: int, msg: JointState) -> None:
         self._record(topics.robot_topic(k, topics.EFFORT_COMMAND), msg)
@@ -252,8 +253,12 @@ class SimNode(Node):
         """One control period: the physics step by step, each state checked by
         the safety monitor and recorded (so metrics.json sees every 1 ms state
         whatever the control period), the last one published to the robots."""
-        efforts = [self.sim.drive_brake(k, self.drive_brake_rate) if self._alarmed(k) else e
-                   for k, e in enumerate(efforts)]
+        alarm = self._alarm()
+        if alarm:
+            self.get_logger().error(f'{alarm}: every robot\'s drives brake',
+                                    throttle_duration_sec=2.0)
+            efforts = [self.sim.drive_brake(k, self.drive_brake_rate)
+                       for k in range(self.scenario.n_robots)]
         for i in range(self.steps_per_period):
             self.sim.step(efforts, 1)
             if i < self.steps_per_period - 1:

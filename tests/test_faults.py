@@ -53,10 +53,11 @@ def test_robot_killed_and_restarted_resumes_the_transport(ros_domain, tmp_path, 
     restarted.wait_for_output('controller ready', timeout=120)
     if kill_at > 2.1:
         # The other's latest announcement (transient local) tells it the current
-        # cell; it may arrive just after the controller is prepared (the robot
-        # waits for it before its first step).
-        restarted.wait_for_output('robot_0 is ready for cell 1', timeout=30)
+        # cell; it may arrive before the plan (kept until the plan comes) or just
+        # after the controller is prepared (the robot waits for it before its
+        # first step): either way the robot starts in cell 2.
         restarted.wait_for_output('executing cell 2 of 2', timeout=60)
+        assert 'executing cell 1 of 2' not in restarted.output()
     _assert_safe_and_at_goal(system)
 
 

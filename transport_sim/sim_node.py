@@ -46,7 +46,12 @@ from transport_common.plan import write_atomic
 from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
 from transport_common.ros.footprint_markers import footprint_markers, workspace_markers
-from transport_common.ros.interfaces import odometry_message, stamp_from_seconds, stamp_seconds
+from transport_common.ros.interfaces import (
+    label_order,
+    odometry_message,
+    stamp_from_seconds,
+    stamp_seconds,
+)
 from transport_common.ros.map_topic import wait_for_map
 from transport_common.ros.node_params import declare_parameters
 from transport_common.ros.qos import PLAN_QOS, STATE_QOS, ready_sub_qos
@@ -207,14 +212,16 @@ class SimNode(Node):
     def _on_command(self, k: int, msg: JointState) -> None:
         self._record(topics.robot_topic(k, topics.EFFORT_COMMAND), msg)
         effort = list(msg.effort)
-        if msg.name:
-            index = {name: i for i, name in enumerate(msg.name)}
-            if sorted(index) != sorted(self.joint_labels[k]) or len(effort) != len(msg.name):
-                self.get_logger().error(
-                    f'robot_{k}: effort command for joints {list(msg.name)} does not match '
-                    f'{self.joint_labels[k]}; ignored', throttle_duration_sec=2.0)
-                return
-            effort = [effort[index[name]] for name in self.joint_labels[k]]
+        try:   # by name, as the robots read their states (a command by position: no names)
+            index = label_order(msg.name, self.joint_labels[k])
+            if index is not None and len(effort) != len(index):
+                raise ValueError(f'{len(effort)} efforts for {len(index)} joints')
+        except ValueError as exc:
+            self.get_logger().error(f'robot_{k}: effort command ignored: {exc}',
+                                    throttle_duration_sec=2.0)
+            return
+        if index is not None:
+            effort = [effort[i] for i in index]
         effort = self._limited(k, effort)
         stamp = stamp_seconds(msg.header.stamp)
         if self.mode == 'lockstep' and self.commands.answered_by(k, stamp):

@@ -90,22 +90,35 @@ def odometry_message(pose, twist, stamp: TimeMsg, frame_id: str,
     return odom
 
 
-def joints_by_name(msg: JointState, labels: list[str]) -> JointState:
-    """``msg`` with its joints in the order of ``labels`` (this robot's
-    joints: transport_common.kinematics.joint_labels), read by name, not by
-    position; ValueError saying what does not fit (names, lengths)."""
-    names = list(msg.name)
+def label_order(names, labels: list[str]) -> list[int] | None:
+    """Where each of ``labels`` (a robot's joints:
+    transport_common.kinematics.joint_labels) is in a message's ``names``:
+    the one rule by which states and commands are read by name, not by
+    position. None when ``names`` are empty (a command by position);
+    ValueError when they are not exactly these joints."""
+    names = list(names)
+    if not names:
+        return None
     if sorted(names) != sorted(labels):
         raise ValueError(f'joint names {names} are not this robot\'s {labels}')
-    if len(msg.position) != len(names) or len(msg.velocity) != len(names):
+    return [names.index(label) for label in labels]
+
+
+def joints_by_name(msg: JointState, labels: list[str]) -> JointState:
+    """``msg`` with its joints in the order of ``labels``, read by name
+    (label_order); ValueError saying what does not fit (names, lengths)."""
+    index = label_order(msg.name, labels)
+    if index is None:
+        raise ValueError(f'no joint names: this robot\'s are {labels}')
+    n = len(labels)
+    if len(msg.position) != n or len(msg.velocity) != n:
         raise ValueError(f'{len(msg.position)} positions and {len(msg.velocity)} velocities '
-                         f'for {len(names)} joints')
-    if names == labels:
+                         f'for {n} joints')
+    if index == list(range(n)):
         return msg
-    index = [names.index(label) for label in labels]
     out = JointState(header=msg.header, name=list(labels),
                      position=[msg.position[i] for i in index],
                      velocity=[msg.velocity[i] for i in index])
-    if len(msg.effort) == len(names):
+    if len(msg.effort) == n:
         out.effort = [msg.effort[i] for i in index]
     return out

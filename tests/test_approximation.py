@@ -153,3 +153,24 @@ def test_minkowski_sum_with_a_convex_polygon_is_exact():
             assert not reflected.intersects(region)
             outside += 1
     assert inside > 100 and outside > 100
+
+
+@pytest.mark.parametrize('boundary, obstacles', [
+    ([(0, 0), (10, 0), (10, 8), (0, 8)], [[(4, 0), (5, 0), (5, 2), (4, 2)]]),   # convex pieces
+    ([(0, 0), (10, 0), (10, 8), (5, 8), (5, 4), (0, 4)],   # an L-shaped room
+     [[(2, 1), (3, 1), (3, 3), (2, 3)], [(6, 1), (9, 1), (9, 2), (7, 2), (7, 6), (6, 6)]]),
+])
+def test_the_workspace_erosion_is_the_edge_sweep_erosion(boundary, obstacles):
+    """WorkspaceErosion (the pieces: a convex boundary's half-planes, convex
+    obstacles' vertex sums) gives the same set as erode_by_convex (every
+    boundary edge swept), for parts that do not hold the origin too."""
+    from transport_planner.freespace import WorkspaceErosion
+    free = Polygon(boundary).difference(shapely.union_all([Polygon(o) for o in obstacles]))
+    erosion = WorkspaceErosion(np.array(boundary, float), [np.array(o, float) for o in obstacles])
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        centre = rng.uniform(-1.5, 1.5, 2)
+        part = shapely.convex_hull(shapely.multipoints(centre + rng.uniform(-0.6, 0.6, (7, 2))))
+        expected = erode_by_convex(free, boundary_edges(free), part)
+        got = erosion(part)
+        assert got.symmetric_difference(expected).area < 1e-9 * max(expected.area, 1.0)

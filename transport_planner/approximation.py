@@ -61,6 +61,7 @@ from shapely.geometry import Polygon
 from transport_common.footprint import components, convex_pieces
 from transport_common.kinematics import robot_frames, se2
 from transport_common.scenario import Scenario
+from transport_planner.freespace import clip_halfplane
 
 # Samples per parameter are chosen so that β stays below this (m), within the
 # caps below; a finer grid only tightens the over-approximation.
@@ -329,27 +330,6 @@ def over_part_union(vr: VirtualRobot, part: Part, lo, hi, with_theta: bool = Fal
     return _mitre_grow(shapely.union_all(polys), smp.beta)
 
 
-def _clip_halfplane(poly: np.ndarray, n: np.ndarray, c: float) -> np.ndarray:
-    """Convex polygon ``poly`` (k, 2) cut by the half-plane n·x <= c."""
-    d = poly @ n - c
-    inside = d <= 0.0
-    if inside.all():
-        return poly
-    if not inside.any():
-        return np.zeros((0, 2))
-    out = []
-    k = len(poly)
-    for i in range(k):
-        a, b = poly[i], poly[(i + 1) % k]
-        da, db = d[i], d[(i + 1) % k]
-        if da <= 0.0:
-            out.append(a)
-        if (da <= 0.0) != (db <= 0.0):
-            t = da / (da - db)
-            out.append(a + t * (b - a))
-    return np.array(out) if out else np.zeros((0, 2))
-
-
 def clip_convex(poly: np.ndarray, normals: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """Intersect convex polygon ``poly`` (k, 2) with half-planes n·x <= c.
 
@@ -364,7 +344,7 @@ def clip_convex(poly: np.ndarray, normals: np.ndarray, offsets: np.ndarray) -> n
         worst = int(np.argmax(violation))
         if violation[worst] <= 1e-12:
             break
-        poly = _clip_halfplane(poly, normals[worst], offsets[worst])
+        poly = clip_halfplane(poly, normals[worst], offsets[worst])
     return poly
 
 

@@ -24,10 +24,12 @@ ancestors' parameters, so boxes differing elsewhere share entries).
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon
+from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry import box as rectangle
 
 from transport_common.footprint import collision_pairs
@@ -43,6 +45,7 @@ from transport_planner.approximation import (
     under_part,
 )
 from transport_planner.freespace import (
+    WorkspaceErosion,
     boundary_edges,
     dilate_by_convex,
     erode_by_convex,
@@ -70,6 +73,8 @@ class CellGeometry:
         self.vr: VirtualRobot = build_virtual_robot(scenario)
         self.free = scenario.workspace.free
         self.edges = boundary_edges(self.free)
+        # W ⊖ B from the boundary and the obstacles themselves (exact, faster).
+        self.erode = WorkspaceErosion(scenario.workspace.boundary, scenario.workspace.obstacles)
         self.margin = max(margin, 1e-6)
         obj_radius = max(p.radius_theta for p in self.vr.parts if p.robot is None)
         self.position_bound = self.free.buffer(obj_radius + 1e-6)
@@ -79,6 +84,7 @@ class CellGeometry:
         self.part_pairs = self._part_pairs()
         self._disks = self._inscribed_disks()
         self._over_cache: dict = {}
+        self._last_failed = 0   # the part box_may_hold found outside last
         self._safe_cache: dict = {}
         self._possible_cache: dict = {}
         self._disk_cache: dict = {}
@@ -152,8 +158,7 @@ class CellGeometry:
         key = self._key(part_index, lo, hi, True)
         hit = self._safe_cache.get(key)
         if hit is None:
-            hit = self._safe_cache[key] = erode_by_convex(self.free, self.edges,
-                                                          self.over(part_index, lo, hi))
+            hit = self._safe_cache[key] = self.erode(self.over(part_index, lo, hi))
         return hit
 
     def possible_region(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
@@ -163,8 +168,7 @@ class CellGeometry:
         key = self._key(part_index, lo, hi, True)
         if key not in self._possible_cache:
             under = under_part(self.vr, self.vr.parts[part_index], lo, hi, self.margin)
-            self._possible_cache[key] = None if under is None else \
-                erode_by_convex(self.free, self.edges, under)
+            self._possible_cache[key] = None if under is None else self.erode(under)
         return self._possible_cache[key]
 
     def disk_region(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
@@ -255,10 +259,16 @@ class CellGeometry:
         free workspace: exactly whether every point lies in the box's under
         region (Eq. 8), without computing the region (a test, not a cell:
         whether the points share one component is not known)."""
-        for i in range(len(self.vr.parts)):
+        # The part that failed last first: boxes tried one after another (a
+        # reach searched by doubling) tend to fail on the same part, and a
+        # part's over-approximation costs a sampling of it.
+        order = [self._last_failed, *(i for i in range(len(self.vr.parts))
+                                      if i != self._last_failed)]
+        for i in order:
             verts = np.asarray(self.over(i, lo, hi).exterior.coords)
             placed = shapely.polygons(verts[None, :, :] + points[:, None, :])
             if not shapely.contains_properly(self.free, placed).all():
+                self._last_failed = i
                 return False
         return True
 
@@ -271,16 +281,17 @@ class CellGeometry:
         W̲_S (the window's edge counts as a wall), exact farther than the
         system's radius inside it, at a cost that depends on the obstacles
         near the window only, however large the floor. Not cached."""
-        free, edges = self.free, self.edges
+        erode: Callable[[Polygon], shapely.Geometry] = self.erode
         if window is not None:
             pieces = polygons_of(self.free.intersection(rectangle(*window)))
             if not pieces:
                 return None
             free = MultiPolygon(pieces)
             edges = boundary_edges(free)
+            erode = partial(erode_by_convex, free, edges)
         region = None
         for i in range(len(self.vr.parts)):
-            safe = erode_by_convex(free, edges, self.over(i, lo, hi))
+            safe = erode(self.over(i, lo, hi))
             if not shapely.intersects_xy(safe, points[:, 0], points[:, 1]).all():
                 return None
             region = safe if region is None else region.intersection(safe)

@@ -69,6 +69,108 @@ def erode_by_convex(free: shapely.Geometry, edges: np.ndarray, part: Polygon):
     return shifted.difference(swept)
 
 
+def is_convex(poly: Polygon) -> bool:
+    """Whether a simple polygon is convex (up to float rounding)."""
+    return poly.convex_hull.area - poly.area <= 1e-9 * max(poly.area, 1e-12)
+
+
+def clip_halfplane(poly: np.ndarray, n: np.ndarray, c: float) -> np.ndarray:
+    """Convex polygon ``poly`` (k, 2) cut by the half-plane n·x <= c."""
+    d = poly @ n - c
+    inside = d <= 0.0
+    if inside.all():
+        return poly
+    if not inside.any():
+        return np.zeros((0, 2))
+    out = []
+    k = len(poly)
+    for i in range(k):
+        a, b = poly[i], poly[(i + 1) % k]
+        da, db = d[i], d[(i + 1) % k]
+        if da <= 0.0:
+            out.append(a)
+        if (da <= 0.0) != (db <= 0.0):
+            t = da / (da - db)
+            out.append(a + t * (b - a))
+    return np.array(out) if out else np.zeros((0, 2))
+
+
+def convex_sum(p: np.ndarray, q: np.ndarray) -> Polygon:
+    """The Minkowski sum of two convex polygons (k, 2) and (m, 2),
+    counter-clockwise: their edges merged by angle from each one's lowest
+    vertex (exact, O(k + m) after the sort)."""
+    def edges_from_lowest(v):
+        start = int(np.lexsort((v[:, 0], v[:, 1]))[0])
+        v = np.roll(v, -start, axis=0)
+        return v[0], np.roll(v, -1, axis=0) - v
+    p0, pe = edges_from_lowest(p)
+    q0, qe = edges_from_lowest(q)
+    e = np.concatenate([pe, qe])
+    e = e[np.hypot(e[:, 0], e[:, 1]) > 0.0]
+    angle = np.mod(np.arctan2(e[:, 1], e[:, 0]), 2.0 * np.pi)
+    steps = e[np.argsort(angle, kind='stable')]
+    verts = p0 + q0 + np.concatenate([[np.zeros(2)], np.cumsum(steps, axis=0)[:-1]])
+    return Polygon(verts)
+
+
+class WorkspaceErosion:
+    """``W ⊖ B`` for convex parts B, from the workspace's own pieces: with
+    W = boundary minus the obstacles, ``p + B ⊆ W`` exactly when p + B lies
+    in the boundary and meets no obstacle, so
+
+        ``W ⊖ B = (boundary ⊖ B) \\ ∪_k (O_k ⊕ (-B))``.
+
+    A convex boundary's ``⊖ B`` is its own half-planes moved in by B's
+    support; a convex obstacle's ``⊕ (-B)`` is the convex hull of the vertex
+    sums. Neither needs the union of one swept polygon per boundary edge
+    that erode_by_convex builds (the rooms of the planner benchmark have
+    round pillars of 32 edges each), so the same set costs a few convex
+    polygons; a non-convex piece falls back to the swept edges."""
+
+    def __init__(self, boundary: np.ndarray, obstacles):
+        self.boundary = shapely.geometry.polygon.orient(Polygon(boundary), 1.0)
+        self.boundary_convex = is_convex(self.boundary)
+        self.boundary_edges = boundary_edges(self.boundary)
+        ring = np.asarray(self.boundary.exterior.coords)[:-1]
+        e = np.roll(ring, -1, axis=0) - ring
+        self._ring = ring
+        self._normals = np.stack([e[:, 1], -e[:, 0]], axis=1)     # outward (counter-clockwise)
+        self._offsets = np.einsum('ij,ij->i', self._normals, ring)
+        self.obstacles = []
+        for o in obstacles:
+            poly = Polygon(o)
+            if poly.area <= 0.0:
+                continue
+            convex = is_convex(poly)
+            self.obstacles.append((poly, convex_vertices(poly) if convex else None))
+
+    def __call__(self, part: Polygon):
+        verts = convex_vertices(part)
+        inner = self._inner(verts)
+        if inner.is_empty or not self.obstacles:
+            return inner
+        grown = []
+        reflected = -verts   # still counter-clockwise (a point reflection turns by pi)
+        for poly, convex_verts in self.obstacles:
+            if convex_verts is not None:
+                grown.append(convex_sum(convex_verts, reflected))
+            else:
+                grown.append(dilate_by_convex(poly, Polygon(-verts)))
+        return inner.difference(shapely.union_all(grown))
+
+    def _inner(self, verts: np.ndarray):
+        """boundary ⊖ B."""
+        if not self.boundary_convex:
+            return erode_by_convex(self.boundary, self.boundary_edges, Polygon(verts))
+        support = (verts @ self._normals.T).max(axis=0)
+        poly = self._ring - verts[0]   # ⊇ boundary ⊖ B (B need not hold the origin)
+        for n, c in zip(self._normals, self._offsets - support):
+            poly = clip_halfplane(poly, n, float(c))
+            if len(poly) < 3:
+                return Polygon()
+        return Polygon(poly)
+
+
 def dilate_by_convex(region: shapely.Geometry, part: Polygon):
     """``region ⊕ part`` for a convex polygon ``part``: exact, by
     ``A ⊕ K = (A + k0) ∪ (∂A ⊕ K)`` (a point x with x - K meeting A either has

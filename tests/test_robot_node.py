@@ -2,7 +2,6 @@
 nothing; stale or NaN state means zero effort. (The whole transport over DDS,
 and what each robot listens to, are in test_run.py.)"""
 import math
-import time
 
 from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import Odometry
@@ -228,10 +227,10 @@ def test_joint_states_are_read_by_name_and_refused_when_they_do_not_fit(ros_doma
                          position=list(js.position), velocity=list(js.velocity))
     for stamp, bad, words in ((2, short, '3 positions and 4 velocities for 4 joints'),
                               (3, foreign, "are not this robot's")):
-        send(stamp, bad)
-        robot.wait_for_output(words, timeout=30)
+        # Resent until its warning shows (the warnings are throttled to one every 2 s).
+        probe.wait_for(lambda: (send(stamp, bad), words in robot.output())[-1], 30,
+                       f'the warning "{words}"')
         assert answer(stamp) is None
-        time.sleep(2.1)   # the warning is throttled to one every 2 s
     # Then no state at all: it brakes as for a stale state.
     robot.wait_for_output('stopping (braking)', timeout=30)
     assert robot.stop() == 0 and planner.stop() == 0

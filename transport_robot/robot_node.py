@@ -92,6 +92,7 @@ class RobotNode(Node):
         self.joints: JointState | None = None
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.last_state_wall: Time | None = None
+        self._answering = threading.RLock()
 
         self.create_subscription(CellPlanMsg, topics.PLAN, self._on_plan, PLAN_QOS)
         self.ready_sub = self.create_subscription(Ready, topics.READY, self._on_ready,
@@ -237,6 +238,13 @@ class RobotNode(Node):
         self.effort_pub.publish(cmd)
 
     def _try_answer(self) -> None:
+        # The executor and the preparation thread both answer: one at a time,
+        # so that what is published for a state is what was decided first
+        # (a lock-step simulator takes the first command for each state).
+        with self._answering:
+            self._answer_state()
+
+    def _answer_state(self) -> None:
         state = self._complete_state()
         if state is None:
             return
@@ -249,6 +257,7 @@ class RobotNode(Node):
             if self.agent.waiting_reason:
                 self.get_logger().warning(self.agent.waiting_reason, throttle_duration_sec=2.0)
             return
+        self.last_state_wall = self.wall.now()   # answered now: not stale, however long it waited
         self._report(answer)
         if answer.announce is not None:
             plan_id = self.agent.plan.plan_id if self.agent.plan is not None else 0
@@ -311,15 +320,17 @@ class RobotNode(Node):
 
     def _watchdog(self) -> None:
         self._try_answer()  # a state held back while the announcements settled
-        if self.last_state_wall is None or self.joints is None:
-            return
-        if stamp_seconds(self.joints.header.stamp) != self.agent.answered:
-            return  # the latest state is not answered yet: a stop now would be its answer
-        age = (self.wall.now() - self.last_state_wall).nanoseconds * 1e-9
-        if age > self.state_timeout:
-            self.get_logger().warning(f'no state for {age:.1f} s: stopping (braking)',
-                                      throttle_duration_sec=5.0)
-            self._publish(self.agent.stale(f'no state for {age:.1f} s'), self.joints.header.stamp)
+        with self._answering:
+            if self.last_state_wall is None or self.joints is None:
+                return
+            if stamp_seconds(self.joints.header.stamp) != self.agent.answered:
+                return  # the latest state is not answered yet: a stop now would be its answer
+            age = (self.wall.now() - self.last_state_wall).nanoseconds * 1e-9
+            if age > self.state_timeout:
+                self.get_logger().warning(f'no state for {age:.1f} s: stopping (braking)',
+                                          throttle_duration_sec=5.0)
+                self._publish(self.agent.stale(f'no state for {age:.1f} s'),
+                              self.joints.header.stamp)
 
 
 def main(args=None) -> None:

@@ -192,12 +192,20 @@ class RobotNode(Node):
         return self.wall.now().nanoseconds * 1e-9
 
     def _alarm(self) -> str:
-        """Which input has two publishers now, and who they are ('' none)."""
+        """Whether /object/odom has two publishers now, and who they are ('' none):
+        every robot hears it, so the whole team brakes together. A second
+        publisher on this robot's own joint states is said, not braked on:
+        they are read by name and checked for jumps, and this robot braking
+        alone would pull against a team that does not."""
         now = self._wall_seconds()
         for topic, watch in self.sources.items():
             if watch.alarm(now):
                 who = publishers_text(self.get_publishers_info_by_topic(topic))
-                return f'{topic} has more than one publisher ({who})'
+                text = f'{topic} has more than one publisher ({who})'
+                if topic == topics.OBJECT_ODOM:
+                    return text
+                self.get_logger().warning(f'{text}: its messages are checked by name and '
+                                          'for jumps', throttle_duration_sec=2.0)
         return ''
 
     def _on_joints(self, msg: JointState, info) -> None:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import math
 import random
 import subprocess
 import sys
@@ -27,7 +28,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 ROWS = ('none', 'effort_flood', 'odom_teleport', 'joints_permuted', 'joints_wrong_length',
-        'ready_flood', 'second_plan', 'later_plan')
+        'ready_flood', 'ready_plausible', 'second_plan', 'later_plan')
 
 
 class Attacker:
@@ -87,13 +88,29 @@ class Attacker:
             js.position = list(js.position)[:-1]
             self.joints_pub.publish(js)
 
-    def _ready_flood(self, odom) -> None:
+    def _ready_flood(self, odom, plausible: bool = False) -> None:
+        """1 kHz of random announcements: robots 0-3, cells 0-8, stamps far
+        ahead of the states or before the plan (``plausible``: stamps in the
+        past of the run, which no rule can tell from a robot's own)."""
+        from transport_common.ros.interfaces import stamp_from_seconds, stamp_seconds
         from transport_msgs.msg import Ready
-        for _ in range(10):   # 1 kHz
+        now = stamp_seconds(odom.header.stamp)
+        for _ in range(10):
+            if plausible:
+                stamp = self.rng.uniform(0.0, now)
+            else:
+                stamp = now + self.rng.uniform(2.0, 100.0) if self.rng.random() < 0.5 \
+                    else -self.rng.uniform(1.0, 100.0)
             msg = Ready(plan_id=0, robot_id=self.rng.randrange(0, 4),
                         cell_index=self.rng.randrange(0, 9))
-            msg.stamp.sec = self.rng.randrange(0, 100)
+            if stamp >= 0.0:
+                msg.stamp = stamp_from_seconds(stamp)
+            else:   # before the plan (Time.sec is signed)
+                msg.stamp.sec = int(math.floor(stamp))
             self.ready_pub.publish(msg)
+
+    def _ready_plausible(self, odom) -> None:
+        self._ready_flood(odom, plausible=True)
 
     def _second_plan(self, odom, plan_id: int = 0) -> None:
         if self.done or self.plan is None:

@@ -256,15 +256,34 @@ def _executing(scenario, plan) -> RobotAgent:
     return agent
 
 
+def _finished(scenario, plan) -> RobotAgent:
+    """An agent whose transport has ended: at rest at the goal of its plan
+    (one cell, the goal where the object starts), as after a served goal."""
+    from transport_common.plan import Task
+    home = dataclasses.replace(plan, cells=plan.cells[:1], task=Task(
+        scenario.start_object, scenario.start_joints, scenario.start_object))
+    agent = _executing(scenario, home)
+    assert agent._done(home)
+    return agent
+
+
+def test_a_later_plan_mid_transport_is_rejected(open_room):
+    scenario, plan = open_room
+    agent = _executing(scenario, plan)     # at the start, its goal far away
+    verdict, text = agent.consider_plan(dataclasses.replace(plan, plan_id=1))
+    assert verdict is PlanVerdict.REJECTED and 'has not reached its goal' in text
+    assert agent.plan is plan
+
+
 def test_a_later_plan_that_starts_where_the_robot_is_replaces_the_current_one(open_room):
     scenario, plan = open_room
-    agent = _executing(scenario, plan)
+    agent = _finished(scenario, plan)
     agent.receive_ready(1, 1, 0.0, plan_id=0)
     later = dataclasses.replace(plan, plan_id=1)
     agent.receive_ready(1, 1, 0.0, plan_id=1)       # heard before this robot has plan 1
     verdict, text = agent.consider_plan(later)
     assert verdict is PlanVerdict.PREPARE and 'plan 1' in text
-    assert agent.plan is plan                       # the current one runs until adopted
+    assert agent.plan is not later                  # the current one runs until adopted
     assert agent.adopt(agent.prepare(later))
     assert agent.plan is later and agent.cell == -1
     assert agent.latest_ready == {1: (1, 0.0)}      # plan 1's announcement, kept for it
@@ -274,7 +293,7 @@ def test_a_later_plan_that_starts_where_the_robot_is_replaces_the_current_one(op
 
 def test_a_later_plan_starts_when_the_whole_team_has_it(open_room):
     scenario, plan = open_room
-    agent = _executing(scenario, plan)
+    agent = _finished(scenario, plan)
     later = dataclasses.replace(plan, plan_id=1)
     agent.consider_plan(later)
     assert agent.adopt(agent.prepare(later))
@@ -291,14 +310,15 @@ def test_a_later_plan_starts_when_the_whole_team_has_it(open_room):
 
 def test_a_later_plan_that_starts_elsewhere_is_rejected_and_changes_nothing(open_room):
     scenario, plan = open_room
-    agent = _executing(scenario, plan)
+    agent = _finished(scenario, plan)
     last = plan.cells[-1]
     elsewhere = dataclasses.replace(plan, plan_id=1, cells=(last,))   # where the goal is
     if last.contains(*scenario.start_object, scenario.start_joints):
         pytest.skip('the last cell holds the start')
+    current = agent.plan
     verdict, text = agent.consider_plan(elsewhere)
     assert verdict is PlanVerdict.REJECTED and 'does not start where this robot is' in text
-    assert agent.plan is plan
+    assert agent.plan is current
     assert agent.answer(_start_state(scenario, stamp=0.01)).command.is_control
 
 
@@ -319,7 +339,7 @@ def test_a_later_plan_not_found_holds_still_at_once_and_an_older_one_is_ignored(
 
 def test_a_replacement_prepared_too_late_is_not_adopted(open_room):
     scenario, plan = open_room
-    agent = _executing(scenario, plan)
+    agent = _finished(scenario, plan)
     later = dataclasses.replace(plan, plan_id=1)
     assert agent.consider_plan(later)[0] is PlanVerdict.PREPARE
     controller = agent.prepare(later)

@@ -170,8 +170,8 @@ def test_a_second_plan_changes_nothing_and_kills_nothing(ros_domain, tmp_path):
             outer=Ring(x=[v + 1.0 for v in poly.outer.x], y=list(poly.outer.y)),
             holes=list(poly.holes)))
     forged.cells[0] = shifted
-    # The same forgery as a later plan (a served goal's id): it does not start
-    # where the robot is, so it is refused too.
+    # The same forgery as a later plan (a served goal's id): refused too, as
+    # the robot's transport has not ended (at its goal, or held).
     later = CellPlan(plan_id=1, status=real.status, scenario=real.scenario,
                      joint_counts=list(real.joint_counts), start=real.start, goal=real.goal,
                      start_joints=list(real.start_joints), cells=list(forged.cells))
@@ -180,7 +180,7 @@ def test_a_second_plan_changes_nothing_and_kills_nothing(ros_domain, tmp_path):
     pub = probe.create_publisher(CellPlan, '/plan', PLAN_QOS)
     probe.wait_for(lambda: pub.get_subscription_count() >= 2, 30, 'the robot to match /plan')
     for msg, answer in ((forged, 'a different plan 0 arrived while executing plan 0: ignored'),
-                        (later, 'rejected plan 1: it does not start where this robot is'),
+                        (later, 'rejected plan 1: plan 0 has not reached its goal'),
                         (malformed, 'rejected malformed plan'),
                         (real, 'the same plan again')):
         pub.publish(msg)

@@ -47,6 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from transport_common.announcements import FUTURE_STAMP, PAST_STAMP
+from transport_common.goal import at_goal
 from transport_common.plan import CellPlan, PlanStatus, plan_problems
 from transport_common.scenario import Scenario
 from transport_robot.controller import ControlGains, RobotController
@@ -210,9 +211,11 @@ class RobotAgent:
         The first plan is taken as it comes. After it, only a plan with a
         higher ``plan_id`` replaces the current one (a goal served after it,
         README "Goals as actions"): one that is not found (a cancel, or no
-        route) at once, to hold still; a found one only when it starts where
-        this robot is (its last state in the new first cell), so that nothing
-        jumps. The same plan again changes nothing; any other is ignored."""
+        route) at once, to hold still; a found one only once the current
+        transport has ended (this robot rests at its goal in the last cell,
+        or holds still) and only when it starts where this robot is (its
+        last state in the new first cell), so that nothing jumps. The same
+        plan again changes nothing; any other is ignored."""
         with self._lock:
             current = self._next or self.plan
             if current is not None:
@@ -247,6 +250,12 @@ class RobotAgent:
         if problems:
             return PlanVerdict.REJECTED, f'rejected plan {plan.plan_id}: {problems[0]}; ' \
                 'keeping the current one'
+        if current.status == PlanStatus.FOUND and not self._done(current):
+            # A served goal's plan comes after the last goal ended: at its goal,
+            # or braked by a plan that is not found. One mid-transport is not.
+            return PlanVerdict.REJECTED, (f'rejected plan {plan.plan_id}: plan '
+                                          f'{current.plan_id} has not reached its goal; '
+                                          'keeping it')
         s = self._last_valid
         if s is None or not plan.cells[0].contains_states(
                 s.pose, {self.robot_id: [s.z[3:]]})[0]:
@@ -257,6 +266,14 @@ class RobotAgent:
                                           'current one')
         self._next = plan
         return PlanVerdict.PREPARE, self._prepare_text(plan)
+
+    def _done(self, plan: CellPlan) -> bool:
+        """Whether this robot rests at ``plan``'s goal, in its last cell."""
+        s = self._last_valid
+        if s is None or self._next is not None or self.cell != len(plan.cells) - 1:
+            return False
+        goal = plan.task.goal_object if plan.task is not None else self.scenario.goal_object
+        return bool(at_goal(s.pose, s.twist, goal)[0])
 
     @staticmethod
     def _hold_text(plan: CellPlan) -> str:

@@ -6,8 +6,8 @@ and benchmarks measure is what the nodes do. Events in, commands out:
 
 * ``consider_plan`` decides what a received plan means (prepare it, the same
   plan again, a different plan while executing one, hold still, or refuse;
-  a later plan of a served goal replaces the current one when it starts
-  where the robot is);
+  a later plan of a served goal replaces the current one once its
+  transport has ended, when it starts where the robot is);
   ``prepare`` builds the controller (slow: one harmonic map per cell; the node
   runs it off its executor thread) and ``adopt`` installs it;
 * ``receive_ready`` records another robot's (or its own) announcement;

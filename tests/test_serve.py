@@ -134,3 +134,17 @@ def test_goals_in_sequence_a_refused_one_and_a_cancel_without_restarting(serving
     # Each later plan went from where the object was, to the goal asked for.
     assert plans[1].task.goal_object == START and plans[2].task.goal_object == ELSEWHERE
     assert abs(plans[2].task.start_object[0] - START[0]) <= 0.01
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--domain-id', '999'], '--domain-id: must be in 0..232'),
+    (['--no-progress-time', '0'], 'parameter no_progress_time'),
+    (['--robot-param', 'damping=-1'], 'parameter damping'),
+])
+def test_bad_serve_flags_exit_2_in_one_line_and_start_nothing(tmp_path, args, message):
+    out = tmp_path / 'never'
+    proc = subprocess.run([sys.executable, '-m', 'transport_system.serve', str(SCENARIO),
+                           '--out', str(out), *args], capture_output=True, text=True,
+                          timeout=120, cwd=REPO)
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert 'Traceback' not in proc.stderr and not out.exists()

@@ -75,9 +75,21 @@ def test_killing_the_runner_leaves_no_node_behind(tmp_path, how):
             assert runner.returncode == 1, stderr
 
 
+SQUATTER = """
+import rclpy
+rclpy.init()
+node = rclpy.create_node('squatter')
+print('squatting', flush=True)
+rclpy.spin(node)
+"""
+
+
 def test_a_run_refuses_a_domain_with_live_participants(tmp_path, ros_domain):
-    # Something else (here the test's own node) is alive in the requested domain.
-    ros_domain.node('squatter')
+    # Something else is alive in the requested domain: another process, as a
+    # user's would be (a node of this test process would be one participant
+    # among the many the suite has made, which a new process finds later).
+    squatter = ros_domain.start([sys.executable, '-c', SQUATTER], 'squatter', tmp_path)
+    squatter.wait_for_output('squatting', timeout=60)
     proc = subprocess.run(
         [sys.executable, '-m', 'transport_system.run', str(SCENARIO), '--out',
          str(tmp_path / 'out'), '--domain-id', str(ros_domain.domain_id), '--quiet'],

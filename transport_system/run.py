@@ -472,15 +472,21 @@ def main(argv=None) -> int:
         print(f'error: {exc}', file=sys.stderr)
         return EXIT_INVALID_INPUT
     out = Path(args.out)
+    prepare_run_directory(out, OUTPUTS)
+    return _run(args, scenario, scenario_path, out)
+
+
+def prepare_run_directory(out: Path, outputs: Sequence[str]) -> None:
+    """``out`` made (checked before: check_run_directory), marked as a run's,
+    without a previous run's ``outputs`` or node logs next to this one's."""
     out.mkdir(parents=True, exist_ok=True)
     (out / RUN_MARKER).touch()
-    for name in OUTPUTS:  # never leave a previous run's results next to this one's
+    for name in outputs:
         (out / name).unlink(missing_ok=True)
         (out / f'{name}.part').unlink(missing_ok=True)
     (out / 'logs').mkdir(exist_ok=True)
-    for old in (out / 'logs').glob('*.log'):   # nor an earlier run's node logs
+    for old in (out / 'logs').glob('*.log'):
         old.unlink()
-    return _run(args, scenario, scenario_path, out)
 
 
 class DomainRefused(Exception):

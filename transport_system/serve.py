@@ -25,7 +25,7 @@ import sys
 
 from transport_common.exit_codes import FAILED, INVALID_INPUT, OK
 from transport_common.goal import goal_errors
-from transport_common.outputs import RUN_MARKER, OutputError, check_run_directory
+from transport_common.outputs import OutputError, check_run_directory
 from transport_common.parameters import ParameterError, node_schema
 from transport_common.resources import resolve_scenario
 from transport_common.scenario import ScenarioError, load_scenario
@@ -108,13 +108,7 @@ def main(argv=None) -> int:
     except (ScenarioError, ParameterError, OutputError) as exc:
         print(f'error: {exc}', file=sys.stderr)
         return INVALID_INPUT
-    out.mkdir(parents=True, exist_ok=True)
-    (out / RUN_MARKER).touch()
-    for name in ('run.mcap', 'run.mcap.part'):
-        (out / name).unlink(missing_ok=True)
-    (out / 'logs').mkdir(exist_ok=True)
-    for old in (out / 'logs').glob('*.log'):
-        old.unlink()
+    runner.prepare_run_directory(out, OUTPUTS)
     nodes = system_nodes(str(scenario_path), scenario.n_robots, mode=args.mode,
                           record=str((out / 'run.mcap').resolve()),
                           planner_parameters=planner, robot_parameters=robots)

@@ -11,14 +11,18 @@ from scenario_fixtures import SCENARIOS
 from transport_common.footprint import placed_polygons
 from transport_common.scenario import Configuration, load_scenario
 from transport_planner.approximation import (
+    _hull_sample_counts,
     build_virtual_robot,
+    centre_footprints,
     disk_centre_hull,
     inscribed_disk,
+    motion_bound,
     over_part,
     over_part_union,
     sample_part,
     under_part,
 )
+from transport_planner.cell_geometry import CellGeometry
 from transport_planner.freespace import boundary_edges, dilate_by_convex, erode_by_convex
 
 
@@ -75,6 +79,66 @@ def test_object_frame_approximations_for_self_collision(vr):
                 assert over.buffer(1e-9).covers(fp)
                 if under is not None:
                     assert fp.buffer(1e-9).covers(under)
+
+
+def _vertices_at(vr, part, q, with_theta=True):
+    """The part's vertices (k, 2) at configuration q, object at the origin."""
+    return sample_part(vr, part, q, q, 1.0, 1, 1, with_theta).vertices[0, 0]
+
+
+def test_the_second_order_hull_bound_holds_with_few_samples(vr):
+    # The hull's bound is sum r h^2 / 8 (interpolation error), not the grid's
+    # sum r h / 2: with two to four samples a parameter on wide boxes, every
+    # vertex of every configuration stays within it of the samples' hull,
+    # and the bound is far below the first-order one.
+    rng = np.random.default_rng(17)
+    for trial in range(6):
+        lo, hi = _random_box(vr, rng)
+        for part in vr.parts:
+            smp = sample_part(vr, part, lo, hi, 0.05, 64, 4, count_rule=_hull_sample_counts)
+            hull = shapely.convex_hull(shapely.multipoints(smp.vertices.reshape(-1, 2)))
+            assert smp.hull_beta <= smp.beta
+            for _ in range(120):
+                q = rng.uniform(lo, hi)
+                d = shapely.distance(hull, shapely.points(_vertices_at(vr, part, q)))
+                assert (d <= smp.hull_beta + 1e-9).all(), (part.name, lo, hi, q)
+
+
+def test_motion_bound_and_centre_footprints(vr):
+    # Every vertex at any configuration of a box lies within motion_bound of
+    # the same vertex at the box's centre (object frame).
+    rng = np.random.default_rng(19)
+    for trial in range(6):
+        lo, hi = _random_box(vr, rng)
+        centres = centre_footprints(vr, lo, hi)
+        mid = 0.5 * (lo + hi)
+        for part, centre in zip(vr.parts, centres):
+            assert np.allclose(centre, _vertices_at(vr, part, mid, with_theta=False))
+            bound = motion_bound(part, lo, hi, with_theta=False)
+            for _ in range(60):
+                q = rng.uniform(lo, hi)
+                moved = np.linalg.norm(_vertices_at(vr, part, q, with_theta=False) - centre, axis=1)
+                assert (moved <= bound + 1e-9).all(), (part.name, lo, hi, q)
+
+
+def test_pairs_told_apart_cheaply_never_overlap(vr):
+    # The cheap self-collision test leaves out only pairs that cannot overlap.
+    geo = CellGeometry(vr.scenario, 0.03)
+    rng = np.random.default_rng(23)
+    left_out = 0
+    for trial in range(20):
+        lo, hi = _random_box(vr, rng)
+        near = set(geo._pairs_near(lo, hi))
+        for i, j in geo.part_pairs:
+            if (i, j) in near:
+                continue
+            left_out += 1
+            for _ in range(20):
+                q = rng.uniform(lo, hi)
+                a = Polygon(_vertices_at(vr, vr.parts[i], q, with_theta=False))
+                b = Polygon(_vertices_at(vr, vr.parts[j], q, with_theta=False))
+                assert not a.intersects(b), (vr.parts[i].name, vr.parts[j].name, q)
+    assert left_out > 0
 
 
 def test_margin_grows_both_approximations(vr):

@@ -181,6 +181,27 @@ def _sample_counts(widths: list[float], radii: list[float], prismatic: list[bool
     return counts
 
 
+def _hull_sample_counts(widths: list[float], radii: list[float], prismatic: list[bool],
+                        target: float, max_total: int, max_each: int) -> list[int]:
+    """Samples per parameter so that the hull bound Σ r_m Δ_m² / 8 (second
+    order: see the module's docstring) stays near ``target``; a slide needs
+    only its end points (points move linearly along it)."""
+    k = max(1, len(widths))
+    counts = []
+    for w, r, p in zip(widths, radii, prismatic):
+        if w <= 0.0:
+            counts.append(1)
+        elif p:
+            counts.append(2)
+        else:
+            need = w * math.sqrt(r / (8.0 * target / k)) + 1.0
+            counts.append(int(min(max_each, max(2, math.ceil(need)))))
+    while math.prod(counts) > max_total and max(counts) > 2:
+        i = int(np.argmax(counts))
+        counts[i] = max(2, int(counts[i] * 0.8))
+    return counts
+
+
 def placed_vertices(vr: VirtualRobot, part: Part, q_samples: np.ndarray) -> np.ndarray:
     """Part vertices in the object frame (theta = 0) for joint samples of its
     robot (n, N_A - 1): (n, k, 2)."""
@@ -192,6 +213,38 @@ def placed_vertices(vr: VirtualRobot, part: Part, q_samples: np.ndarray) -> np.n
     return np.einsum('nij,kj->nki', T[:, :2, :2], part.vertices) + T[:, None, :2, 2]
 
 
+def motion_bound(part: Part, lo: np.ndarray, hi: np.ndarray, with_theta: bool = True) -> float:
+    """How far (m) any point of the part can be, at any configuration of the
+    box, from where it is at the box's centre: the sum over the parameters
+    moving it of radius x half-width (a chord is at most radius x angle; a
+    slide moves by its own length). The same bound as the samples' beta
+    with one sample per parameter."""
+    bound = sum((1.0 if p else r) * 0.5 * (hi[m] - lo[m])
+                for m, r, p in zip(part.joint_params, part.joint_radii, part.joint_prismatic))
+    if with_theta:
+        bound += part.radius_theta * 0.5 * (hi[0] - lo[0])
+    return float(bound)
+
+
+def centre_footprints(vr: VirtualRobot, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
+    """Every part's vertices (k, 2) in the object frame (theta = 0) at the
+    box's centre joints: one forward kinematics per robot."""
+    mid = 0.5 * (np.asarray(lo, float) + np.asarray(hi, float))
+    frames = []
+    for r, robot in enumerate(vr.scenario.robots):
+        off = vr.joint_offsets[r]
+        frames.append(robot_frames(robot, se2(0.0, 0.0, 0.0), mid[None, off:off + robot.n_joints]))
+    out = []
+    for part in vr.parts:
+        if part.robot is None:
+            out.append(part.vertices)
+            continue
+        f = frames[part.robot]
+        T = (f.base if part.link is None else f.links[part.link])[0]
+        out.append(part.vertices @ T[:2, :2].T + T[:2, 2])
+    return out
+
+
 @dataclass(frozen=True)
 class PartSamples:
     """Vertices of a part over a sample grid of a slice: (n_theta, n_q, k, 2),
@@ -200,12 +253,16 @@ class PartSamples:
 
     vertices: np.ndarray
     beta: float
+    hull_beta: float   # bound on the distance of any configuration's points from the samples' hull
 
 
 def sample_part(vr: VirtualRobot, part: Part, lo: np.ndarray, hi: np.ndarray,
                 beta_target: float, max_total: int, max_each: int,
-                with_theta: bool = True) -> PartSamples:
-    """Sample ``part`` over the box [lo, hi] (global parameter vectors).
+                with_theta: bool = True, count_rule=_sample_counts) -> PartSamples:
+    """Sample ``part`` over the box [lo, hi] (global parameter vectors), as
+    many samples per parameter as ``count_rule`` asks for ``beta_target``
+    (_sample_counts: the first-order bound β, for unions of footprints;
+    _hull_sample_counts: the second-order one, for their hull).
 
     With ``with_theta`` false the object frame is used (theta fixed at 0), as
     for self-collision, which theta cannot change."""
@@ -216,13 +273,17 @@ def sample_part(vr: VirtualRobot, part: Part, lo: np.ndarray, hi: np.ndarray,
         widths = [hi[0] - lo[0]] + widths
         radii = [part.radius_theta] + radii
         prism = [False] + prism
-    counts = _sample_counts(widths, radii, prism, beta_target, max_total, max_each)
-    grids, beta = [], 0.0
+    counts = count_rule(widths, radii, prism, beta_target, max_total, max_each)
+    grids, beta, hull_beta = [], 0.0, 0.0
     dims = ([0] if with_theta else []) + list(part.joint_params)
     for m, r, p, n in zip(dims, radii, prism, counts):
         g, half = _grid(lo[m], hi[m], n)
         grids.append(g)
         beta += (1.0 if p else r) * half  # chord <= r * angle; a slide moves by its length
+        if len(g) > 1:      # interpolation error (2 half)^2 / 8 times |d2p/dq2| <= r
+            hull_beta += 0.0 if p else 0.5 * r * half * half
+        else:
+            hull_beta += (1.0 if p else r) * half
     theta_grid = grids.pop(0) if with_theta else np.array([0.0])
     if part.robot is None:
         q_samples = np.zeros((1, 0))
@@ -240,7 +301,7 @@ def sample_part(vr: VirtualRobot, part: Part, lo: np.ndarray, hi: np.ndarray,
     c, s = np.cos(theta_grid), np.sin(theta_grid)
     R = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (n_t, 2, 2)
     rotated = np.einsum('tij,nkj->tnki', R, verts)
-    return PartSamples(vertices=rotated, beta=beta)
+    return PartSamples(vertices=rotated, beta=beta, hull_beta=hull_beta)
 
 
 # ---------------------------------------------------------------------------
@@ -309,15 +370,16 @@ def over_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
     """Convex polygon containing the part's footprint at every configuration
     of the box (object at the origin), grown by ``margin``: the sampled
     vertices' hull, grown by the sampling bound and the margin, circumscribed."""
-    smp = sample_part(vr, part, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096, with_theta)
+    smp = sample_part(vr, part, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096, with_theta,
+                      _hull_sample_counts)
     points = smp.vertices.reshape(-1, 2)
     hull = _hull(points)
     if isinstance(hull, Polygon) and len(hull.exterior.coords) <= 2 * CIRCUMSCRIBED_SIDES + 1:
         # Few vertices already (a small box: nearly the part itself): the
         # hull's own round offset is nearly exact, where a circumscribed
         # polygon would give away up to R (1 / cos(pi / n) - 1) near corners.
-        return _round_grow_outside(hull, smp.beta + margin)
-    return circumscribed(points, smp.beta + margin)
+        return _round_grow_outside(hull, smp.hull_beta + margin)
+    return circumscribed(points, smp.hull_beta + margin)
 
 
 def over_part_union(vr: VirtualRobot, part: Part, lo, hi, with_theta: bool = False) -> Polygon:
@@ -406,6 +468,7 @@ def disk_centre_hull(vr: VirtualRobot, disk: InscribedDisk, lo, hi) -> Polygon:
     """Convex polygon containing every position of the disk's centre over the
     box (object at the origin, world orientation): the hull of the sampled
     centres grown (mitre) by the sampling bound β."""
-    smp = sample_part(vr, disk.centre, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096)
-    return circumscribed(smp.vertices.reshape(-1, 2), smp.beta + 1e-9, 16)
+    smp = sample_part(vr, disk.centre, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096,
+                      count_rule=_hull_sample_counts)
+    return circumscribed(smp.vertices.reshape(-1, 2), smp.hull_beta + 1e-9, 16)
 

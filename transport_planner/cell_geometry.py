@@ -38,8 +38,10 @@ from transport_planner.approximation import (
     InscribedDisk,
     VirtualRobot,
     build_virtual_robot,
+    centre_footprints,
     disk_centre_hull,
     inscribed_disk,
+    motion_bound,
     over_part,
     over_part_union,
     under_part,
@@ -216,7 +218,7 @@ class CellGeometry:
         configuration of the box [lo, hi]; ADMISSIBLE when no such pair can
         overlap anywhere in the (larger) box [alo, ahi]; OBSCURE otherwise."""
         unknown = False
-        for i, j in self.part_pairs:
+        for i, j in self._pairs_near(alo, ahi):
             if not shapely.relate_pattern(self._self_over(i, alo, ahi),
                                           self._self_over(j, alo, ahi), 'T********'):
                 continue
@@ -226,6 +228,22 @@ class CellGeometry:
                 return EXCLUDED
             unknown = True
         return OBSCURE if unknown else ADMISSIBLE
+
+    def _pairs_near(self, lo: np.ndarray, hi: np.ndarray) -> list[tuple[int, int]]:
+        """The pairs that may overlap somewhere in the box, by the cheap
+        test: two parts further apart at the box's centre than the sum of
+        their motion bounds (approximation.motion_bound) cannot overlap
+        anywhere in it (a proof, as the sampled test is; far cheaper, and
+        enough for most pairs of the small boxes a witness is covered by)."""
+        if not self.part_pairs:
+            return []
+        parts = self.vr.parts
+        centres = np.array([shapely.polygons(v) for v in centre_footprints(self.vr, lo, hi)])
+        bounds = [motion_bound(p, lo, hi, with_theta=False) for p in parts]
+        first, second = (list(side) for side in zip(*self.part_pairs))
+        gaps = shapely.distance(centres[first], centres[second])
+        return [(i, j) for (i, j), gap in zip(self.part_pairs, gaps)
+                if not gap > bounds[i] + bounds[j]]
 
     def over_region(self, lo: np.ndarray, hi: np.ndarray):
         """W̄_S for the box: every object position at which some configuration

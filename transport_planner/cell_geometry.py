@@ -80,6 +80,7 @@ class CellGeometry:
         self.margin = max(margin, 1e-6)
         obj_radius = max(p.radius_theta for p in self.vr.parts if p.robot is None)
         self.position_bound = self.free.buffer(obj_radius + 1e-6)
+        self._free_boundary = self.free.boundary
         # The largest distance of any point of the system from the object's origin.
         self.system_radius = max(p.radius_theta for p in self.vr.parts)
         self.sweep_radii = self._sweep_radii()
@@ -91,6 +92,7 @@ class CellGeometry:
         self._possible_cache: dict = {}
         self._disk_cache: dict = {}
         self._self_over_cache: dict = {}
+        self._self_hull_cache: dict = {}
         self._self_under_cache: dict = {}
 
     # ------------------------------------------------------------ set-up
@@ -202,6 +204,17 @@ class CellGeometry:
             self._self_over_cache[key] = hit
         return hit
 
+    def _self_hull(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
+        """Convex over-approximation of a part in the object frame: looser
+        than _self_over where the sweep is not convex, far cheaper."""
+        key = self._key(part_index, lo, hi, False)
+        hit = self._self_hull_cache.get(key)
+        if hit is None:
+            hit = over_part(self.vr, self.vr.parts[part_index], lo, hi, 0.0, with_theta=False)
+            shapely.prepare(hit)
+            self._self_hull_cache[key] = hit
+        return hit
+
     def _self_under(self, part_index: int, lo: np.ndarray, hi: np.ndarray):
         """Under-approximation of a part in the object frame."""
         key = self._key(part_index, lo, hi, False)
@@ -219,6 +232,10 @@ class CellGeometry:
         overlap anywhere in the (larger) box [alo, ahi]; OBSCURE otherwise."""
         unknown = False
         for i, j in self._pairs_near(alo, ahi):
+            # The convex over-approximations first (cheap), the unions where they meet.
+            if not shapely.relate_pattern(self._self_hull(i, alo, ahi),
+                                          self._self_hull(j, alo, ahi), 'T********'):
+                continue
             if not shapely.relate_pattern(self._self_over(i, alo, ahi),
                                           self._self_over(j, alo, ahi), 'T********'):
                 continue
@@ -287,6 +304,20 @@ class CellGeometry:
             placed = shapely.polygons(verts[None, :, :] + points[:, None, :])
             if not shapely.contains_properly(self.free, placed).all():
                 self._last_failed = i
+                return False
+        return True
+
+    def box_keeps_clear(self, lo: np.ndarray, hi: np.ndarray, point: np.ndarray,
+                        distance: float) -> bool:
+        """Whether the object position ``point`` (2,) lies at least
+        ``distance`` m inside the box's under region: every part's
+        over-approximation placed there is inside the free workspace and that
+        far from its boundary (the disk of that radius about the point is in
+        W ⊖ O exactly when O grown by it is in W)."""
+        for i in range(len(self.vr.parts)):
+            placed = shapely.polygons(np.asarray(self.over(i, lo, hi).exterior.coords) + point)
+            if not (shapely.contains_properly(self.free, placed)
+                    and shapely.distance(self._free_boundary, placed) >= distance):
                 return False
         return True
 

@@ -119,10 +119,20 @@ class CollisionChecker:
 
     def clearance_of(self, x: np.ndarray) -> float:
         """The largest prepared level at which configuration x is valid, or -1."""
-        for c in self.levels:
-            if self.valid(x, c)[0]:
-                return float(c)
-        return -1.0
+        return float(self.clearances_of(np.atleast_2d(x))[0])
+
+    def clearances_of(self, x: np.ndarray) -> np.ndarray:
+        """:meth:`clearance_of` for configurations x (n, ...): (n,), one
+        validity test per level for all of them."""
+        out = np.full(len(x), -1.0)
+        todo = np.arange(len(x))
+        for c in self.levels:          # decreasing
+            if not len(todo):
+                break
+            ok = self.valid(x[todo], c)
+            out[todo[ok]] = c
+            todo = todo[~ok]
+        return out
 
 
 class Witness:
@@ -183,7 +193,8 @@ class Witness:
         from ompl import geometric as og
         from ompl import util as ou
 
-        ends = [(e, self.checker.clearance_of(e)) for e in [start] + list(goals)]
+        points = [start] + list(goals)
+        ends = list(zip(points, self.checker.clearances_of(np.array(points)).tolist()))
         if ends[0][1] < 0.0:
             return None
         self._ends = [(e, c) for e, c in ends if c >= 0.0]   # only the free ones

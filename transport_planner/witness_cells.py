@@ -219,6 +219,11 @@ class Certifier:
         lo, hi = self.box(x, pad)
         if not self.geo.box_may_hold(lo, hi, x[:, :2]):
             return False
+        # A junction with the cell before must lie well inside this one too
+        # (cell() asks it of the region; a little more here, for round-off).
+        if (i > 0 or self._continued) and \
+                not self.geo.box_keeps_clear(lo, hi, x[0, :2], REGION_CLEARANCE + 1e-6):
+            return False
         q_lo, q_hi = lo[1:], hi[1:]
         if any(np.all(a <= q_lo) and np.all(q_hi <= b) for a, b in self._admissible):
             return True
@@ -372,11 +377,11 @@ class WitnessSearch:
             return x
         best, best_c = x, have
         angles = 2.0 * np.pi * np.arange(APPROACH_DIRECTIONS) / APPROACH_DIRECTIONS
+        directions = np.column_stack([np.cos(angles), np.sin(angles)])
         for d in APPROACH_STEPS:
-            for a in angles:
-                y = x.copy()
-                y[:2] += d * np.array([np.cos(a), np.sin(a)])
-                c = self.checker.clearance_of(y)
+            ys = np.repeat(x[None, :], len(angles), axis=0)
+            ys[:, :2] += d * directions
+            for y, c in zip(ys, self.checker.clearances_of(ys)):
                 if c <= best_c:
                     continue
                 t = np.linspace(0.0, 1.0, int(np.ceil(d / 0.01)) + 1)[:, None]

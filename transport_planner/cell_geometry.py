@@ -3,7 +3,7 @@
 For a compound slice (a box of object orientations theta and joint values q,
 ``lo``/``hi`` global parameter vectors: theta first, then the joints
 robot-major) this module computes, for any box the planner asks about (a
-leaf of the cover, decomposition.py, or a cell grown around a witness path,
+leaf of the cover, cover.py, or a cell grown around a witness path,
 witness_cells.py):
 
 * the *under region* W ⊖ N̄(S): object positions safe for every

@@ -195,7 +195,10 @@ class Certifier:
             # (its last steps may need a narrower pad than the way to it)
             while pads and (len(reach) < PAD_TRIES or last - max(reach)[0] <= GOAL_REACH):
                 pad = pads.pop(0)
-                far = self._reach(w, i, pad, self._last_run)
+                # A narrower pad's boxes lie inside a wider one's: it reaches
+                # at least as far (up to sampling), so its search starts there.
+                known = max(reach)[0] if reach else None
+                far = self._reach(w, i, pad, self._last_run, known)
                 if far is not None:
                     reach.append((far, pad))
                     if far == last:
@@ -233,19 +236,26 @@ class Certifier:
         (self._admissible if ok else self._inadmissible).append((q_lo, q_hi))
         return ok
 
-    def _reach(self, w: np.ndarray, i: int, pad: float, guess: int) -> int | None:
+    def _reach(self, w: np.ndarray, i: int, pad: float, guess: int,
+               known: int | None = None) -> int | None:
         """The furthest waypoint J whose box from i with this pad passes
         the cheap test, by doubling and bisection from i + ``guess`` (the
-        previous cell's run: neighbouring cells tend to reach alike); None
-        when i + 1 fails."""
+        previous cell's run: neighbouring cells tend to reach alike), or
+        from ``known``, a waypoint taken to pass (a wider pad's reach);
+        None when i + 1 fails. The cell is then made at J and checked in
+        full (:meth:`cell`): a wrong guess here costs time, never safety."""
         last = len(w) - 1
         first = min(i + 1, last)
         self._admissible, self._inadmissible = [], []
-        if not self._holds(w, i, first, pad):
+        if known is not None and known >= first:
+            good, bad = known, None
+            guess = 2 * (known - i)
+        elif not self._holds(w, i, first, pad):
             return None
-        good, bad = first, None
+        else:
+            good, bad = first, None
         probe = min(last, i + guess)
-        if probe > first:
+        if probe > good:
             if self._holds(w, i, probe, pad):
                 good = probe
             else:
@@ -271,20 +281,28 @@ class WitnessSchedule:
     """How witness searches are interleaved with the decomposition, by work,
     never by time. Attempt k (k = 0, 1, ...) uses seed k, a budget of
     ``first_iterations`` * 2**min(k, 5) polls of RRT-Connect's termination
-    condition (about two an iteration; "iterations" below) and the clearance
-    ``clearances[k % len]`` (lower clearances reach narrower passages but
-    leave the cells less room, so they alternate); an attempt comes once the
-    decomposition has made ``1 / iterations_per_slice`` slices per iteration
-    granted, this attempt's included. A slice's classification costs about
-    as much as 10 iterations, so the witness gets about two thirds of the
-    work, the decomposition the rest and the first turn (every infeasible
-    layout benchmarked was proved before the first attempt was due)."""
+    condition (about two an iteration; "iterations" below), attempt 0 only
+    ``probe_iterations`` (most feasible layouts benchmarked needed fewer than
+    300), and the clearance ``clearances[k % len]`` (lower clearances reach
+    narrower passages but leave the cells less room, so they alternate); an
+    attempt comes once the decomposition has made ``1 / iterations_per_slice``
+    slices per iteration granted, this attempt's included. A slice's
+    classification costs about as much as 10 iterations, so the witness gets
+    about two thirds of the work, the decomposition the rest and the first
+    turn (a layout proved infeasible within 25 slices pays nothing for the
+    witness; one that takes longer pays at most the probe's 500 polls before
+    its next 100 slices)."""
 
     first_iterations: int = 1000
     iterations_per_slice: float = 20.0
     max_attempts: int = 8
     clearances: tuple[float, ...] = (0.05, 0.05, 0.015, 0.03, 0.008)   # attempt k: [k % 5]
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle
+    probe_iterations: int = 500   # attempt 0's budget: most layouts need far fewer
+
+    def budget(self, k: int) -> int:
+        """Attempt k's budget of polls."""
+        return self.probe_iterations if k == 0 else self.first_iterations * 2 ** min(k, 5)
 
 
 class WitnessSearch:
@@ -321,7 +339,7 @@ class WitnessSearch:
         witness including the next attempt's (so that a layout the
         decomposition answers at once, a proof above all, pays nothing
         for the witness)."""
-        granted = self.iterations + self.schedule.first_iterations * 2 ** min(self.attempts, 5)
+        granted = self.iterations + self.schedule.budget(self.attempts)
         return slices_made * self.schedule.iterations_per_slice >= granted
 
     def attempt(self, out_of_time: Callable[[], bool] = lambda: False
@@ -336,7 +354,7 @@ class WitnessSearch:
         k = self.attempts
         self.attempts += 1
         sch = self.schedule
-        budget = sch.first_iterations * 2 ** min(k, 5)
+        budget = sch.budget(k)
         self.iterations += budget
         config = WitnessConfig(seed=k, max_iterations=budget,
                                clearance=sch.clearances[k % len(sch.clearances)])

@@ -16,7 +16,6 @@ from transport_planner.approximation import (
     centre_footprints,
     disk_centre_hull,
     inscribed_disk,
-    motion_bound,
     over_part,
     over_part_union,
     sample_part,
@@ -104,21 +103,30 @@ def test_the_second_order_hull_bound_holds_with_few_samples(vr):
                 assert (d <= smp.hull_beta + 1e-9).all(), (part.name, lo, hi, q)
 
 
-def test_motion_bound_and_centre_footprints(vr):
-    # Every vertex at any configuration of a box lies within motion_bound of
-    # the same vertex at the box's centre (object frame).
+def test_centre_footprints_and_the_pair_motion_bound(vr):
+    # centre_footprints are the parts at the box's centre joints; the
+    # distance of two parts that must not overlap changes over the box by
+    # at most the pair's bound (joints they share move them together).
+    geo = CellGeometry(vr.scenario, 0.03)
     rng = np.random.default_rng(19)
+    shared = 0
     for trial in range(6):
         lo, hi = _random_box(vr, rng)
         centres = centre_footprints(vr, lo, hi)
         mid = 0.5 * (lo + hi)
         for part, centre in zip(vr.parts, centres):
             assert np.allclose(centre, _vertices_at(vr, part, mid, with_theta=False))
-            bound = motion_bound(part, lo, hi, with_theta=False)
-            for _ in range(60):
+        bounds = geo._pair_motion @ (0.5 * (hi - lo))
+        for (i, j), bound in zip(geo.part_pairs, bounds):
+            a, b = vr.parts[i], vr.parts[j]
+            shared += bool(set(a.joint_params) & set(b.joint_params))
+            gap = Polygon(centres[i]).distance(Polygon(centres[j]))
+            for _ in range(20):
                 q = rng.uniform(lo, hi)
-                moved = np.linalg.norm(_vertices_at(vr, part, q, with_theta=False) - centre, axis=1)
-                assert (moved <= bound + 1e-9).all(), (part.name, lo, hi, q)
+                d = Polygon(_vertices_at(vr, a, q, with_theta=False)).distance(
+                    Polygon(_vertices_at(vr, b, q, with_theta=False)))
+                assert abs(d - gap) <= bound + 1e-9, (a.name, b.name, q)
+    assert shared > 0 or vr.scenario.robots[0].n_joints < 2
 
 
 def test_pairs_told_apart_cheaply_never_overlap(vr):

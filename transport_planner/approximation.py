@@ -213,19 +213,6 @@ def placed_vertices(vr: VirtualRobot, part: Part, q_samples: np.ndarray) -> np.n
     return np.einsum('nij,kj->nki', T[:, :2, :2], part.vertices) + T[:, None, :2, 2]
 
 
-def motion_bound(part: Part, lo: np.ndarray, hi: np.ndarray, with_theta: bool = True) -> float:
-    """How far (m) any point of the part can be, at any configuration of the
-    box, from where it is at the box's centre: the sum over the parameters
-    moving it of radius x half-width (a chord is at most radius x angle; a
-    slide moves by its own length). The same bound as the samples' beta
-    with one sample per parameter."""
-    bound = sum((1.0 if p else r) * 0.5 * (hi[m] - lo[m])
-                for m, r, p in zip(part.joint_params, part.joint_radii, part.joint_prismatic))
-    if with_theta:
-        bound += part.radius_theta * 0.5 * (hi[0] - lo[0])
-    return float(bound)
-
-
 def centre_footprints(vr: VirtualRobot, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
     """Every part's vertices (k, 2) in the object frame (theta = 0) at the
     box's centre joints: one forward kinematics per robot."""

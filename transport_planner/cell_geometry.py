@@ -41,7 +41,6 @@ from transport_planner.approximation import (
     centre_footprints,
     disk_centre_hull,
     inscribed_disk,
-    motion_bound,
     over_part,
     over_part_union,
     under_part,
@@ -85,6 +84,7 @@ class CellGeometry:
         self.system_radius = max(p.radius_theta for p in self.vr.parts)
         self.sweep_radii = self._sweep_radii()
         self.part_pairs = self._part_pairs()
+        self._pair_motion = self._pair_motion_coefficients()
         self._disks = self._inscribed_disks()
         self._over_cache: dict = {}
         self._last_failed = 0   # the part box_may_hold found outside last
@@ -248,19 +248,38 @@ class CellGeometry:
 
     def _pairs_near(self, lo: np.ndarray, hi: np.ndarray) -> list[tuple[int, int]]:
         """The pairs that may overlap somewhere in the box, by the cheap
-        test: two parts further apart at the box's centre than the sum of
-        their motion bounds (approximation.motion_bound) cannot overlap
+        test: two parts further apart at the box's centre than the box can
+        change their distance (the parameters moving one but not the other,
+        radius x half-width each: _pair_motion_coefficients) cannot overlap
         anywhere in it (a proof, as the sampled test is; far cheaper, and
         enough for most pairs of the small boxes a witness is covered by)."""
         if not self.part_pairs:
             return []
-        parts = self.vr.parts
         centres = np.array([shapely.polygons(v) for v in centre_footprints(self.vr, lo, hi)])
-        bounds = [motion_bound(p, lo, hi, with_theta=False) for p in parts]
+        half = 0.5 * (np.asarray(hi, float) - np.asarray(lo, float))
         first, second = (list(side) for side in zip(*self.part_pairs))
         gaps = shapely.distance(centres[first], centres[second])
-        return [(i, j) for (i, j), gap in zip(self.part_pairs, gaps)
-                if not gap > bounds[i] + bounds[j]]
+        bounds = self._pair_motion @ half
+        return [pair for pair, gap, bound in zip(self.part_pairs, gaps, bounds)
+                if not gap > bound]
+
+    def _pair_motion_coefficients(self) -> np.ndarray:
+        """Per pair of parts that must not overlap, per parameter: how far
+        (m per unit of half-width) the parameter can change their distance.
+        A joint on both parts' chains (the same robot's joints nearer the
+        object) moves them together rigidly, which keeps their distance; any
+        other joint moves one of them by at most its radius about it (1 for
+        a slide). (pairs, parameters); theta turns everything: 0."""
+        out = np.zeros((len(self.part_pairs), self.vr.n_params))
+        for row, (i, j) in enumerate(self.part_pairs):
+            a, b = self.vr.parts[i], self.vr.parts[j]
+            shared = set(a.joint_params) & set(b.joint_params)
+            for part in (a, b):
+                for m, r, prismatic in zip(part.joint_params, part.joint_radii,
+                                           part.joint_prismatic):
+                    if m not in shared:
+                        out[row, m] += 1.0 if prismatic else r
+        return out
 
     def over_region(self, lo: np.ndarray, hi: np.ndarray):
         """W̄_S for the box: every object position at which some configuration

@@ -17,7 +17,7 @@ from transport_planner.approximation import (
     disk_centre_hull,
     inscribed_disk,
     over_part,
-    over_part_union,
+    over_part_pieces,
     sample_part,
     under_part,
 )
@@ -72,7 +72,7 @@ def test_object_frame_approximations_for_self_collision(vr):
     for trial in range(4):
         lo, hi = _random_box(vr, rng)
         for part in vr.parts:
-            over = over_part_union(vr, part, lo, hi)
+            over = over_part_pieces(vr, part, lo, hi)
             under = under_part(vr, part, lo, hi, 0.0, with_theta=False)
             for fp in _dense_footprints(vr, part, lo, hi, 100, rng, with_theta=False):
                 assert over.buffer(1e-9).covers(fp)

@@ -69,6 +69,7 @@ OVER_BETA_TARGET = 0.01
 OVER_MAX_SAMPLES = 6000
 UNDER_MAX_PER_PARAM = 9
 CIRCUMSCRIBED_SIDES = 32   # sides of the over-approximations' polygons
+SWEEP_PIECES = 8           # sub-boxes of a self-collision over-approximation
 
 
 @dataclass(frozen=True, eq=False)
@@ -241,6 +242,7 @@ class PartSamples:
     vertices: np.ndarray
     beta: float
     hull_beta: float   # bound on the distance of any configuration's points from the samples' hull
+    counts: tuple[int, ...] = ()   # samples per parameter (theta first if sampled), grid order
 
 
 def sample_part(vr: VirtualRobot, part: Part, lo: np.ndarray, hi: np.ndarray,
@@ -288,7 +290,7 @@ def sample_part(vr: VirtualRobot, part: Part, lo: np.ndarray, hi: np.ndarray,
     c, s = np.cos(theta_grid), np.sin(theta_grid)
     R = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (n_t, 2, 2)
     rotated = np.einsum('tij,nkj->tnki', R, verts)
-    return PartSamples(vertices=rotated, beta=beta, hull_beta=hull_beta)
+    return PartSamples(vertices=rotated, beta=beta, hull_beta=hull_beta, counts=tuple(counts))
 
 
 # ---------------------------------------------------------------------------
@@ -369,14 +371,33 @@ def over_part(vr: VirtualRobot, part: Part, lo, hi, margin: float,
     return circumscribed(points, smp.hull_beta + margin)
 
 
-def over_part_union(vr: VirtualRobot, part: Part, lo, hi, with_theta: bool = False) -> Polygon:
-    """Like :func:`over_part` but the union of the sampled footprints instead
-    of their convex hull: tighter where the sweep is not convex (a base turning
-    about its arm's joint), used for self-collision. The union's mitre offset
-    by β contains every footprint of the box."""
-    smp = sample_part(vr, part, lo, hi, OVER_BETA_TARGET, 512, 256, with_theta)
-    polys = shapely.polygons(smp.vertices.reshape(-1, *smp.vertices.shape[-2:]))
-    return _mitre_grow(shapely.union_all(polys), smp.beta)
+def over_part_pieces(vr: VirtualRobot, part: Part, lo, hi, pieces: int = SWEEP_PIECES,
+                     with_theta: bool = False) -> Polygon:
+    """Like :func:`over_part` without the margin, but the union of the hulls
+    of ``pieces`` consecutive sub-boxes along the parameter that sweeps the
+    part furthest: tighter where the sweep is not convex (a base turning
+    about its arm's joint), used for self-collision. One sampling of the
+    whole box, its grid split at sample points, so that the second-order
+    bound holds in each piece; the union is grown by it (round, outside)."""
+    dims = ([0] if with_theta else []) + list(part.joint_params)
+    radii = ([part.radius_theta] if with_theta else []) + list(part.joint_radii)
+    prism = ([False] if with_theta else []) + list(part.joint_prismatic)
+    reach = [(1.0 if p else r) * (hi[d] - lo[d]) for d, r, p in zip(dims, radii, prism)]
+    if not reach or max(reach) <= 0.0:
+        return over_part(vr, part, lo, hi, 0.0, with_theta)
+    axis = int(np.argmax(reach))
+
+    def counts(*args) -> list[int]:
+        out = _hull_sample_counts(*args)
+        out[axis] = pieces * max(1, math.ceil((out[axis] - 1) / pieces)) + 1
+        return out                       # piece boundaries on samples
+    smp = sample_part(vr, part, lo, hi, OVER_BETA_TARGET, OVER_MAX_SAMPLES, 4096, with_theta,
+                      counts)
+    grid = smp.vertices.reshape(*smp.counts, *smp.vertices.shape[-2:])
+    step = (smp.counts[axis] - 1) // pieces
+    hulls = [_hull(np.take(grid, np.arange(a * step, (a + 1) * step + 1), axis=axis)
+                   .reshape(-1, 2)) for a in range(pieces)]
+    return _round_grow_outside(shapely.union_all(hulls), smp.hull_beta)
 
 
 def clip_convex(poly: np.ndarray, normals: np.ndarray, offsets: np.ndarray) -> np.ndarray:

@@ -42,7 +42,7 @@ from transport_planner.approximation import (
     disk_centre_hull,
     inscribed_disk,
     over_part,
-    over_part_union,
+    over_part_pieces,
     under_part,
 )
 from transport_planner.freespace import (
@@ -199,7 +199,7 @@ class CellGeometry:
         key = self._key(part_index, lo, hi, False)
         hit = self._self_over_cache.get(key)
         if hit is None:
-            hit = over_part_union(self.vr, self.vr.parts[part_index], lo, hi)
+            hit = over_part_pieces(self.vr, self.vr.parts[part_index], lo, hi)
             shapely.prepare(hit)
             self._self_over_cache[key] = hit
         return hit

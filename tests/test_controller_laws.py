@@ -7,7 +7,7 @@ from scipy.integrate import quad
 from shapely.geometry import Point, Polygon
 
 from transport_common.scenario import Body
-from transport_robot.controller import ControlGains
+from transport_robot.controller import ControlGains, ready_interval
 from transport_robot.governor import PositionLaw
 from transport_robot.harmonic_map import HarmonicMap, _elements, kernel
 from transport_robot.ppc import Funnel, ppc_acceleration
@@ -160,3 +160,16 @@ def test_governor_recovery_brings_disagreeing_governors_back_to_the_goal():
     corridor, path, miss = _two_governors(ControlGains().governor)
     assert all(corridor.contains(Point(p)) for p in path[::10])
     assert miss < 0.02
+
+
+def test_ready_interval_keeps_half_a_narrow_overlap():
+    # The ready margin shrinks a goal interval by 10 mrad a side, but never
+    # by more than a quarter of its width: a 21 mrad overlap of two cells
+    # (four_robots' witness cells) keeps 10.5 mrad to be ready in, where the
+    # full margin left 1 mrad that the orientation never entered.
+    assert ready_interval((0.0, 1.0), 0.01) == pytest.approx((0.01, 0.99))
+    lo, hi = ready_interval((-0.521, -0.500), 0.01)
+    assert hi - lo == pytest.approx(0.0105) and lo == pytest.approx(-0.51575)
+    assert ready_interval((0.2, 0.2), 0.01) == (0.2, 0.2)
+    lo, hi = ready_interval((0.3, 0.1), 0.01)       # no overlap: nothing to be ready in
+    assert lo == hi

@@ -134,12 +134,14 @@ def _overlap(a, b) -> tuple[float, float]:
     return max(a[0], b[0]), min(a[1], b[1])
 
 
-def _shrink(iv, m) -> tuple[float, float]:
-    lo, hi = iv[0] + m, iv[1] - m
-    if lo > hi:
-        mid = 0.5 * (iv[0] + iv[1])
-        return mid, mid
-    return lo, hi
+def ready_interval(iv, m) -> tuple[float, float]:
+    """The goal interval ``iv`` shrunk by the ready margin ``m`` on each side,
+    but by at most a quarter of its width: a narrow overlap of two cells
+    (a witness cell's junction can leave 20 mrad) keeps half its width to
+    be ready in, where the full margin would leave a point no robot
+    reaches (docs/method.md, "Ready margins")."""
+    m = min(m, 0.25 * max(0.0, iv[1] - iv[0]))
+    return iv[0] + m, max(iv[0] + m, iv[1] - m)
 
 
 def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
@@ -426,10 +428,10 @@ class RobotController:
         if task.ready_region is None or nxt in self.announced:
             return None
         g = self.gains
-        lo, hi = _shrink(task.theta_goal, g.ready_margin_theta)
+        lo, hi = ready_interval(task.theta_goal, g.ready_margin_theta)
         ok = task.ready_region.contains(Point(p[0], p[1])) and lo <= theta <= hi
         for j, goal in enumerate(task.joint_goals):
-            jlo, jhi = _shrink(goal, g.ready_margin_q)
+            jlo, jhi = ready_interval(goal, g.ready_margin_q)
             ok = ok and jlo <= q[j] <= jhi
         ok = ok and float(np.linalg.norm(v)) < g.ready_speed and abs(omega) < g.ready_speed
         # The next cell's energy margin at p_G = p_L must be positive (docs/method.md).

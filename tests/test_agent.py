@@ -17,7 +17,7 @@ from transport_robot.controller import ControlGains
 @pytest.fixture(scope='module')
 def open_room(planned):
     scenario, plan = planned('open_room')
-    assert plan.status == 'found'
+    assert plan.status == 'found' and len(plan.cells) >= 2   # a transition to test
     return scenario, plan
 
 

@@ -7,7 +7,7 @@ from scipy.integrate import quad
 from shapely.geometry import Point, Polygon
 
 from transport_common.scenario import Body
-from transport_robot.controller import ControlGains, ready_interval
+from transport_robot.controller import ControlGains, final_theta_goal, ready_interval
 from transport_robot.governor import PositionLaw
 from transport_robot.harmonic_map import HarmonicMap, _elements, kernel
 from transport_robot.ppc import Funnel, ppc_acceleration
@@ -173,3 +173,12 @@ def test_ready_interval_keeps_half_a_narrow_overlap():
     assert ready_interval((0.2, 0.2), 0.01) == (0.2, 0.2)
     lo, hi = ready_interval((0.3, 0.1), 0.01)       # no overlap: nothing to be ready in
     assert lo == hi
+
+
+def test_the_final_orientation_goal_is_centred_on_the_goal():
+    # The funnels converge to the goal interval's middle: it must be the goal
+    # orientation itself, even where the last cell ends just past it.
+    assert final_theta_goal(1.0, (0.0, 2.0), 0.05) == pytest.approx((0.95, 1.05))
+    lo, hi = final_theta_goal(1.0, (0.5, 1.0276), 0.05)
+    assert 0.5 * (lo + hi) == pytest.approx(1.0) and hi == pytest.approx(1.0276)
+    assert final_theta_goal(1.0, (0.5, 1.0002), 0.05) == pytest.approx((0.95, 1.0002))

@@ -281,28 +281,24 @@ class WitnessSchedule:
     """How witness searches are interleaved with the decomposition, by work,
     never by time. Attempt k (k = 0, 1, ...) uses seed k, a budget of
     ``first_iterations`` * 2**min(k, 5) polls of RRT-Connect's termination
-    condition (about two an iteration; "iterations" below), attempt 0 only
-    ``probe_iterations`` (most feasible layouts benchmarked needed fewer than
-    300), and the clearance ``clearances[k % len]`` (lower clearances reach
-    narrower passages but leave the cells less room, so they alternate); an
-    attempt comes once the decomposition has made ``1 / iterations_per_slice``
-    slices per iteration granted, this attempt's included. A slice's
-    classification costs about as much as 10 iterations, so the witness gets
-    about two thirds of the work, the decomposition the rest and the first
-    turn (a layout proved infeasible within 25 slices pays nothing for the
-    witness; one that takes longer pays at most the probe's 500 polls before
-    its next 100 slices)."""
+    condition (about two an iteration; "iterations" below) and the clearance
+    ``clearances[k % len]`` (lower clearances reach narrower passages but
+    leave the cells less room, so they alternate); an attempt comes once the
+    decomposition has made ``1 / iterations_per_slice`` slices per iteration
+    granted, this attempt's included. A slice's classification costs about
+    as much as 10 iterations, so the witness gets about two thirds of the
+    work, the decomposition the rest and the first turn (every infeasible
+    layout benchmarked was proved before the first attempt was due)."""
 
     first_iterations: int = 1000
     iterations_per_slice: float = 20.0
     max_attempts: int = 8
     clearances: tuple[float, ...] = (0.05, 0.05, 0.015, 0.03, 0.008)   # attempt k: [k % 5]
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle
-    probe_iterations: int = 500   # attempt 0's budget: most layouts need far fewer
 
     def budget(self, k: int) -> int:
         """Attempt k's budget of polls."""
-        return self.probe_iterations if k == 0 else self.first_iterations * 2 ** min(k, 5)
+        return self.first_iterations * 2 ** min(k, 5)
 
 
 class WitnessSearch:

@@ -144,6 +144,21 @@ def ready_interval(iv, m) -> tuple[float, float]:
     return iv[0] + m, max(iv[0] + m, iv[1] - m)
 
 
+def final_theta_goal(goal: float, cell: tuple[float, float], half_width: float
+                     ) -> tuple[float, float]:
+    """The last cell's orientation goal interval: ``goal`` ± ``half_width``
+    (rad), narrowed to stay symmetric inside the cell's interval, since the
+    funnels converge to the middle of their goal interval: a witness cell
+    that ends 28 mrad beyond the goal orientation would otherwise clip the
+    interval on one side and hold the object 11 mrad off the goal, outside
+    its tolerance. Where the cell leaves less than 1 mrad a side, the
+    clipped interval (the goal is on the cell's edge)."""
+    h = min(half_width, goal - cell[0], cell[1] - goal)
+    if h >= 1e-3:
+        return goal - h, goal + h
+    return _overlap((goal - half_width, goal + half_width), cell)
+
+
 def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
                 gains: ControlGains) -> list[CellTask]:
     """Prepare every cell once (harmonic maps included), when the plan arrives."""
@@ -165,8 +180,7 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
         own = plan.cells[i].joints[robot_id]
         if last:
             tg = lift_angle(scenario.goal_object[2], cell.theta)
-            h = gains.final_theta_half_width
-            theta_goal = _overlap((tg - h, tg + h), cell.theta)
+            theta_goal = final_theta_goal(tg, cell.theta, gains.final_theta_half_width)
             joint_goals = own
             ready_region = None
         else:

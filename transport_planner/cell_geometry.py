@@ -232,7 +232,7 @@ class CellGeometry:
         overlap anywhere in the (larger) box [alo, ahi]; OBSCURE otherwise."""
         unknown = False
         for i, j in self._pairs_near(alo, ahi):
-            # The convex over-approximations first (cheap), the unions where they meet.
+            # The convex over-approximations first (cheap), the pieces' unions where they meet.
             if not shapely.relate_pattern(self._self_hull(i, alo, ahi),
                                           self._self_hull(j, alo, ahi), 'T********'):
                 continue

@@ -85,6 +85,11 @@ def _vertices_at(vr, part, q, with_theta=True):
     return sample_part(vr, part, q, q, 1.0, 1, 1, with_theta).vertices[0, 0]
 
 
+def _object_frame_polygon(vr, part, q):
+    """The part's footprint at configuration q in the object frame."""
+    return Polygon(_vertices_at(vr, part, q, with_theta=False))
+
+
 def test_the_second_order_hull_bound_holds_with_few_samples(vr):
     # The hull's bound is sum r h^2 / 8 (interpolation error), not the grid's
     # sum r h / 2: with two to four samples a parameter on wide boxes, every
@@ -123,8 +128,7 @@ def test_centre_footprints_and_the_pair_motion_bound(vr):
             gap = Polygon(centres[i]).distance(Polygon(centres[j]))
             for _ in range(20):
                 q = rng.uniform(lo, hi)
-                d = Polygon(_vertices_at(vr, a, q, with_theta=False)).distance(
-                    Polygon(_vertices_at(vr, b, q, with_theta=False)))
+                d = _object_frame_polygon(vr, a, q).distance(_object_frame_polygon(vr, b, q))
                 assert abs(d - gap) <= bound + 1e-9, (a.name, b.name, q)
     assert shared > 0 or vr.scenario.robots[0].n_joints < 2
 
@@ -143,8 +147,8 @@ def test_pairs_told_apart_cheaply_never_overlap(vr):
             left_out += 1
             for _ in range(20):
                 q = rng.uniform(lo, hi)
-                a = Polygon(_vertices_at(vr, vr.parts[i], q, with_theta=False))
-                b = Polygon(_vertices_at(vr, vr.parts[j], q, with_theta=False))
+                a = _object_frame_polygon(vr, vr.parts[i], q)
+                b = _object_frame_polygon(vr, vr.parts[j], q)
                 assert not a.intersects(b), (vr.parts[i].name, vr.parts[j].name, q)
     assert left_out > 0
 

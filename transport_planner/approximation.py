@@ -250,8 +250,8 @@ def sample_part(vr: VirtualRobot, part: Part, lo: np.ndarray, hi: np.ndarray,
                 with_theta: bool = True, count_rule=_sample_counts) -> PartSamples:
     """Sample ``part`` over the box [lo, hi] (global parameter vectors), as
     many samples per parameter as ``count_rule`` asks for ``beta_target``
-    (_sample_counts: the first-order bound β, for unions of footprints;
-    _hull_sample_counts: the second-order one, for their hull).
+    (_sample_counts: the first-order bound β, for the under-approximations;
+    _hull_sample_counts: the second-order one, for hulls).
 
     With ``with_theta`` false the object frame is used (theta fixed at 0), as
     for self-collision, which theta cannot change."""

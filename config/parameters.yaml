@@ -158,6 +158,11 @@ robot:
     default: 0.7
     range: [0.0, 10.0]
     description: Damping ratio zeta of the PPC loops, beyond the paper (docs/method.md, Damping); K2 = k2 + 2 zeta a(x, t) with a of Eq. 20. 0 is the paper's law, which rings at every transition and fails from 2 ms of delay.
+  ppc_bandwidth:
+    type: double
+    default: 40.0
+    range: [0.0, 100000.0]
+    description: Largest natural frequency of the PPC loops, rad/s, beyond the paper (docs/method.md, Bandwidth); a weight on Eq. 18's stiffness term, fixed per cell, keeps it there (near a performance function a = 1/(x - rho) grows without bound, and a loop sampled at 100 Hz diverges above about 150 rad/s). 0 is the paper's law.
   brake_rate:
     type: double
     default: 10.0

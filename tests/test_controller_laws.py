@@ -10,7 +10,13 @@ from transport_common.scenario import Body
 from transport_robot.controller import ControlGains, final_theta_goal, ready_interval
 from transport_robot.governor import PositionLaw
 from transport_robot.harmonic_map import HarmonicMap, _elements, kernel
-from transport_robot.ppc import Funnel, ppc_acceleration
+from transport_robot.ppc import (
+    Funnel,
+    funnel_coordinate,
+    nominal_stiffness,
+    ppc_acceleration,
+    stiffness_weight,
+)
 from transport_robot.wrench import cross2, share_of_wrench
 
 # A non-convex region (an L) with two holes, a few metres across like a cell.
@@ -90,6 +96,49 @@ def test_ppc_keeps_the_state_inside_and_converges_to_the_goal_middle():
         x += dx * dt
     assert margin > 0.0
     assert x == pytest.approx(0.5 * (1.667 + 1.867), abs=1e-3)
+
+
+def _sampled_ppc(funnel, x, dx, bandwidth, period=0.01, duration=6.0):
+    """The PPC law held over each control period (zero-order hold, as the
+    simulator applies a command): the smallest distance to a performance
+    function and the final state, or None where the state left the funnel."""
+    start = funnel_coordinate(x, funnel, 0.0)
+    weight = stiffness_weight(funnel, start, bandwidth)
+    margin = math.inf
+    for n in range(int(duration / period)):
+        t = n * period
+        rl, ru, *_ = funnel.at(t)
+        if not rl < x < ru:
+            return None
+        margin = min(margin, x - rl, ru - x)
+        a = ppc_acceleration(x, dx, funnel, t, 1.0, 1.0, 0.7, start, weight)
+        x, dx = x + dx * period + 0.5 * a * period ** 2, dx + a * period
+    return margin, x
+
+
+# four_robots' sixth transition (docs/method.md, "Bandwidth"): the orientation
+# enters the new cell 5.7 mrad above its lower edge, towards a 20 mrad goal.
+EDGE_FUNNEL = Funnel.between((-0.5214, -0.3291), (-0.50, -0.48), 2.0)
+
+
+def test_a_funnel_started_near_its_edge_diverges_at_100_hz_under_the_unweighted_law():
+    assert _sampled_ppc(EDGE_FUNNEL, -0.5157, 0.009, bandwidth=0.0) is None
+
+
+def test_the_bandwidth_weight_keeps_a_sampled_loop_inside_and_converging():
+    result = _sampled_ppc(EDGE_FUNNEL, -0.5157, 0.009, bandwidth=40.0)
+    assert result is not None
+    margin, x = result
+    assert margin > 0.0 and x == pytest.approx(-0.49, abs=2e-3)
+
+
+def test_the_stiffness_weight_bounds_the_nominal_natural_frequency():
+    for start in (-4.0, -1.0, 0.0, 2.5):
+        c = stiffness_weight(EDGE_FUNNEL, start, 40.0)
+        assert 0.0 < c <= 1.0
+        assert math.sqrt(c) * nominal_stiffness(EDGE_FUNNEL, start) <= 40.0 + 1e-9
+    wide = Funnel.between((-1.0, 1.0), (-0.5, 0.5), 2.0)   # a ≤ 4: the paper's law
+    assert stiffness_weight(wide, 0.0, 40.0) == 1.0 and stiffness_weight(EDGE_FUNNEL, -4, 0) == 1.0
 
 
 def test_wrench_shares_sum_to_the_desired_wrench():

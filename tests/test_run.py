@@ -18,7 +18,7 @@ from scenario_fixtures import SCENARIOS
 from system_harness import System
 from transport_common.plan import read_plan
 from transport_common.system import system_nodes
-from transport_system.recording import read_recording
+from transport_system.recording import RecordingError, read_recording
 
 SCENARIO = SCENARIOS / 'open_room.yaml'
 METRIC_FIELDS = {'reached_goal': bool, 'position_error': float, 'orientation_error': float,
@@ -91,6 +91,16 @@ def _assert_playable_video(path, sim_time: float) -> None:
     assert tuple(meta['size']) == (int(SIZE[0] * 100), int(SIZE[1] * 100))
     assert meta['fps'] == pytest.approx(FPS)
     assert frames == pytest.approx(sim_time * FPS / SPEEDUP, abs=2)
+
+
+def test_a_recording_cut_short_is_a_recording_error(first_run, tmp_path):
+    out, _ = first_run
+    data = (out / 'run.mcap').read_bytes()
+    n_robots = json.loads((out / 'metrics.json').read_text())['robots']
+    for name, content in (('cut.mcap', data[: len(data) // 2]), ('text.mcap', b'not mcap')):
+        (tmp_path / name).write_bytes(content)
+        with pytest.raises(RecordingError, match=f'{name}: unreadable recording'):
+            read_recording(tmp_path / name, n_robots)
 
 
 def test_run_repeats_exactly_in_lockstep(first_run, tmp_path):

@@ -48,7 +48,13 @@ from transport_common.plan import (
 )
 from transport_common.scenario import Scenario
 from transport_robot.governor import GovernorGains, PositionLaw
-from transport_robot.ppc import Funnel, OutsideFunnel, funnel_coordinate, ppc_acceleration
+from transport_robot.ppc import (
+    Funnel,
+    OutsideFunnel,
+    funnel_coordinate,
+    ppc_acceleration,
+    stiffness_weight,
+)
 from transport_robot.wrench import share_of_wrench
 
 S = np.array([[0.0, -1.0], [1.0, 0.0]])
@@ -76,6 +82,9 @@ class ControlGains:
     # K2 = k2 + 2 ζ a(x, t). The paper's constant K2 (ζ = 0) rings at every
     # transition and fails from 2 ms of delay; any positive K2 keeps Eq. 44.
     damping: float = _DEFAULTS['damping']
+    # rad/s: the funnels' loops are kept under this natural frequency, a weight
+    # on their stiffness fixed per cell (docs/method.md, "Bandwidth").
+    ppc_bandwidth: float = _DEFAULTS['ppc_bandwidth']
     brake_rate: float = _DEFAULTS['brake_rate']    # 1/s (docs/method.md, "Safe stop")
     filter_position_time: float = _DEFAULTS['filter_position_time']   # s (docs/method.md, "Noise")
     filter_velocity_time: float = _DEFAULTS['filter_velocity_time']   # s
@@ -103,7 +112,7 @@ class ControlGains:
                                           p['governor_recovery_delay']),
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
-                   brake_rate=p['brake_rate'],
+                   ppc_bandwidth=p['ppc_bandwidth'], brake_rate=p['brake_rate'],
                    filter_position_time=p['filter_position_time'],
                    filter_velocity_time=p['filter_velocity_time'],
                    mismatch_accel=p['mismatch_accel'], mismatch_time=p['mismatch_time'],
@@ -283,7 +292,7 @@ class RobotController:
         self.t_switch = t
         self.restart_pending = False
         self.stalled_for = 0.0   # s that ΔE has been < 0 (Governor recovery)
-        self.z1_start: tuple[float, np.ndarray] | None = None   # set by the cell's first step
+        self.z1_start: tuple[list[float], list[float]] | None = None   # the cell's first step
 
     # ------------------------------------------------------------ the law
 
@@ -391,14 +400,20 @@ class RobotController:
         theta_funnel = Funnel.between(task.theta, task.theta_goal, g.lambda_theta)
         joint_funnels = [Funnel.between(box, goal, g.lambda_q)
                          for box, goal in zip(task.joints, task.joint_goals)]
-        if self.z1_start is None:   # where each funnel coordinate starts ("Smooth funnels")
-            self.z1_start = (funnel_coordinate(theta, theta_funnel, tau),
-                             np.array([funnel_coordinate(q[j], f, tau)
-                                       for j, f in enumerate(joint_funnels)]))
+        if self.z1_start is None:
+            # Where each funnel coordinate starts ("Smooth funnels"), and each
+            # loop's stiffness weight for the cell ("Bandwidth"): both from the
+            # cell's first state, the same on every robot.
+            starts = [funnel_coordinate(theta, theta_funnel, tau)] + \
+                [funnel_coordinate(q[j], f, tau) for j, f in enumerate(joint_funnels)]
+            weights = [stiffness_weight(f, z, g.ppc_bandwidth)
+                       for f, z in zip([theta_funnel, *joint_funnels], starts)]
+            self.z1_start = (starts, weights)
+        starts, weights = self.z1_start
         alpha = ppc_acceleration(theta, omega, theta_funnel, tau, *g.k_theta, g.damping,
-                                 self.z1_start[0])                          # Eq. 18
+                                 starts[0], weights[0])                     # Eq. 18
         ddq = np.array([ppc_acceleration(q[j], dq[j], f, tau, *g.k_q, g.damping,
-                                         self.z1_start[1][j])
+                                         starts[j + 1], weights[j + 1])
                         for j, f in enumerate(joint_funnels)])            # Eq. 36
         return alpha, ddq
 

@@ -22,6 +22,13 @@ funnel's middle the loop is ë ≈ -(K1 + K2) ė - (K1 K2 + a²) e with a = 4/w 
 a funnel of width w: the paper's K2 = 1 gives a damping ratio near 0.025 for
 w = 0.1 rad, which rings at every transition and leaves the funnel from 2 ms
 of delay; ζ = 0.7 settles without overshoot and takes 10 ms of delay.
+
+The loop's natural frequency a grows without bound near a performance
+function and in a narrow goal interval, but a controller sampled every h s
+is stable only while it is well below 1/h: a weight c on the stiffness term
+(a_des = ... - c a e1, K2 = k2 + 2 ζ √c a) keeps √c a under a bandwidth
+(``stiffness_weight``). A constant c > 0 leaves Eq. 44's proof as it is,
+with V = ½ c z1² + ½ z2² (docs/method.md, "Bandwidth").
 """
 from __future__ import annotations
 
@@ -68,6 +75,26 @@ class Funnel:
         return rl < x < ru
 
 
+def nominal_stiffness(funnel: Funnel, start: float, samples: int = 33) -> float:
+    """The largest a = 1/(x - ρ_l) + 1/(ρ_u - x) (Eq. 20, 1/unit) along the
+    funnel's nominal course from z1 = ``start``: ρ and the tracked r(t) share
+    the shape s(t) = (1 + λt) e^{-λt}, so there z1 = start s and the width is
+    w_G + (w_0 - w_G) s, and a = (2 + 2 cosh z1) / width, for s from 1 to 0."""
+    w0, wg = funnel.hi - funnel.lo, funnel.goal_hi - funnel.goal_lo
+    s = [k / (samples - 1) for k in range(samples)]
+    return max((2.0 + 2.0 * math.cosh(start * si)) / max(wg + (w0 - wg) * si, 1e-12)
+               for si in s)
+
+
+def stiffness_weight(funnel: Funnel, start: float, bandwidth: float) -> float:
+    """The weight c in (0, 1] on the stiffness term for a cell (constant over
+    it, as the proof needs): √c a stays under ``bandwidth`` (rad/s) along the
+    nominal course; bandwidth 0 (or a wide funnel) gives the paper's c = 1."""
+    if bandwidth <= 0.0:
+        return 1.0
+    return min(1.0, (bandwidth / nominal_stiffness(funnel, start)) ** 2)
+
+
 class OutsideFunnel(ValueError):
     """The state is not strictly inside the performance functions: the law is
     undefined there (it happens only if the invariance already failed)."""
@@ -83,7 +110,7 @@ def funnel_coordinate(x: float, funnel: Funnel, t: float) -> float:
 
 def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
                      k1: float = 1.0, k2: float = 1.0, damping: float = 0.0,
-                     start: float = 0.0) -> float:
+                     start: float = 0.0, weight: float = 1.0) -> float:
     """The desired acceleration keeping x inside the funnel (Eqs. 18-20).
 
     ``damping`` ζ adds 2 ζ a to K2. ``start`` is z1 at t = 0: z1 then tracks
@@ -91,7 +118,12 @@ def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
     once (docs/method.md, "Smooth funnels"). With e1 = z1 - r the proof is
     Eq. 44's with e1 for z1 (V̇ = -K1 e1² - K2 z2²): e1 and z2 stay bounded,
     so z1 does, so x stays strictly inside; and r → 0, so x still converges
-    to the goal interval's middle. start = 0 is the paper's law."""
+    to the goal interval's middle. start = 0 is the paper's law.
+
+    ``weight`` c (constant over the cell, from ``stiffness_weight``) scales
+    the stiffness term and the damping with it: V = ½ c e1² + ½ z2² gives
+    V̇ = -c K1 e1² - K2 z2², so the same holds for any c > 0; c = 1 is the
+    paper's law."""
     rl, ru, drl, dru, ddrl, ddru = funnel.at(t)
     el, eu = x - rl, ru - x
     if el <= 0.0 or eu <= 0.0:
@@ -110,5 +142,5 @@ def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
     da = -(dx - drl) / el ** 2 + (dx - dru) / eu ** 2
     db = ddrl / el - drl * (dx - drl) / el ** 2 + ddru / eu - dru * (dru - dx) / eu ** 2
     dv = ((db + ddr - k1 * de1) * a - (b + dr - k1 * e1) * da) / a ** 2
-    k2 = k2 + 2.0 * damping * a
-    return -k2 * (dx - v) + dv - a * e1                      # Eq. 18 / 36
+    k2 = k2 + 2.0 * damping * math.sqrt(weight) * a
+    return -k2 * (dx - v) + dv - weight * a * e1             # Eq. 18 / 36

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
@@ -87,6 +88,20 @@ def _odom_row(msg: Odometry) -> tuple[float, ...]:
     return tuple(np.concatenate(odometry_pose_twist(msg)))
 
 
+def _messages(path: Path, types: dict):
+    """Every message on ``types``' topics, in order: (topic, MCAP message,
+    ROS message). RecordingError where the file is cut short (removed while
+    written, a full disk) or not MCAP."""
+    try:
+        with open(path, 'rb') as stream:
+            for _, channel, message in make_reader(stream).iter_messages(topics=list(types)):
+                yield channel.topic, message, deserialize_message(message.data,
+                                                                  types[channel.topic])
+    except (McapError, EOFError) as exc:
+        raise RecordingError(f'{path}: unreadable recording ({type(exc).__name__}: {exc})'
+                             ) from None
+
+
 def read_recording(path: str | Path, n_robots: int) -> RunRecording:
     """The states of the run recorded at ``path``, for ``n_robots`` robots."""
     path = Path(path)
@@ -105,32 +120,29 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
     contacts: list[tuple[float, str, str]] = []
     plan_msgs = []
     commands: list[list[tuple[float, float]]] = [[] for _ in range(n_robots)]
-    with open(path, 'rb') as stream:
-        for _, channel, message in make_reader(stream).iter_messages(topics=list(types)):
-            topic = channel.topic
-            msg = deserialize_message(message.data, types[topic])
-            if topic == OBJECT_ODOM:
-                odom.setdefault(stamp_ns(msg.header.stamp), _odom_row(msg))
-            elif topic == SAFETY:
-                ns = stamp_ns(msg.header.stamp)
-                if ns not in safety:
-                    safety[ns] = (msg.collision_count, msg.max_grasp_violation)
-                    contacts += [(ns * 1e-9, c.body1, c.body2) for c in msg.contacts]
-            elif topic == READY:
-                ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp),
-                                         message.log_time * 1e-9, msg.plan_id))
-            elif topic == PLAN:
-                plan_msgs.append(msg)
+    for topic, message, msg in _messages(path, types):
+        if topic == OBJECT_ODOM:
+            odom.setdefault(stamp_ns(msg.header.stamp), _odom_row(msg))
+        elif topic == SAFETY:
+            ns = stamp_ns(msg.header.stamp)
+            if ns not in safety:
+                safety[ns] = (msg.collision_count, msg.max_grasp_violation)
+                contacts += [(ns * 1e-9, c.body1, c.body2) for c in msg.contacts]
+        elif topic == READY:
+            ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp),
+                                     message.log_time * 1e-9, msg.plan_id))
+        elif topic == PLAN:
+            plan_msgs.append(msg)
+        else:
+            k, name = own[topic]
+            ns = stamp_ns(msg.header.stamp)
+            if name == EFFORT_COMMAND:
+                commands[k].append((message.log_time * 1e-9, ns * 1e-9))
+            elif name == JOINT_STATES:
+                joints[k].setdefault(ns, tuple(msg.position))
             else:
-                k, name = own[topic]
-                ns = stamp_ns(msg.header.stamp)
-                if name == EFFORT_COMMAND:
-                    commands[k].append((message.log_time * 1e-9, ns * 1e-9))
-                elif name == JOINT_STATES:
-                    joints[k].setdefault(ns, tuple(msg.position))
-                else:
-                    w = msg.wrench
-                    wrench[k].setdefault(ns, (w.force.x, w.force.y, w.torque.z))
+                w = msg.wrench
+                wrench[k].setdefault(ns, (w.force.x, w.force.y, w.torque.z))
     stamps = sorted(s for s in odom if s in safety and all(s in j and s in w for j, w in
                                                               zip(joints, wrench)))
     if not stamps:

@@ -12,7 +12,15 @@ from transport_common.footprint import (
     joined_pairs,
     placed_polygons,
 )
-from transport_common.kinematics import base_pose, pose_of, se2, se2_inv, system_frames
+from transport_common.kinematics import (
+    base_pose,
+    planar_robot_frames,
+    pose_of,
+    robot_frames,
+    se2,
+    se2_inv,
+    system_frames,
+)
 from transport_common.scenario import Configuration, load_scenario
 
 
@@ -56,6 +64,31 @@ def test_prismatic_joint(tmp_path):
     for q in (0.0, 0.1, 0.3):
         p = base_pose(s.robots[1], (0.0, 0.0, 0.0), np.array([q]))
         assert np.allclose(p, [-0.6 - 0.6 - q, 0.0, 0.0])
+
+
+def _as_matrices(r, t):
+    return se2(t.real, t.imag, np.angle(r))
+
+
+@pytest.mark.parametrize('prismatic', [False, True])
+def test_complex_frames_equal_the_matrix_frames(tmp_path, prismatic):
+    def mutate(d):
+        d['robots'][1]['arm']['joints'][0] = {'type': 'prismatic', 'limits': [0.0, 0.3]}
+    s = load_scenario(write(tmp_path, variant(mutate))) if prismatic else \
+        load_scenario(SCENARIOS / 'three_robots.yaml')
+    rng = np.random.default_rng(4)
+    pose = rng.uniform([-3, -3, -4], [3, 3, 4], (50, 3))
+    T_obj = se2(pose[:, 0], pose[:, 1], pose[:, 2])
+    for robot in s.robots:
+        q = rng.uniform(-1.0, 1.0, (50, robot.n_joints)) * (0.3 if prismatic else 1.0)
+        q = np.abs(q) if prismatic else q
+        want = robot_frames(robot, T_obj, q)
+        base, links = planar_robot_frames(robot, np.exp(1j * pose[:, 2]),
+                                          pose[:, 0] + 1j * pose[:, 1], q)
+        assert np.allclose(_as_matrices(*base), want.base, atol=1e-12)
+        assert len(links) == len(want.links)
+        for got, expected in zip(links, want.links):
+            assert np.allclose(_as_matrices(*got), expected, atol=1e-12)
 
 
 def test_end_effector_meets_grasp_for_random_configurations(warehouse):

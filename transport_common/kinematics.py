@@ -141,6 +141,35 @@ def robot_frames(robot: Robot, T_world_object: np.ndarray, q: np.ndarray) -> Rob
                        ee=T_world_ee)
 
 
+def planar_robot_frames(robot: Robot, obj_rotation: np.ndarray, obj_position: np.ndarray,
+                        q: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], list]:
+    """:func:`robot_frames`' base and link frames with each planar transform
+    as a pair of complex numbers (rotation e^{i a}, position x + i y), which
+    compose as (r1, t1)(r2, t2) = (r1 r2, t1 + r1 t2): the same kinematics in
+    a few array operations, for the witness's collision test (a hot path).
+    ``obj_rotation``, ``obj_position``: (...) complex; ``q``: (..., N_A - 1).
+    Returns (base, [link 1, link 2, ...]), each (rotation, position)."""
+    q = np.asarray(q, float)
+    mx, my, ma = robot.arm.mount
+    r = np.broadcast_to(np.exp(1j * ma), q.shape[:-1]).astype(complex)
+    t = np.broadcast_to(complex(mx, my), q.shape[:-1]).astype(complex)
+    links = [(r, t)]                                   # link frames in the base frame
+    for j in range(robot.n_joints):
+        length = robot.arm.links[j].length
+        if robot.arm.joints[j].revolute:
+            t, r = t + r * length, r * np.exp(1j * q[..., j])
+        else:
+            t = t + r * (length + q[..., j])
+        links.append((r, t))
+    ee_r, ee_t = r, t + r * robot.arm.links[-1].length  # end effector in the base frame
+    gx, gy, ga = robot.grasp
+    world_ee_r = obj_rotation * np.exp(1j * ga)
+    world_ee_t = obj_position + obj_rotation * complex(gx, gy)
+    base_r = world_ee_r * np.conj(ee_r)                # world_ee * ee^-1
+    base_t = world_ee_t - base_r * ee_t
+    return (base_r, base_t), [(base_r * lr, base_t + base_r * lt) for lr, lt in links]
+
+
 @dataclass(frozen=True)
 class SystemFrames:
     """World frames of the whole system: the object and every robot."""

@@ -46,8 +46,8 @@ class CellId(NamedTuple):
 class CellGraph(Cover):
     """The cover's cells, their adjacency and the searches over them."""
 
-    def __init__(self, scenario: Scenario, config: PlannerConfig):
-        # The caches first: the cover's initial leaves are made by Cover.__init__.
+    def __init__(self, scenario: Scenario, config: PlannerConfig, build: bool = True):
+        # The caches first: the cover's initial leaves are made by Cover.build.
         self._adjacent_cache: dict = {}
         self._adjacent_keys: dict[int, list] = {}   # leaf id -> its adjacency cache keys
         self._neighbour_cache: dict = {}
@@ -61,7 +61,7 @@ class CellGraph(Cover):
         self._goal_leaves: set[int] = set()
         self._goal_cell_cache: dict = {}
         self.start_cell: CellId | None = None
-        super().__init__(scenario, config)
+        super().__init__(scenario, config, build)
 
     def _leaf_added(self, leaf: Leaf) -> None:
         if self._theta_touch(leaf.lo[0], leaf.hi[0], self._goal_theta, self._goal_theta, False):

@@ -71,7 +71,7 @@ class Cover:
     """The leaves of the kd-tree of slices for one scenario, each classified,
     with their neighbours (leaves whose augmented boxes touch)."""
 
-    def __init__(self, scenario: Scenario, config: PlannerConfig):
+    def __init__(self, scenario: Scenario, config: PlannerConfig, build: bool = True):
         self.scenario = scenario
         self.config = config
         self.geometry = CellGeometry(scenario, config.safety_margin)
@@ -84,7 +84,17 @@ class Cover:
         self.leaves: dict[int, Leaf] = {}
         self.next_leaf_id = 0
         self.deadline = math.inf          # set by connect_configs from time_limit
-        self._build_initial_cover()
+        self.built = False
+        if build:
+            self.build()
+
+    def build(self) -> None:
+        """Make the initial slices (once): deferred by ``build=False`` until the
+        decomposition's first turn, so that a witness certified before it
+        (witness_cells.py) costs no slices."""
+        if not self.built:
+            self.built = True
+            self._build_initial_cover()
 
     # Hooks for what is built on the cover (cell_graph.py): a leaf made, a
     # leaf split away, a leaf whose neighbours changed.
@@ -267,7 +277,10 @@ class Cover:
 
     def unclassified_volume(self) -> float:
         """Fraction of the configuration space (normalised slice volume times
-        workspace area) still neither proved free nor excluded."""
+        workspace area) still neither proved free nor excluded: all of it
+        before the first slices are made."""
+        if not self.built:
+            return 1.0
         total = 0.0
         for leaf in self.leaves.values():
             if leaf.status != EXCLUDED:

@@ -62,9 +62,9 @@ class Decomposition(CellGraph):
     """The cover, its cells and their graph for one scenario, as
     CONNECTCONFIGS uses them (cover.py, cell_graph.py)."""
 
-    def __init__(self, scenario: Scenario, config: PlannerConfig):
+    def __init__(self, scenario: Scenario, config: PlannerConfig, build: bool = True):
         self.witness_attempts = 0         # witness searches begun (connect_configs)
-        super().__init__(scenario, config)
+        super().__init__(scenario, config, build)
 
 
 # ---------------------------------------------------------------------------
@@ -182,6 +182,7 @@ def connect_configs(dec: Decomposition,
                     raise LimitReached(stuck)
             elapsed = time.monotonic() - t0
             dec.check_limits()
+            dec.build()   # the decomposition's first turn makes the initial slices
             if iteration >= cfg.max_iterations:
                 raise LimitReached(f'iteration limit of {cfg.max_iterations} reached')
             if progress is not None:
@@ -334,7 +335,7 @@ def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
                   progress=None) -> PlanningResult:
     """Plan ``scenario`` (see PlanningResult)."""
     t0 = time.monotonic()
-    dec = Decomposition(scenario, config)
+    dec = Decomposition(scenario, config, build=False)   # slices made at its first turn
     res = connect_configs(dec, progress)
     seconds = time.monotonic() - t0
     reason, blocked = res.reason, None

@@ -32,7 +32,7 @@ from typing import Callable
 import numpy as np
 import shapely
 
-from transport_common.kinematics import robot_frames, se2
+from transport_common.kinematics import planar_robot_frames
 from transport_common.plan import TWO_PI
 from transport_planner.approximation import VirtualRobot
 
@@ -73,23 +73,36 @@ class CollisionChecker:
             shapely.prepare(region)
             self.eroded.append(region)
         self.pairs = pairs
+        # Every part's vertices padded to one count (the last one repeated: a
+        # polygon with a repeated vertex is the same polygon), so that all
+        # the parts of all the configurations are made and tested in one call.
+        k = max(len(part.vertices) for part in vr.parts)
+        padded = np.array([np.concatenate([v, np.repeat(v[-1:], k - len(v), 0)])
+                           for v in (part.vertices for part in vr.parts)])    # (P, k, 2)
+        self._vertices = padded[..., 0] + 1j * padded[..., 1]                  # (P, k) complex
+        self._pair_i = np.array([i for i, _ in pairs], int)
+        self._pair_j = np.array([j for _, j in pairs], int)
 
-    def part_vertices(self, x: np.ndarray) -> list[np.ndarray]:
-        """World vertices of every part for configurations x (n, 3 + joints): (n, k, 2) each."""
-        T_obj = se2(x[:, 0], x[:, 1], x[:, 2])                       # (n, 3, 3)
+    def part_polygons(self, x: np.ndarray) -> np.ndarray:
+        """Every part's polygon (world frame) for configurations x (n, 3 +
+        joints): (n, P). Transforms as complex numbers (kinematics.py)."""
+        obj_r, obj_t = np.exp(1j * x[:, 2]), x[:, 0] + 1j * x[:, 1]
         frames = {}
         for r, robot in enumerate(self.vr.scenario.robots):   # once per robot, not per part
             off = 2 + self.vr.joint_offsets[r]                  # x skips theta's slot
-            frames[r] = robot_frames(robot, T_obj, x[:, off:off + robot.n_joints])
-        out = []
+            frames[r] = planar_robot_frames(robot, obj_r, obj_t, x[:, off:off + robot.n_joints])
+        rot, pos = [], []
         for part in self.vr.parts:
             if part.robot is None:
-                T = T_obj
+                f = (obj_r, obj_t)
             else:
-                f = frames[part.robot]
-                T = f.base if part.link is None else f.links[part.link]
-            out.append(np.einsum('nij,kj->nki', T[:, :2, :2], part.vertices) + T[:, None, :2, 2])
-        return out
+                base, links = frames[part.robot]
+                f = base if part.link is None else links[part.link]
+            rot.append(f[0])
+            pos.append(f[1])
+        w = np.stack(rot, 1)[:, :, None] * self._vertices + np.stack(pos, 1)[:, :, None]
+        v = np.stack([w.real, w.imag], axis=-1)                         # (n, P, k, 2)
+        return shapely.polygons(v.reshape(-1, *v.shape[2:])).reshape(v.shape[:2])
 
     def level_of(self, clearance: np.ndarray) -> np.ndarray:
         """Index of the largest prepared level not above each clearance."""
@@ -103,18 +116,19 @@ class CollisionChecker:
         level = self.level_of(np.broadcast_to(
             self.levels[0] if clearance is None else clearance, (len(x),)))
         ok = np.all((x[:, 3:] >= self.vr.lower[1:]) & (x[:, 3:] <= self.vr.upper[1:]), axis=1)
-        polys = [shapely.polygons(v) for v in self.part_vertices(x)]
+        polys = self.part_polygons(x)
         for k in np.unique(level):
             rows = level == k
-            for p in polys:
-                ok[rows] &= shapely.contains_properly(self.eroded[k], p[rows])
-        for i, j in self.pairs:
+            ok[rows] &= shapely.contains_properly(self.eroded[k], polys[rows]).all(axis=1)
+        if len(self._pair_i) and ok.any():
             # interiors overlapping (touching is allowed between parts, as in
             # the scenario model); most pairs are apart, so test cheaply first
-            near = ok & shapely.intersects(polys[i], polys[j])
+            a, b = polys[:, self._pair_i], polys[:, self._pair_j]
+            near = shapely.intersects(a, b) & ok[:, None]
             if near.any():
-                inter = shapely.intersection(polys[i][near], polys[j][near])
-                ok[near] &= shapely.area(inter) <= 1e-12
+                overlap = np.zeros(near.shape, bool)
+                overlap[near] = shapely.area(shapely.intersection(a[near], b[near])) > 1e-12
+                ok &= ~overlap.any(axis=1)
         return ok
 
     def clearance_of(self, x: np.ndarray) -> float:

@@ -283,12 +283,12 @@ class WitnessSchedule:
     ``first_iterations`` * 2**min(k, 5) polls of RRT-Connect's termination
     condition (about two an iteration; "iterations" below) and the clearance
     ``clearances[k % len]`` (lower clearances reach narrower passages but
-    leave the cells less room, so they alternate); an attempt comes once the
-    decomposition has made ``1 / iterations_per_slice`` slices per iteration
-    granted, this attempt's included. A slice's classification costs about
-    as much as 10 iterations, so the witness gets about two thirds of the
-    work, the decomposition the rest and the first turn (every infeasible
-    layout benchmarked was proved before the first attempt was due)."""
+    leave the cells less room, so they alternate). The witness goes first;
+    each later attempt comes once the decomposition has made
+    ``1 / iterations_per_slice`` slices per iteration granted to the earlier
+    ones. A slice's classification costs about as much as 10 iterations, so
+    the witness gets about two thirds of the work, the decomposition the
+    rest; a proof pays the first attempt (docs/method.md, "Interleaving")."""
 
     first_iterations: int = 1000
     iterations_per_slice: float = 20.0
@@ -332,11 +332,9 @@ class WitnessSearch:
     def due(self, slices_made: int) -> bool:
         """Whether the next attempt is due, the decomposition having made
         ``slices_made`` slices so far: once it has had as much work as the
-        witness including the next attempt's (so that a layout the
-        decomposition answers at once, a proof above all, pays nothing
-        for the witness)."""
-        granted = self.iterations + self.schedule.budget(self.attempts)
-        return slices_made * self.schedule.iterations_per_slice >= granted
+        witness has had (so the witness goes first, and each then catches up
+        with the other)."""
+        return slices_made * self.schedule.iterations_per_slice >= self.iterations
 
     def attempt(self, out_of_time: Callable[[], bool] = lambda: False
                 ) -> tuple[PlanCell, ...] | None:

@@ -59,7 +59,7 @@ from scipy.spatial import ConvexHull, QhullError
 from shapely.geometry import Polygon
 
 from transport_common.footprint import components, convex_pieces
-from transport_common.kinematics import robot_frames, se2
+from transport_common.kinematics import planar_robot_frames, robot_frames, se2
 from transport_common.scenario import Scenario
 from transport_planner.freespace import clip_halfplane
 
@@ -209,9 +209,10 @@ def placed_vertices(vr: VirtualRobot, part: Part, q_samples: np.ndarray) -> np.n
     if part.robot is None:
         return part.vertices[None, :, :]
     robot = vr.scenario.robots[part.robot]
-    frames = robot_frames(robot, se2(0.0, 0.0, 0.0), q_samples)
-    T = frames.base if part.link is None else frames.links[part.link]
-    return np.einsum('nij,kj->nki', T[:, :2, :2], part.vertices) + T[:, None, :2, 2]
+    base, links = planar_robot_frames(robot, np.complex128(1.0), np.complex128(0.0), q_samples)
+    r, t = base if part.link is None else links[part.link]
+    w = r[:, None] * (part.vertices[:, 0] + 1j * part.vertices[:, 1]) + t[:, None]
+    return np.stack([w.real, w.imag], axis=-1)
 
 
 def centre_footprints(vr: VirtualRobot, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:

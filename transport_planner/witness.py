@@ -31,6 +31,9 @@ from typing import Callable
 
 import numpy as np
 import shapely
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
 
 from transport_common.kinematics import planar_robot_frames
 from transport_common.plan import TWO_PI
@@ -176,8 +179,11 @@ class Witness:
         """Clearance required at configurations x (n, ...): the witness's,
         lowered near an end point whose own clearance is smaller."""
         need = np.full(len(x), self.cfg.clearance)
-        for end, c in self._ends:
-            need = np.minimum(need, c + self.motion(x, end[None, :]))
+        if self._ends:
+            ends = np.array([e for e, _ in self._ends])                      # (E, d)
+            own = np.array([c for _, c in self._ends])
+            moved = np.abs(self.delta(x[:, None, :], ends[None, :, :])) @ self.w   # (n, E)
+            need = np.minimum(need, (own + moved).min(axis=1))
         return need
 
     def states_free(self, x: np.ndarray) -> np.ndarray:
@@ -203,10 +209,6 @@ class Witness:
                out_of_time: Callable[[], bool] = lambda: False) -> list[np.ndarray] | None:
         """A free path (its vertices) from start to one of the goals, or None
         within the iteration budget (or when no end point is free at all)."""
-        from ompl import base as ob
-        from ompl import geometric as og
-        from ompl import util as ou
-
         points = [start] + list(goals)
         ends = list(zip(points, self.checker.clearances_of(np.array(points)).tolist()))
         if ends[0][1] < 0.0:

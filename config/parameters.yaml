@@ -143,6 +143,16 @@ robot:
     default: 2.0
     range: [0.01, 100.0]
     description: Contraction rate of the joints' performance functions, 1/s (paper Eq. 39, Table 2 value 2).
+  funnel_accel:
+    type: double
+    default: 0.0
+    range: [0.0, 1000.0]
+    description: A cell's funnels contract faster than lambda_theta / lambda_q when the move is short, up to this nominal peak acceleration (travel x rate^2), rad/s^2 or m/s^2, fixed per cell from its first state, beyond the paper (docs/method.md, Rate per cell); 0 keeps the lambdas.
+  max_funnel_rate:
+    type: double
+    default: 6.0
+    range: [0.01, 100.0]
+    description: The largest contraction rate funnel_accel may raise a cell's funnel to, 1/s.
   k1_q:
     type: double
     default: 1.0

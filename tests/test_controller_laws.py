@@ -12,6 +12,7 @@ from transport_robot.governor import PositionLaw
 from transport_robot.harmonic_map import HarmonicMap, _elements, kernel
 from transport_robot.ppc import (
     Funnel,
+    cell_rate,
     funnel_coordinate,
     nominal_stiffness,
     ppc_acceleration,
@@ -139,6 +140,20 @@ def test_the_stiffness_weight_bounds_the_nominal_natural_frequency():
         assert math.sqrt(c) * nominal_stiffness(EDGE_FUNNEL, start) <= 40.0 + 1e-9
     wide = Funnel.between((-1.0, 1.0), (-0.5, 0.5), 2.0)   # a ≤ 4: the paper's law
     assert stiffness_weight(wide, 0.0, 40.0) == 1.0 and stiffness_weight(EDGE_FUNNEL, -4, 0) == 1.0
+
+
+def test_a_short_move_contracts_faster_up_to_the_acceleration_and_the_cap():
+    # 0.1 rad to go: sqrt(1 / 0.1) = 3.16/s for 1 rad/s²; a long move keeps λ.
+    assert cell_rate(0.0, (-0.1, 0.3), (0.05, 0.15), 2.0, 1.0, 6.0) == \
+        pytest.approx(math.sqrt(1.0 / 0.15))
+    assert cell_rate(0.0, (-1.0, 1.0), (0.5, 0.9), 2.0, 1.0, 6.0) == 2.0
+    assert cell_rate(0.1, (0.09, 0.11), (0.095, 0.105), 2.0, 1.0, 6.0) == 6.0
+    assert cell_rate(0.0, (-0.1, 0.3), (0.05, 0.15), 2.0, 0.0, 6.0) == 2.0   # off
+    # Whatever the rate, the law keeps the state inside and converges (sampled).
+    f = Funnel.between((-0.1, 0.3), (0.05, 0.15), cell_rate(0.0, (-0.1, 0.3), (0.05, 0.15),
+                                                            2.0, 1.0, 6.0))
+    margin, x = _sampled_ppc(f, 0.0, 0.0, bandwidth=40.0)
+    assert margin > 0.0 and x == pytest.approx(0.1, abs=1e-3)
 
 
 def test_wrench_shares_sum_to_the_desired_wrench():

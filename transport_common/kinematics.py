@@ -141,8 +141,9 @@ def robot_frames(robot: Robot, T_world_object: np.ndarray, q: np.ndarray) -> Rob
                        ee=T_world_ee)
 
 
-def planar_robot_frames(robot: Robot, obj_rotation: np.ndarray, obj_position: np.ndarray,
-                        q: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], list]:
+def planar_robot_frames(robot: Robot, obj_rotation: np.ndarray | complex,
+                        obj_position: np.ndarray | complex, q: np.ndarray
+                        ) -> tuple[tuple[np.ndarray, np.ndarray], list]:
     """:func:`robot_frames`' base and link frames with each planar transform
     as a pair of complex numbers (rotation e^{i a}, position x + i y), which
     compose as (r1, t1)(r2, t2) = (r1 r2, t1 + r1 t2): the same kinematics in

@@ -51,6 +51,7 @@ from transport_robot.governor import GovernorGains, PositionLaw
 from transport_robot.ppc import (
     Funnel,
     OutsideFunnel,
+    cell_rate,
     funnel_coordinate,
     ppc_acceleration,
     stiffness_weight,
@@ -78,6 +79,10 @@ class ControlGains:
     k_theta: tuple[float, float] = (_DEFAULTS['k1_theta'], _DEFAULTS['k2_theta'])
     lambda_q: float = _DEFAULTS['lambda_q']
     k_q: tuple[float, float] = (_DEFAULTS['k1_q'], _DEFAULTS['k2_q'])
+    # A short move's funnel contracts faster, up to this nominal acceleration
+    # (rad/s², m/s²; 0: λ as given) and this rate (1/s): docs/method.md, "Rate per cell".
+    funnel_accel: float = _DEFAULTS['funnel_accel']
+    max_funnel_rate: float = _DEFAULTS['max_funnel_rate']
     # Damping ratio of the funnels' linearised loops (docs/method.md, "Damping"):
     # K2 = k2 + 2 ζ a(x, t). The paper's constant K2 (ζ = 0) rings at every
     # transition and fails from 2 ms of delay; any positive K2 keeps Eq. 44.
@@ -112,6 +117,7 @@ class ControlGains:
                                           p['governor_recovery_delay']),
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
+                   funnel_accel=p['funnel_accel'], max_funnel_rate=p['max_funnel_rate'],
                    ppc_bandwidth=p['ppc_bandwidth'], brake_rate=p['brake_rate'],
                    filter_position_time=p['filter_position_time'],
                    filter_velocity_time=p['filter_velocity_time'],
@@ -292,7 +298,7 @@ class RobotController:
         self.t_switch = t
         self.restart_pending = False
         self.stalled_for = 0.0   # s that ΔE has been < 0 (Governor recovery)
-        self.z1_start: tuple[list[float], list[float]] | None = None   # the cell's first step
+        self.cell_funnels: tuple[list[Funnel], list[float], list[float]] | None = None  # 1st step
 
     # ------------------------------------------------------------ the law
 
@@ -397,19 +403,23 @@ class RobotController:
         accelerations, each in its funnel from the cell's box to the goal box,
         at funnel time tau (s). OutsideFunnel where a state is not inside."""
         g = self.gains
-        theta_funnel = Funnel.between(task.theta, task.theta_goal, g.lambda_theta)
-        joint_funnels = [Funnel.between(box, goal, g.lambda_q)
-                         for box, goal in zip(task.joints, task.joint_goals)]
-        if self.z1_start is None:
-            # Where each funnel coordinate starts ("Smooth funnels"), and each
-            # loop's stiffness weight for the cell ("Bandwidth"): both from the
-            # cell's first state, the same on every robot.
-            starts = [funnel_coordinate(theta, theta_funnel, tau)] + \
-                [funnel_coordinate(q[j], f, tau) for j, f in enumerate(joint_funnels)]
-            weights = [stiffness_weight(f, z, g.ppc_bandwidth)
-                       for f, z in zip([theta_funnel, *joint_funnels], starts)]
-            self.z1_start = (starts, weights)
-        starts, weights = self.z1_start
+        if self.cell_funnels is None:
+            # Each funnel's rate, where each funnel coordinate starts ("Smooth
+            # funnels") and each loop's stiffness weight ("Bandwidth"), all from
+            # the cell's first state, the same on every robot.
+            rates = [cell_rate(theta, task.theta, task.theta_goal, g.lambda_theta,
+                               g.funnel_accel, g.max_funnel_rate)] + \
+                [cell_rate(q[j], box, goal, g.lambda_q, g.funnel_accel, g.max_funnel_rate)
+                 for j, (box, goal) in enumerate(zip(task.joints, task.joint_goals))]
+            funnels = [Funnel.between(task.theta, task.theta_goal, rates[0])] + \
+                [Funnel.between(box, goal, r)
+                 for box, goal, r in zip(task.joints, task.joint_goals, rates[1:])]
+            starts = [funnel_coordinate(theta, funnels[0], tau)] + \
+                [funnel_coordinate(q[j], f, tau) for j, f in enumerate(funnels[1:])]
+            weights = [stiffness_weight(f, z, g.ppc_bandwidth) for f, z in zip(funnels, starts)]
+            self.cell_funnels = (funnels, starts, weights)
+        funnels, starts, weights = self.cell_funnels
+        theta_funnel, joint_funnels = funnels[0], funnels[1:]
         alpha = ppc_acceleration(theta, omega, theta_funnel, tau, *g.k_theta, g.damping,
                                  starts[0], weights[0])                     # Eq. 18
         ddq = np.array([ppc_acceleration(q[j], dq[j], f, tau, *g.k_q, g.damping,

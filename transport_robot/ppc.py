@@ -95,6 +95,24 @@ def stiffness_weight(funnel: Funnel, start: float, bandwidth: float) -> float:
     return min(1.0, (bandwidth / nominal_stiffness(funnel, start)) ** 2)
 
 
+def cell_rate(x0: float, interval: tuple[float, float], goal: tuple[float, float],
+              rate: float, accel: float, max_rate: float) -> float:
+    """The contraction rate λ (1/s) of a cell's funnel from ``interval`` to
+    ``goal`` for a state starting at ``x0``: ``rate``, raised for a short
+    move so that the nominal course's peak acceleration, about travel · λ²
+    (the smooth funnel's shape has |s̈| <= λ²), reaches ``accel``, but at most
+    ``max_rate``. The travel is the furthest the state or an edge has to go.
+    A constant λ > 0 per cell is all the proof asks (docs/method.md, "Rate
+    per cell"); accel 0 keeps ``rate``."""
+    if accel <= 0.0:
+        return rate
+    travel = max(abs(x0 - 0.5 * (goal[0] + goal[1])), abs(interval[0] - goal[0]),
+                 abs(interval[1] - goal[1]))
+    if travel <= 0.0:
+        return max(rate, max_rate)
+    return max(rate, min(max_rate, math.sqrt(accel / travel)))
+
+
 class OutsideFunnel(ValueError):
     """The state is not strictly inside the performance functions: the law is
     undefined there (it happens only if the invariance already failed)."""

@@ -10,6 +10,11 @@ import yaml
 REPO = Path(__file__).resolve().parent.parent
 SCENARIOS = REPO / 'config' / 'scenarios'
 
+# open_room planned by the decomposition alone: two cells, so one transition
+# to test (the witness, which goes first, plans the open room in one cell).
+TWO_CELLS = {'witness_attempts': 0}
+TWO_CELLS_FLAGS = ('--witness-attempts', '0')
+
 
 def warehouse_dict() -> dict:
     return yaml.safe_load((SCENARIOS / 'warehouse.yaml').read_text())

@@ -19,14 +19,15 @@ class System:
     """The nodes of ``scenario_path`` (recording to ``tmp_path/run.mcap``)."""
 
     def __init__(self, ros_domain: RosDomain, tmp_path: Path, scenario_path,
-                 sim_parameters: dict | None = None):
+                 sim_parameters: dict | None = None, planner_parameters: dict | None = None):
         self.domain, self.tmp_path = ros_domain, tmp_path
         self.scenario: Scenario = load_scenario(scenario_path)
         self.record = tmp_path / 'run.mcap'
         self.specs: dict[str, NodeSpec] = {
             s.label: s for s in system_nodes(str(scenario_path), self.scenario.n_robots,
                                              record=str(self.record),
-                                             sim_parameters=sim_parameters)}
+                                             sim_parameters=sim_parameters,
+                                             planner_parameters=planner_parameters)}
         self.procs: dict[str, NodeProcess] = {}
         self.monitor = ros_domain.keep(RunMonitor(ros_domain.context(),
                                                   self.scenario.n_robots,

@@ -9,6 +9,7 @@ import threading
 import numpy as np
 import pytest
 
+from scenario_fixtures import TWO_CELLS
 from transport_common.kinematics import base_pose
 from transport_robot.agent import MeasuredState, PlanVerdict, Reason, RobotAgent
 from transport_robot.controller import ControlGains
@@ -16,7 +17,7 @@ from transport_robot.controller import ControlGains
 
 @pytest.fixture(scope='module')
 def open_room(planned):
-    scenario, plan = planned('open_room')
+    scenario, plan = planned('open_room', **TWO_CELLS)
     assert plan.status == 'found' and len(plan.cells) >= 2   # a transition to test
     return scenario, plan
 

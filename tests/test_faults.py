@@ -13,10 +13,10 @@ from dataclasses import replace
 
 import pytest
 
-from scenario_fixtures import SCENARIOS
+from scenario_fixtures import SCENARIOS, TWO_CELLS
 from system_harness import System
 
-SCENARIO = SCENARIOS / 'open_room.yaml'   # 2 cells; the transition is at about 2.04 s
+SCENARIO = SCENARIOS / 'open_room.yaml'   # 2 cells (TWO_CELLS); the transition at about 2 s
 
 
 def _assert_safe_and_at_goal(system: System) -> None:
@@ -35,7 +35,7 @@ def _waiting_for(sim_output: str, robot: str) -> bool:
 
 @pytest.mark.parametrize('kill_at', [1.0, 3.0], ids=['in-the-first-cell', 'after-the-transition'])
 def test_robot_killed_and_restarted_resumes_the_transport(ros_domain, tmp_path, kill_at):
-    system = System(ros_domain, tmp_path, SCENARIO)
+    system = System(ros_domain, tmp_path, SCENARIO, planner_parameters=TWO_CELLS)
     system.start_in_order(['planner', 'sim', 'robot_0', 'robot_1'])
     system.sim_time_at_least(kill_at)
     victim = system.procs['robot_1']
@@ -62,7 +62,7 @@ def test_robot_killed_and_restarted_resumes_the_transport(ros_domain, tmp_path, 
 
 
 def test_planner_restarted_after_publishing_changes_nothing(ros_domain, tmp_path):
-    system = System(ros_domain, tmp_path, SCENARIO)
+    system = System(ros_domain, tmp_path, SCENARIO, planner_parameters=TWO_CELLS)
     system.start_in_order(['planner', 'sim', 'robot_0', 'robot_1'])
     system.sim_time_at_least(1.0)
     assert system.procs['planner'].stop() == 0
@@ -113,7 +113,7 @@ def test_a_flood_on_ready_changes_nothing(ros_domain, tmp_path):
     from transport_common.ros.interfaces import READY
     from transport_common.ros.qos import READY_PUB_QOS
     from transport_msgs.msg import Ready
-    system = System(ros_domain, tmp_path, SCENARIO)
+    system = System(ros_domain, tmp_path, SCENARIO, planner_parameters=TWO_CELLS)
     intruder = ros_domain.node('intruder')
     pub = intruder.create_publisher(Ready, READY, READY_PUB_QOS)
     rng = np.random.default_rng(3)

@@ -17,7 +17,7 @@ import pytest
 from domain_coordinator import domain_id
 
 from ros_harness import node_processes
-from scenario_fixtures import SCENARIOS
+from scenario_fixtures import SCENARIOS, TWO_CELLS_FLAGS
 
 SCENARIO = SCENARIOS / 'open_room.yaml'
 FREEZE = 0.3   # s
@@ -36,7 +36,8 @@ def _run(tmp_path: Path, freeze: str | None = None) -> dict:
     with domain_id() as did:
         runner = subprocess.Popen(
             [sys.executable, '-m', 'transport_system.run', str(SCENARIO), '--out', str(out),
-             '--mode', 'realtime', '--time-limit', '60', '--domain-id', str(did), '--quiet'],
+             '--mode', 'realtime', '--time-limit', '60', '--domain-id', str(did), '--quiet',
+             *TWO_CELLS_FLAGS],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
             env=dict(os.environ, PYTHONUNBUFFERED='1'))
         try:

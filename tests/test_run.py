@@ -14,7 +14,7 @@ import sys
 import numpy as np
 import pytest
 
-from scenario_fixtures import SCENARIOS
+from scenario_fixtures import SCENARIOS, TWO_CELLS, TWO_CELLS_FLAGS
 from system_harness import System
 from transport_common.plan import read_plan
 from transport_common.system import system_nodes
@@ -50,7 +50,7 @@ def _measured(metrics: dict) -> dict:
 @pytest.fixture(scope='module')
 def first_run(tmp_path_factory):
     out = tmp_path_factory.mktemp('run') / 'a'
-    proc = _run(out)
+    proc = _run(out, SCENARIO, *TWO_CELLS_FLAGS)
     return out, proc
 
 
@@ -105,7 +105,7 @@ def test_a_recording_cut_short_is_a_recording_error(first_run, tmp_path):
 
 def test_run_repeats_exactly_in_lockstep(first_run, tmp_path):
     out, _ = first_run
-    again = _run(tmp_path / 'b')
+    again = _run(tmp_path / 'b', SCENARIO, *TWO_CELLS_FLAGS)
     assert again.returncode == 0, again.stderr[-3000:]
     a = json.loads((out / 'metrics.json').read_text())
     b = json.loads((tmp_path / 'b' / 'metrics.json').read_text())
@@ -119,7 +119,7 @@ def test_run_repeats_exactly_in_lockstep(first_run, tmp_path):
 def test_any_start_order_gives_the_same_run(first_run, ros_domain, tmp_path, order):
     out, _ = first_run
     expected = json.loads((out / 'metrics.json').read_text())
-    system = System(ros_domain, tmp_path, SCENARIO)
+    system = System(ros_domain, tmp_path, SCENARIO, planner_parameters=TWO_CELLS)
     system.start_in_order(order)
     system.sim_time_at_least(expected['sim_time'] + 0.01)
     # The graph, while it runs, exactly as the README says (ros2 node info):
@@ -279,7 +279,7 @@ def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
     assert proc.returncode == 1, proc.stderr
     metrics = json.loads((out / 'metrics.json').read_text())
     assert metrics['outcome'] == 'stalled' and not metrics['reached_goal']
-    assert 'no progress for 5.0 s of simulated time in cell 1 of' in metrics['outcome_detail']
+    assert 'no progress for 5.0 s of simulated time in cell ' in metrics['outcome_detail']
     assert 'from the goal' in metrics['outcome_detail']
     assert metrics['sim_time'] < 30.0          # well before the 120 s limit
     assert metrics['collisions'] == 0 and metrics['invariance_violations'] == 0

@@ -7,6 +7,7 @@ import dataclasses
 
 import pytest
 
+from scenario_fixtures import TWO_CELLS
 from transport_planner.serving import STOP_SETTLE, GoalService, Outcome, Phase
 
 REST = 0.05
@@ -15,7 +16,7 @@ DELAY = 0.02
 
 @pytest.fixture(scope='module')
 def open_room(planned):
-    scenario, plan = planned('open_room')
+    scenario, plan = planned('open_room', **TWO_CELLS)
     assert plan.status == 'found' and len(plan.cells) >= 2
     return scenario, plan
 

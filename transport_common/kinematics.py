@@ -152,8 +152,8 @@ def planar_robot_frames(robot: Robot, obj_rotation: np.ndarray | complex,
     Returns (base, [link 1, link 2, ...]), each (rotation, position)."""
     q = np.asarray(q, float)
     mx, my, ma = robot.arm.mount
-    r = np.broadcast_to(np.exp(1j * ma), q.shape[:-1]).astype(complex)
-    t = np.broadcast_to(complex(mx, my), q.shape[:-1]).astype(complex)
+    # Constant frames as Python complex scalars (they broadcast); arrays from the joints on.
+    r, t = complex(math.cos(ma), math.sin(ma)), complex(mx, my)
     links = [(r, t)]                                   # link frames in the base frame
     for j in range(robot.n_joints):
         length = robot.arm.links[j].length
@@ -166,8 +166,9 @@ def planar_robot_frames(robot: Robot, obj_rotation: np.ndarray | complex,
     gx, gy, ga = robot.grasp
     world_ee_r = obj_rotation * np.exp(1j * ga)
     world_ee_t = obj_position + obj_rotation * complex(gx, gy)
-    base_r = world_ee_r * np.conj(ee_r)                # world_ee * ee^-1
-    base_t = world_ee_t - base_r * ee_t
+    shape = np.broadcast_shapes(np.shape(obj_rotation), q.shape[:-1])
+    base_r = np.broadcast_to(world_ee_r * np.conj(ee_r), shape)   # world_ee * ee^-1
+    base_t = np.broadcast_to(world_ee_t - base_r * ee_t, shape)
     return (base_r, base_t), [(base_r * lr, base_t + base_r * lt) for lr, lt in links]
 
 

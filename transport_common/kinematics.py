@@ -153,7 +153,8 @@ def planar_robot_frames(robot: Robot, obj_rotation: np.ndarray | complex,
     q = np.asarray(q, float)
     mx, my, ma = robot.arm.mount
     # Constant frames as Python complex scalars (they broadcast); arrays from the joints on.
-    r, t = complex(math.cos(ma), math.sin(ma)), complex(mx, my)
+    r: complex | np.ndarray = complex(math.cos(ma), math.sin(ma))
+    t: complex | np.ndarray = complex(mx, my)
     links = [(r, t)]                                   # link frames in the base frame
     for j in range(robot.n_joints):
         length = robot.arm.links[j].length

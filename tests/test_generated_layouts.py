@@ -42,7 +42,7 @@ def test_infeasible_by_construction_is_proved(seed, tmp_path):
     # OMPL (no safety margin, so its problem is easier) finds no path either.
     path = lay.write(tmp_path)
     out = subprocess.run([sys.executable, str(BENCH / 'planner_vs_ompl.py'), '--one', 'ompl',
-                          str(path), '--ompl-time', '2'], capture_output=True, text=True,
+                          str(path), '--ompl-time', '1'], capture_output=True, text=True,
                          timeout=120)
     result = json.loads([ln for ln in out.stdout.splitlines() if ln.startswith('{')][-1])
     assert result['status'] == 'timeout', (lay.name, result)

@@ -34,18 +34,22 @@ def test_generator_is_seeded_and_mixes_kinds_teams_and_verdicts():
 
 
 @pytest.mark.parametrize('seed', INFEASIBLE)
-def test_infeasible_by_construction_is_proved(seed, tmp_path):
+def test_infeasible_by_construction_is_proved(seed):
     lay = layout(seed)
     scenario = scenario_from_dict(lay.scenario, lay.name)
     plan = plan_scenario(scenario, PlannerConfig(max_iterations=2000)).plan
     assert plan.status == 'infeasible', (lay.name, lay.infeasible_by_construction, plan.reason)
+
+
+@pytest.mark.parametrize('seed', INFEASIBLE[::4])   # every fourth; the benchmark: all, 60 s
+def test_ompl_finds_no_path_where_infeasible_by_construction(seed, tmp_path):
     # OMPL (no safety margin, so its problem is easier) finds no path either.
-    path = lay.write(tmp_path)
+    path = layout(seed).write(tmp_path)
     out = subprocess.run([sys.executable, str(BENCH / 'planner_vs_ompl.py'), '--one', 'ompl',
                           str(path), '--ompl-time', '1'], capture_output=True, text=True,
                          timeout=120)
     result = json.loads([ln for ln in out.stdout.splitlines() if ln.startswith('{')][-1])
-    assert result['status'] == 'timeout', (lay.name, result)
+    assert result['status'] == 'timeout', (seed, result)
 
 
 @pytest.mark.parametrize('seed', FEASIBLE_FAST)

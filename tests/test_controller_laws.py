@@ -143,7 +143,7 @@ def test_the_stiffness_weight_bounds_the_nominal_natural_frequency():
 
 
 def test_a_short_move_contracts_faster_up_to_the_acceleration_and_the_cap():
-    # 0.1 rad to go: sqrt(1 / 0.1) = 3.16/s for 1 rad/s²; a long move keeps λ.
+    # The edges have 0.15 rad to go: sqrt(1 / 0.15) = 2.58/s for 1 rad/s²; a long move keeps λ.
     assert cell_rate(0.0, (-0.1, 0.3), (0.05, 0.15), 2.0, 1.0, 6.0) == \
         pytest.approx(math.sqrt(1.0 / 0.15))
     assert cell_rate(0.0, (-1.0, 1.0), (0.5, 0.9), 2.0, 1.0, 6.0) == 2.0

@@ -146,10 +146,10 @@ def test_warehouse_transport_completes(planned):
     turning by about pi, every transition completed inside its cells."""
     scenario, plan = planned('warehouse')
     assert plan.status == 'found'
-    # About 150 s of simulated time on today's plan (its joint intervals are
-    # narrower than the first planner's, and the transitions slower).
-    trace, _, _ = closed_loop.run(scenario, plan, 180.0, PERIOD)
-    assert trace.violations == []
+    # About 50 s of simulated time on today's plan; ends at the goal (at rest
+    # within the tolerances the errors below are held to).
+    trace, _, _ = closed_loop.run(scenario, plan, 180.0, PERIOD, stop_at_goal=True)
+    assert trace.goal_time is not None and trace.violations == []
     assert trace.cells[-1] == [len(plan.cells) - 1] * scenario.n_robots
     pos_err, ang_err = _final_errors(scenario, trace)
     assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL

@@ -113,3 +113,25 @@ def test_progress_goes_on_during_a_witness_attempt():
     assert result.plan.status == PlanStatus.FOUND
     first = [a for a in calls if a == 1]
     assert len(first) > 100, len(first)
+
+
+def test_the_witness_space_measures_footprint_motion():
+    """OMPL's distance in the witness's space is the weighted motion bound
+    (m): a radian of turn counts its sweep radius, not SE2StateSpace's 0.5,
+    so that the range is one of footprint motion."""
+    _, geo = _geometry('warehouse')
+    search, witness, _ = _witness(geo)
+    n = len(search.start) - 3
+    space = witness._space(n)
+    a, b = space.allocState(), space.allocState()
+    xa = search.start
+    xb = xa + np.concatenate([[0.3, -0.4, 0.5], np.full(n, 0.1)])
+    for state, x in ((a, xa), (b, xb)):
+        state[0][0], state[0][1] = float(x[0]), float(x[1])
+        state[1].value = float(np.remainder(x[2] + np.pi, 2 * np.pi) - np.pi)
+        for i in range(n):
+            state[2][i] = float(x[3 + i])
+    w = search.weights
+    expected = 0.5 + w[2] * 0.5 + w[3:].max() * 0.1 * np.sqrt(n)
+    assert space.distance(a, b) == pytest.approx(expected)
+    assert w[2] > 1.0   # the turn weighs more than SE2StateSpace's 0.5

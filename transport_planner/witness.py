@@ -49,6 +49,7 @@ class WitnessConfig:
     clearance: float = 0.05         # m kept beyond the safety margin along the path
     resolution: float = 0.04        # largest footprint motion between checked states, m
     spacing: float = 0.02           # largest footprint motion between waypoints, m
+    range: float = 1.0              # longest tree extension, m of footprint motion
 
 
 def wrap(d: np.ndarray) -> np.ndarray:
@@ -221,34 +222,18 @@ class Witness:
             if self.motion_free(start, g):
                 return [start, g]
         n = len(start) - 3
-        space = ob.CompoundStateSpace()
-        se2 = ob.SE2StateSpace()
-        b = ob.RealVectorBounds(2)
-        b.setLow(0, self.bounds[0])
-        b.setLow(1, self.bounds[1])
-        b.setHigh(0, self.bounds[2])
-        b.setHigh(1, self.bounds[3])
-        se2.setBounds(b)
-        space.addSubspace(se2, 1.0)
-        if n:
-            joints = ob.RealVectorStateSpace(n)
-            jb = ob.RealVectorBounds(n)
-            for i in range(n):
-                jb.setLow(i, float(self.checker.vr.lower[1 + i]))
-                jb.setHigh(i, float(self.checker.vr.upper[1 + i]))
-            joints.setBounds(jb)
-            space.addSubspace(joints, 1.0)
+        space = self._space(n)
 
         def to_array(state) -> np.ndarray:
-            q = [state[1][i] for i in range(n)] if n else []
-            return np.array([state[0].getX(), state[0].getY(), state[0].getYaw(), *q])
+            q = [state[2][i] for i in range(n)] if n else []
+            return np.array([state[0][0], state[0][1], state[1].value, *q])
 
         def to_state(x: np.ndarray, state) -> None:
-            state[0].setX(float(x[0]))
-            state[0].setY(float(x[1]))
-            state[0].setYaw(float(math.remainder(x[2], TWO_PI)))
+            state[0][0] = float(x[0])
+            state[0][1] = float(x[1])
+            state[1].value = float(math.remainder(x[2], TWO_PI))
             for i in range(n):
-                state[1][i] = float(x[3 + i])
+                state[2][i] = float(x[3 + i])
 
         witness = self
 
@@ -277,7 +262,9 @@ class Witness:
                 to_state(g, gs)
                 goal_states.addState(gs)
             ss.setGoal(goal_states)
-            ss.setPlanner(og.RRTConnect(si))
+            planner = og.RRTConnect(si)
+            planner.setRange(self.cfg.range)
+            ss.setPlanner(planner)
             count = [0]
 
             def exhausted() -> bool:
@@ -293,6 +280,33 @@ class Witness:
             ou.setLogLevel(level)
         out[0] = start.copy()   # OMPL's copies wrap theta; keep the caller's
         return out
+
+    def _space(self, n: int):
+        """OMPL's space: positions x SO(2) x the n joints, weighted so that its
+        distance is about the footprint motion (m): SE2StateSpace would count
+        a radian of the object's turn as 0.5 m where the team's ends move
+        sweep-radius metres, and its trees' long turning extensions would
+        fail in an aisle. The range (m) is then one of footprint motion."""
+        space = ob.CompoundStateSpace()
+        xy = ob.RealVectorStateSpace(2)
+        b = ob.RealVectorBounds(2)
+        b.setLow(0, self.bounds[0])
+        b.setLow(1, self.bounds[1])
+        b.setHigh(0, self.bounds[2])
+        b.setHigh(1, self.bounds[3])
+        xy.setBounds(b)
+        space.addSubspace(xy, 1.0)
+        space.addSubspace(ob.SO2StateSpace(), float(self.w[2]))
+        if n:
+            joints = ob.RealVectorStateSpace(n)
+            jb = ob.RealVectorBounds(n)
+            for i in range(n):
+                jb.setLow(i, float(self.checker.vr.lower[1 + i]))
+                jb.setHigh(i, float(self.checker.vr.upper[1 + i]))
+            joints.setBounds(jb)
+            # one weight for all joints (OMPL's Euclidean norm): the largest sweep
+            space.addSubspace(joints, float(self.w[3:].max()))
+        return space
 
     def waypoints(self, path: list[np.ndarray]) -> np.ndarray:
         """The path resampled so that the footprint moves at most ``spacing`` m

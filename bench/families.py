@@ -2,6 +2,7 @@
 neither the shipped scenarios nor bench/layouts.py cover.
 
     ./transport env -- python bench/families.py [--families all] [--limit 60] [--out DIR]
+    ./transport env -- python bench/families.py --held-out [--families all]
     ./transport env -- python bench/families.py --merge bench/results/families_*.jsonl
 
 Families (seeded: the same index always gives the same layout; units m, rad):
@@ -48,6 +49,9 @@ from warehouses import merged_rows, report, run  # noqa: E402
 
 MOVINGAI_MAP = HERE / 'maps' / 'warehouse-10-20-10-2-1.map'
 COUNTS = {'rooms': 12, 'hairpin': 12, 'movingai': 11, 'close': 10, 'teams': 10, 'gaps': 10}
+# --held-out: the next HELD_OUT indices of every family, layouts nobody tuned
+# on (the planner's choices were measured on the first COUNTS)
+HELD_OUT = 6
 
 
 def _ring(poly) -> list:
@@ -201,11 +205,11 @@ def grid_obstacles(blocked: np.ndarray, scale: float) -> list[Polygon]:
 
 
 def movingai(i: int) -> Layout:
-    """Crops (i < 10) of the floor, or the whole floor (i == 10)."""
+    """Crops (i != 10) of the floor, or the whole floor (i == 10)."""
     rng = np.random.default_rng(3000 + i)
     team = _team('pair')
     grid = read_movingai(MOVINGAI_MAP)
-    whole = i >= 10
+    whole = i == 10
     scale = 2.0 if whole else float(rng.uniform(1.8, 2.5))
 
     def make():
@@ -331,8 +335,12 @@ FAMILIES = {'rooms': rooms, 'hairpin': hairpin, 'movingai': movingai, 'close': c
             'teams': teams, 'gaps': gaps}
 
 
-def layouts(families: list[str]) -> list[Layout]:
-    return [FAMILIES[f](i) for f in families for i in range(COUNTS[f])]
+def layouts(families: list[str], held_out: bool = False) -> list[Layout]:
+    """The benchmark's layouts, or with ``held_out`` the next HELD_OUT of
+    every family instead."""
+    def indices(f):
+        return range(COUNTS[f], COUNTS[f] + HELD_OUT) if held_out else range(COUNTS[f])
+    return [FAMILIES[f](i) for f in families for i in indices(f)]
 
 
 def _median(values) -> float:
@@ -390,6 +398,9 @@ def main() -> int:
     parser.add_argument('--planners', default='ours,ompl')
     parser.add_argument('--only', help='run only layouts whose name contains this')
     parser.add_argument('--out', help='directory to keep the layouts in')
+    parser.add_argument('--held-out', action='store_true',
+                        help=f'the next {HELD_OUT} layouts of every family instead, which '
+                        'no choice of the planner was measured on')
     parser.add_argument('--merge', nargs='+', metavar='LOG',
                         help="no runs: the tables of earlier runs' JSON lines")
     args = parser.parse_args()
@@ -403,7 +414,7 @@ def main() -> int:
     directory = Path(args.out or tempfile.mkdtemp(prefix='families-'))
     directory.mkdir(parents=True, exist_ok=True)
     rows = []
-    for lay in layouts(names):
+    for lay in layouts(names, args.held_out):
         if args.only and args.only not in lay.name:
             continue
         path = lay.write(directory)

@@ -292,7 +292,7 @@ def test_progress_watch_resets_on_transitions_and_on_coming_closer():
     from transport_planner.decomposition import PlannerConfig, plan_scenario
     scenario = load_scenario(SCENARIO)
     plan = plan_scenario(scenario, PlannerConfig()).plan
-    watch = ProgressWatch(plan, scenario.goal_object, window=1.0)
+    watch = ProgressWatch(plan, scenario.start_object, scenario.goal_object, window=1.0)
     far = (0.0, 0.0)
     assert watch.update(0.0, 0, far) is None
     assert watch.update(0.9, 0, far) is None

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 import shapely
+import shapely.ops
 from shapely import wkt
 from shapely.geometry import MultiPolygon, Polygon
 
@@ -202,13 +203,57 @@ def largest_polygon(geom) -> Polygon:
     return max((p for p in polys if isinstance(p, Polygon)), key=lambda p: p.area)
 
 
+TRANSITION_CLEARANCE = 0.3   # m: a transition point keeps this from its overlap's edge, at most
+TRANSITION_SWEEPS = 30       # passes of the string pulling below (work, not time)
+
+
 def transition_point(a: PlanCell, b: PlanCell) -> tuple[float, float]:
-    """Where the object is sent to pass from cell a to cell b: the centre of the
-    largest circle inscribed in the overlap of their regions (docs/method.md,
-    option B), world frame, m."""
+    """The centre of the largest circle inscribed in the overlap of cells a
+    and b's regions (world frame, m): the deepest point of the overlap, where
+    :func:`transition_points` starts."""
     overlap = largest_polygon(largest_polygon(a.region).intersection(largest_polygon(b.region)))
     x, y = shapely.maximum_inscribed_circle(overlap).coords[0]
     return x, y
+
+
+def transition_points(cells, start, goal) -> list[tuple[float, float]]:
+    """Where the object is sent to pass from each cell to the next (world
+    frame, m; one point fewer than cells), from the object's ``start`` and
+    ``goal`` positions (x, y, ...) (docs/method.md, "Transition points").
+
+    Each point lies in the overlap of its two cells' regions eroded by
+    d = min(TRANSITION_CLEARANCE, r / 2), r the radius of the overlap's
+    largest inscribed circle, so that it is well inside both regions. Within
+    those sets the points are pulled towards the straight line through their
+    neighbours (start, points, goal): TRANSITION_SWEEPS passes that move each
+    point to the nearest point of its set to its neighbours' midpoint
+    (block coordinate descent on the sum of squared legs), from the
+    overlaps' centres. The centres alone send the object zig-zagging across
+    a room whose cells all cover it (the pillar room's 7.6 m witness became
+    19 m of travel); the pulled points stay in their overlaps, which in an
+    aisle are narrow anyway. Deterministic: every robot computes the same."""
+    if len(cells) < 2:
+        return []
+    sets, points = [], []
+    for a, b in zip(cells, cells[1:]):
+        overlap = largest_polygon(largest_polygon(a.region).intersection(largest_polygon(b.region)))
+        circle = shapely.maximum_inscribed_circle(overlap)
+        centre = shapely.Point(circle.coords[0])
+        eroded = overlap.buffer(-min(TRANSITION_CLEARANCE, 0.5 * circle.length))
+        # the piece round the centre (the erosion keeps the centre: d < r)
+        piece = next((g for g in getattr(eroded, 'geoms', [eroded])
+                      if g.distance(centre) < 1e-9), None)
+        sets.append(piece if piece is not None and not piece.is_empty else centre)
+        points.append(np.array(centre.coords[0]))
+    ends = np.array(start[:2], float), np.array(goal[:2], float)
+    for _ in range(TRANSITION_SWEEPS):
+        for i, where in enumerate(sets):
+            before = points[i - 1] if i > 0 else ends[0]
+            after = points[i + 1] if i + 1 < len(points) else ends[1]
+            mid = shapely.Point(0.5 * (before + after))
+            nearest = mid if where.covers(mid) else shapely.ops.nearest_points(where, mid)[0]
+            points[i] = np.array(nearest.coords[0])
+    return [(float(x), float(y)) for x, y in points]
 
 
 # ---------------------------------------------------------------------------

@@ -5,21 +5,21 @@ from __future__ import annotations
 
 import math
 
-from transport_common.plan import CellPlan, transition_point
+from transport_common.plan import CellPlan, transition_points
 
 PROGRESS_STEP = 0.01    # m closer to the current target that counts as progress
 
 
 class ProgressWatch:
-    """Progress along ``plan`` to ``goal`` (x, y[, theta], world frame, m):
+    """Progress along ``plan`` from ``start`` to ``goal`` (x, y[, theta],
+    world frame, m; the robots' transition points are computed from both):
     a transition, or the object coming at least ``PROGRESS_STEP`` m closer
     to its current target (the next transition point, or the goal in the
     last cell). ``update`` returns the words for a run with neither for
     ``window`` s of simulated time, else None."""
 
-    def __init__(self, plan: CellPlan, goal, window: float):
-        cells = plan.cells
-        self.targets = [transition_point(a, b) for a, b in zip(cells, cells[1:])] + \
+    def __init__(self, plan: CellPlan, start, goal, window: float):
+        self.targets = transition_points(plan.cells, start, goal) + \
             [(float(goal[0]), float(goal[1]))]
         self.window = window
         self.cell, self.best, self.since = -1, math.inf, 0.0

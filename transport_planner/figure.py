@@ -10,7 +10,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
 from transport_common.drawing import draw_footprint, draw_workspace, polygon_patch, save_figure  # noqa: E402
-from transport_common.plan import CellPlan, PlanStatus, transition_point  # noqa: E402
+from transport_common.plan import CellPlan, PlanStatus, transition_points  # noqa: E402
 from transport_common.scenario import Configuration, Scenario  # noqa: E402
 
 
@@ -40,7 +40,7 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
     if plan.cells:
         pts = [(scenario.start_object[0], scenario.start_object[1])]
         # Where the controller sends the object at each transition.
-        pts += [transition_point(a, b) for a, b in zip(plan.cells, plan.cells[1:])]
+        pts += transition_points(plan.cells, scenario.start_object, scenario.goal_object)
         pts.append(scenario.goal_object[:2])
         xs, ys = zip(*pts)
         ax.plot(xs, ys, '-o', color='tab:blue', ms=3, lw=1.2, label='cell transitions')

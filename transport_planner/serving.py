@@ -165,7 +165,10 @@ class GoalService:
         goal.phase = Phase.EXECUTING
         goal._counted = Announcements(self.n_robots, len(plan.cells), self.ready_delay,
                                       plan_stamp=self.t or 0.0)
-        goal._watch = ProgressWatch(plan, goal.pose, self.no_progress_time)
+        # the robots' transition points start from the plan's task (the system's
+        # state when it was planned); a plan without one has only its goal
+        start = plan.task.start_object if plan.task else goal.pose
+        goal._watch = ProgressWatch(plan, start, goal.pose, self.no_progress_time)
         return None
 
     def _numbered(self, plan: CellPlan) -> CellPlan:

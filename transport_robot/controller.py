@@ -44,7 +44,7 @@ from transport_common.plan import (
     CellPlan,
     largest_polygon,
     lift_angle,
-    transition_point,
+    transition_points,
 )
 from transport_common.scenario import Scenario
 from transport_robot.governor import GovernorGains, PositionLaw
@@ -181,12 +181,10 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
     tasks = []
     goal = np.array(scenario.goal_object[:2])
     positions: list[PositionLaw] = []
+    points = transition_points(plan.cells, scenario.start_object, scenario.goal_object)
     for i, cell in enumerate(plan.cells):
         last = i == len(plan.cells) - 1
-        if last:
-            target = goal
-        else:
-            target = np.array(transition_point(cell, plan.cells[i + 1]))
+        target = goal if last else np.array(points[i])
         # Where the object enters the cell: the previous transition point, or the start.
         entry = positions[-1].target if positions else np.array(scenario.start_object[:2])
         positions.append(PositionLaw(regions[i], target, gains.governor, entry=entry))

@@ -278,7 +278,8 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
         if cell == n - 1 and at_goal(monitor.pose, monitor.twist, scenario.goal_object)[0]:
             return Outcome(OutcomeKind.GOAL)
         if watcher is None:
-            watcher = ProgressWatch(plan, scenario.goal_object, args.no_progress_time)
+            watcher = ProgressWatch(plan, scenario.start_object, scenario.goal_object,
+                                    args.no_progress_time)
         stalled = watcher.update(monitor.t, int(cell), monitor.pose)
         if stalled:
             return Outcome(OutcomeKind.STALLED, stalled)

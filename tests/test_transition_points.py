@@ -1,0 +1,58 @@
+"""Where the robots send the object at each transition
+(transport_common.plan.transition_points): inside the overlap of the two
+cells' regions with room to spare, and along the way rather than at each
+overlap's centre."""
+import math
+
+import pytest
+from shapely.geometry import MultiPolygon, Point, box
+
+from transport_common.plan import (
+    TRANSITION_CLEARANCE,
+    PlanCell,
+    largest_polygon,
+    transition_point,
+    transition_points,
+)
+
+ROOM = box(0.0, 0.0, 9.0, 5.0).difference(box(4.0, 2.0, 5.0, 3.0))   # a pillar in the middle
+
+
+def _cell(region):
+    return PlanCell((0.0, 0.1), ((),), MultiPolygon([region]))
+
+
+def _travel(start, points, goal):
+    route = [start[:2]] + points + [goal[:2]]
+    return sum(math.dist(a, b) for a, b in zip(route, route[1:]))
+
+
+def test_points_lie_well_inside_both_regions():
+    # an aisle of cells, each overlapping the next by 0.6 m
+    cells = [_cell(box(1.5 * k, 0.0, 1.5 * k + 2.1, 1.0)) for k in range(5)]
+    points = transition_points(cells, (0.5, 0.5, 0.0), (7.5, 0.5, 0.0))
+    assert len(points) == len(cells) - 1
+    for (a, b), p in zip(zip(cells, cells[1:]), points):
+        overlap = largest_polygon(a.region.intersection(b.region))
+        radius = min(TRANSITION_CLEARANCE, 0.5 * 0.3)        # the overlaps are 0.6 m wide
+        assert overlap.exterior.distance(Point(p)) >= radius - 1e-6
+        assert overlap.covers(Point(p))
+
+
+def test_a_room_covered_by_every_cell_is_crossed_along_the_way():
+    # Every cell holds the whole room: each overlap's centre is the room's
+    # deepest point, on the pillar's far side; the pulled points lie on the
+    # straight way from the start to the goal.
+    cells = [_cell(ROOM)] * 4
+    start, goal = (7.5, 1.0, 0.0), (7.5, 4.0, 0.0)
+    pulled = transition_points(cells, start, goal)
+    centres = [transition_point(a, b) for a, b in zip(cells, cells[1:])]
+    assert all(c[0] < 4.0 for c in centres)                  # across the pillar
+    assert _travel(start, centres, goal) > 9.0
+    assert _travel(start, pulled, goal) == pytest.approx(3.0, abs=1e-6)
+    for p in pulled:
+        assert ROOM.exterior.distance(Point(p)) >= TRANSITION_CLEARANCE - 1e-6
+
+
+def test_one_cell_has_no_transition():
+    assert transition_points([_cell(ROOM)], (1.0, 1.0), (8.0, 4.0)) == []

@@ -5,13 +5,13 @@ overlap's centre."""
 import math
 
 import pytest
+import shapely
 from shapely.geometry import MultiPolygon, Point, box
 
 from transport_common.plan import (
     TRANSITION_CLEARANCE,
     PlanCell,
-    largest_polygon,
-    transition_point,
+    cell_overlap,
     transition_points,
 )
 
@@ -33,7 +33,7 @@ def test_points_lie_well_inside_both_regions():
     points = transition_points(cells, (0.5, 0.5, 0.0), (7.5, 0.5, 0.0))
     assert len(points) == len(cells) - 1
     for (a, b), p in zip(zip(cells, cells[1:]), points):
-        overlap = largest_polygon(a.region.intersection(b.region))
+        overlap = cell_overlap(a, b)
         radius = min(TRANSITION_CLEARANCE, 0.5 * 0.3)        # the overlaps are 0.6 m wide
         assert overlap.exterior.distance(Point(p)) >= radius - 1e-6
         assert overlap.covers(Point(p))
@@ -46,7 +46,8 @@ def test_a_room_covered_by_every_cell_is_crossed_along_the_way():
     cells = [_cell(ROOM)] * 4
     start, goal = (7.5, 1.0, 0.0), (7.5, 4.0, 0.0)
     pulled = transition_points(cells, start, goal)
-    centres = [transition_point(a, b) for a, b in zip(cells, cells[1:])]
+    centres = [shapely.maximum_inscribed_circle(cell_overlap(a, b)).coords[0]
+               for a, b in zip(cells, cells[1:])]
     assert all(c[0] < 4.0 for c in centres)                  # across the pillar
     assert _travel(start, centres, goal) > 9.0
     assert _travel(start, pulled, goal) == pytest.approx(3.0, abs=1e-6)

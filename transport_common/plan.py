@@ -207,13 +207,10 @@ TRANSITION_CLEARANCE = 0.3   # m: a transition point keeps this from its overlap
 TRANSITION_SWEEPS = 30       # passes of the string pulling below (work, not time)
 
 
-def transition_point(a: PlanCell, b: PlanCell) -> tuple[float, float]:
-    """The centre of the largest circle inscribed in the overlap of cells a
-    and b's regions (world frame, m): the deepest point of the overlap, where
-    :func:`transition_points` starts."""
-    overlap = largest_polygon(largest_polygon(a.region).intersection(largest_polygon(b.region)))
-    x, y = shapely.maximum_inscribed_circle(overlap).coords[0]
-    return x, y
+def cell_overlap(a: PlanCell, b: PlanCell) -> Polygon:
+    """The largest polygon of the overlap of cells a and b's regions (world
+    frame, m), where a transition from a to b happens."""
+    return largest_polygon(largest_polygon(a.region).intersection(largest_polygon(b.region)))
 
 
 def transition_points(cells, start, goal) -> list[tuple[float, float]]:
@@ -236,7 +233,7 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
         return []
     sets, points = [], []
     for a, b in zip(cells, cells[1:]):
-        overlap = largest_polygon(largest_polygon(a.region).intersection(largest_polygon(b.region)))
+        overlap = cell_overlap(a, b)
         circle = shapely.maximum_inscribed_circle(overlap)
         centre = shapely.Point(circle.coords[0])
         eroded = overlap.buffer(-min(TRANSITION_CLEARANCE, 0.5 * circle.length))

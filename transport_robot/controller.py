@@ -42,6 +42,7 @@ from transport_common.parameters import node_defaults
 from transport_common.plan import (
     TWO_PI,
     CellPlan,
+    cell_overlap,
     largest_polygon,
     lift_angle,
     transition_points,
@@ -203,7 +204,7 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
             joint_goals = tuple(_overlap(a, b) for a, b in zip(own, nxt.joints[robot_id]))
             # The goal set eroded by the margin, but never past its goal point: in a
             # narrow overlap the erosion must not swallow the point the governor seeks.
-            overlap = largest_polygon(regions[i].intersection(regions[i + 1]))
+            overlap = cell_overlap(cell, nxt)
             clearance = overlap.exterior.distance(Point(*positions[i].target))
             clearance = min([clearance] + [h.distance(Point(*positions[i].target))
                                            for h in overlap.interiors])

@@ -3,6 +3,9 @@ transport_planner.witness_cells): the collision rule is the scenario
 model's, witness paths are free and repeat exactly (OMPL seeded, bounded by
 iterations), a start close to an obstacle is joined, and certified cells are
 free, overlap, and hold the start and the goal."""
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 import shapely
@@ -11,12 +14,14 @@ import yaml
 from scenario_fixtures import SCENARIOS
 from transport_common.footprint import is_free, placed_polygons
 from transport_common.plan import CellPlan, PlanStats, PlanStatus
-from transport_common.scenario import Configuration, load_scenario
+from transport_common.scenario import Configuration, load_scenario, scenario_from_dict
 from transport_planner.cell_geometry import CellGeometry
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 from transport_planner.validation import plan_violations
 from transport_planner.witness import CollisionChecker, Witness, WitnessConfig
 from transport_planner.witness_cells import WitnessSearch
+
+BENCH = Path(__file__).resolve().parent.parent / 'bench'
 
 
 def _config(scenario, x):
@@ -135,3 +140,23 @@ def test_the_witness_space_measures_footprint_motion():
     expected = 0.5 + w[2] * 0.5 + w[3:].max() * 0.1 * np.sqrt(n)
     assert space.distance(a, b) == pytest.approx(expected)
     assert w[2] > 1.0   # the turn weighs more than SE2StateSpace's 0.5
+
+
+def test_a_witness_along_a_shelf_end_is_certified_with_junctions_inside():
+    """A witness that hugs a shelf end while it turns (bench/families.py's
+    held-out hairpin_15, attempt 4 at 0.8 cm clearance): the longest cell
+    from a junction held waypoints that all ran along its region's edge, so
+    no next cell could begin in it and the attempt was lost at waypoint
+    1177; the certifier now grows such a cell again to a last waypoint that
+    keeps the junction's clearance, and the whole path is certified."""
+    sys.path.insert(0, str(BENCH))
+    from families import hairpin
+    scenario = scenario_from_dict(hairpin(15).scenario)
+    geo = CellGeometry(scenario, PlannerConfig().safety_margin)
+    search = WitnessSearch(geo)
+    search.attempts = 4   # the fifth attempt's seed, budget and clearance
+    cells = search.attempt()
+    assert cells is not None, search.last
+    plan = CellPlan(scenario=scenario.name, status=PlanStatus.FOUND, stats=PlanStats(),
+                    cells=cells)
+    assert plan_violations(scenario, plan) == []

@@ -168,17 +168,31 @@ class Certifier:
             if grown is None:
                 return CertifiedPath(tuple(cells), failed_at=starts[0], boxes_tried=self.tried)
             i, J, cell = grown
+            starts = self._junctions(w, i, J, cell)
+            if not starts and J < last:
+                # The waypoints it holds beyond its first all run along its
+                # region's edge (the path hugs an obstacle, and the longer the
+                # box the narrower its region): grow it again to a last
+                # waypoint that keeps the junction's clearance.
+                regrown = self._grow(w, i, end_clear=True)
+                if regrown is not None:
+                    i, J, cell = regrown
+                    starts = self._junctions(w, i, J, cell)
+            if not starts and J < last:   # no way on: go on from this cell's first
+                return CertifiedPath(tuple(cells), failed_at=i, boxes_tried=self.tried)
             cells.append(cell)
             firsts.append(i)
             if J == last:
                 return CertifiedPath(tuple(cells), boxes_tried=self.tried)
-            poly = cell.region.geoms[0]
-            starts = [j for j in range(J, i, -1) if self.inside(poly, w[j])]
-            if not starts:   # no way on from this cell: give it up, go on from its first
-                return CertifiedPath(tuple(cells[:-1]), failed_at=firsts[-1],
-                                     boxes_tried=self.tried)
 
-    def _grow(self, w: np.ndarray, i: int) -> tuple[int, int, PlanCell] | None:
+    def _junctions(self, w: np.ndarray, i: int, J: int, cell: PlanCell) -> list[int]:
+        """The waypoints i < j <= J REGION_CLEARANCE inside the cell's region,
+        last first: where the next cell may begin."""
+        poly = cell.region.geoms[0]
+        return [j for j in range(J, i, -1) if self.inside(poly, w[j])]
+
+    def _grow(self, w: np.ndarray, i: int, end_clear: bool = False
+              ) -> tuple[int, int, PlanCell] | None:
         """The cell from waypoint i holding the most waypoints, (i, J, cell):
         of the PAD_TRIES widest pads whose under region holds waypoints i and
         i + 1, the one that reaches furthest (a wide pad grows the
@@ -198,7 +212,7 @@ class Certifier:
                 # A narrower pad's boxes lie inside a wider one's: it reaches
                 # at least as far (up to sampling), so its search starts there.
                 known = max(reach)[0] if reach else None
-                far = self._reach(w, i, pad, self._last_run, known)
+                far = self._reach(w, i, pad, self._last_run, known, end_clear)
                 if far is not None:
                     reach.append((far, pad))
                     if far == last:
@@ -212,7 +226,8 @@ class Certifier:
                     far = i + (far - i) // 2
         return None
 
-    def _holds(self, w: np.ndarray, i: int, j: int, pad: float) -> bool:
+    def _holds(self, w: np.ndarray, i: int, j: int, pad: float,
+               end_clear: bool = False) -> bool:
         """The cheap test: the box's under region holds the waypoints'
         positions, and the box is self-collision admissible (told, while
         the reach is searched, from boxes already seen where it can be: the
@@ -227,6 +242,10 @@ class Certifier:
         if (i > 0 or self._continued) and \
                 not self.geo.box_keeps_clear(lo, hi, x[0, :2], REGION_CLEARANCE + 1e-6):
             return False
+        # With end_clear the last waypoint must be a junction for the next cell.
+        if end_clear and j < len(w) - 1 and \
+                not self.geo.box_keeps_clear(lo, hi, x[-1, :2], REGION_CLEARANCE + 1e-6):
+            return False
         q_lo, q_hi = lo[1:], hi[1:]
         if any(np.all(a <= q_lo) and np.all(q_hi <= b) for a, b in self._admissible):
             return True
@@ -237,7 +256,7 @@ class Certifier:
         return ok
 
     def _reach(self, w: np.ndarray, i: int, pad: float, guess: int,
-               known: int | None = None) -> int | None:
+               known: int | None = None, end_clear: bool = False) -> int | None:
         """The furthest waypoint J whose box from i with this pad passes
         the cheap test, by doubling and bisection from i + ``guess`` (the
         previous cell's run: neighbouring cells tend to reach alike), or
@@ -250,26 +269,26 @@ class Certifier:
         if known is not None and known >= first:
             good, bad = known, None
             guess = 2 * (known - i)
-        elif not self._holds(w, i, first, pad):
+        elif not self._holds(w, i, first, pad, end_clear):
             return None
         else:
             good, bad = first, None
         probe = min(last, i + guess)
         if probe > good:
-            if self._holds(w, i, probe, pad):
+            if self._holds(w, i, probe, pad, end_clear):
                 good = probe
             else:
                 bad = probe
         while good < last and bad is None:       # doubling
             j = min(last, i + 2 * (good - i))
-            if self._holds(w, i, j, pad):
+            if self._holds(w, i, j, pad, end_clear):
                 good = j
             else:
                 bad = j
         # bisection, to within an eighth of the reach (the next cell takes the rest)
         while bad is not None and bad - good > max(1, (good - i) // 8):
             j = (good + bad) // 2
-            if self._holds(w, i, j, pad):
+            if self._holds(w, i, j, pad, end_clear):
                 good = j
             else:
                 bad = j

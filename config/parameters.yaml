@@ -190,9 +190,9 @@ robot:
     description: Likewise for the measured velocities, s.
   mismatch_accel:
     type: double
-    default: 3.0
+    default: 2.0
     range: [0.0, 10000.0]
-    description: The object's acceleration off what this robot commanded (its measured velocity change over mismatch_time against the change its own commands make), m/s^2 or rad/s^2, beyond which it brakes with the team (a teammate that stopped following the law, whose drives brake), beyond the paper (docs/method.md, Team brake); it controls again once the object is at rest, and a robot back from a gap in its states (over 0.1 s) first brakes the same way; 0 turns the team brake off.
+    description: The object's acceleration off what this robot commanded (its measured velocity change over mismatch_time against the change its own commands make), m/s^2 or rad/s^2, beyond which it brakes with the team (a teammate that stopped following the law, whose drives brake), beyond the paper (docs/method.md, Team brake); it controls again once the measured object is at rest, and a robot back from a gap in its states (over 0.1 s) first brakes the same way; 0 turns the team brake off.
   mismatch_time:
     type: double
     default: 0.05

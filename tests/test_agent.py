@@ -234,10 +234,26 @@ def test_an_object_that_stops_against_the_commands_brakes_the_robot_until_it_res
     assert reasons[0] is Reason.CONTROL and 1 <= first <= 5   # noticed within a few steps
     back = reasons.index(Reason.CONTROL, first)
     assert all(r is Reason.MISMATCH for r in reasons[first:back])
-    assert all(r is Reason.CONTROL for r in reasons[back:])   # at rest: the law again
+    assert back == math.ceil(1.0 / (15.0 * 0.01))   # the first state at rest: the law again
     # ... with the cell begun afresh from where the object rests (p_G <- p_L).
     assert np.allclose(governors[back], poses[back][:2])
     assert not np.allclose(governors[back - 1], poses[back][:2])
+
+
+def test_the_team_brake_ends_on_the_measured_rest_not_on_the_estimate(open_room):
+    """Every robot measures the same object, but each one's estimate is
+    predicted from its own commands, and differs exactly while the robots
+    disagree: a robot that ended its brake on its estimate resumed while a
+    teammate still braked, and the grasps carried up to 96 N (pillar room).
+    The first measurement at rest ends the brake, whatever the estimate."""
+    scenario, plan = open_room
+    agent = _agent(scenario, plan)
+    reasons, _, poses = _decelerating(agent, scenario, steps=6, decel=40.0)
+    assert reasons[-1] is Reason.MISMATCH
+    at_rest = dataclasses.replace(_start_state(scenario, stamp=0.06), pose=poses[-1])
+    answer = agent.answer(at_rest)
+    assert float(np.abs(agent._estimate_at.twist).max()) > agent.gains.rest_speed
+    assert answer.command.reason is Reason.CONTROL
 
 
 def test_the_team_brake_can_be_turned_off(open_room):

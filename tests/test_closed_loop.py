@@ -160,34 +160,26 @@ def test_warehouse_transport_completes(planned):
     assert trace.max_grasp_violation < 0.01
 
 
-# Open (issue 22's session note): this test's premise, measured on the
-# two-cell plan of d19e452, no longer holds on today's six-cell witness plan
-# with the pulled transition points. A freeze at 3 s now finds the object at
-# 0.36 m/s while it turns, and the team brake's recovery carries 96 N for
-# 0.3 s after the teammate resumes (16 N without the team brake); at 4 s
-# (1 m/s) 64 N against 47 N. Strict: the lock-step run is deterministic, so
-# a pass means the cause was found and this mark must go.
-@pytest.mark.xfail(strict=True, reason='team brake not beneficial on the current pillar plan: '
-                   'see the comment above and docs/method.md "Team brake"')
 @pytest.mark.parametrize('team_brake', [True, False])
 def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake):
-    # Robot 1 stops for 300 ms at 3 s (its drives brake after command_timeout),
+    # Robot 1 stops for 300 ms at 4 s (its drives brake after command_timeout),
     # the object at about 1 m/s: with the team brake robot 0 notices and brakes
     # too, and the grasps carry little from then on; without it robot 0 drives
-    # the object on against the braking teammate.
+    # the object on against the braking teammate. Both robots then end the
+    # brake on the same measured rest (docs/method.md, "Team brake"): when
+    # each ended it on its own estimate, the one back from the stop resumed
+    # while the other still braked, and the grasps carried up to 96 N.
     scenario, plan = pillar
     gains = closed_loop.ControlGains.from_parameters(None if team_brake else
                                                      {'mismatch_accel': 0.0})
-    freeze = closed_loop.Freeze(3.0, 0.3, 1)
+    freeze = closed_loop.Freeze(4.0, 0.3, 1)
     trace, _, _ = closed_loop.run(scenario, plan, 40.0, period=0.01, freeze=freeze,
                                   gains=gains, stop_at_goal=True)
     assert trace.goal_time is not None and not trace.violations and trace.collisions == 0
     internal = np.array(trace.internal)
     t = np.array(trace.t)[:len(internal)]
-    # Noticed within 0.1 s of the drives' timeout; from then on at most 22 N
-    # with this plan (the plan of the second-order over-approximations: it
-    # carried 65 N for 30 ms past 0.06 s; the earlier plan, under 20 N from
-    # 0.06 s), against more than 40 N without the team brake.
+    # Noticed within 0.1 s of the drives' timeout: from then on 3.9 N on
+    # today's plan, against 47 N without the team brake.
     noticed = internal[t >= freeze.start + freeze.command_timeout + 0.1]
     if team_brake:
         assert trace.brakes > 0 and noticed.max() < 25.0

@@ -508,7 +508,7 @@ class RobotAgent:
         c = self.controller
         assert c is not None   # answer() only controls with a prepared plan
         estimate = self._estimate(state)
-        if self._team_brake():
+        if self._team_brake(state):
             return self._answer(self._brake(
                 Reason.MISMATCH, 'its acceleration is '
                 f'{float(np.abs(self.mismatch).max()):.1f} m/s² off this robot\'s commands '
@@ -539,10 +539,7 @@ class RobotAgent:
         h = state.stamp - est.stamp if est is not None else 0.0
         if est is None or not 0.0 < h <= FILTER_RESET:
             self._estimate_at = state
-            self.mismatch = np.zeros(3)   # nothing to compare with
-            self._unexplained = state.twist - self._commanded_dv
-            self._velocity_window.clear()
-            self._velocity_window.append((state.stamp, self._unexplained))
+            self._restart_mismatch(state)   # nothing to compare with
             # Back from a gap (lost states, a stopped process): the others may be
             # braking; join them until the object is at rest ("Team brake").
             self.team_braking = est is not None and self.gains.mismatch_accel > 0.0
@@ -587,21 +584,32 @@ class RobotAgent:
             return
         self.mismatch = (self._unexplained - start) / elapsed
 
-    def _team_brake(self) -> bool:
+    def _restart_mismatch(self, state: MeasuredState) -> None:
+        """A new mismatch window from this state on (none until it is full)."""
+        self.mismatch = np.zeros(3)
+        self._unexplained = state.twist - self._commanded_dv
+        self._velocity_window.clear()
+        self._velocity_window.append((state.stamp, self._unexplained))
+
+    def _team_brake(self, state: MeasuredState) -> bool:
         """Whether to brake with the team (docs/method.md, "Team brake"): the
         robots all command the same object acceleration, so the object departs
         from this robot's command only when another robot does not follow the
         law (stopped, its drives braking). Brake above mismatch_accel, until
-        the object is at rest (rest_speed): every robot sees the same object,
-        so the robots stop braking together, whichever of them started.
-        mismatch_accel 0 turns the team brake off."""
-        g, est = self.gains, self._estimate_at
+        the *measured* object is at rest (rest_speed): every robot measures
+        the same object, so the robots stop braking together, whichever of
+        them started (each one's estimate, predicted from its own commands,
+        differs exactly while they disagree). mismatch_accel 0 turns the team
+        brake off."""
+        g = self.gains
         if g.mismatch_accel <= 0.0:
             return False   # the team brake is off
         if not self.team_braking:
             self.team_braking = float(np.abs(self.mismatch).max()) > g.mismatch_accel
-        elif est is not None and float(np.abs(est.twist).max()) < g.rest_speed:
+        elif float(np.abs(state.twist).max()) < g.rest_speed:
             self.team_braking = False
+            # The stop that set it off is old news: a window from rest on.
+            self._restart_mismatch(state)
             if self.controller is not None:
                 self.controller.restart_cell()
         return self.team_braking

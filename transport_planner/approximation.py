@@ -345,10 +345,18 @@ def circumscribed(points: np.ndarray, grow: float, n_directions: int = CIRCUMSCR
     return Polygon(np.stack([vx, vy], axis=1))
 
 
+QHULL_ABOVE = 128   # points: fewer go to GEOS, whose call costs a quarter of scipy's
+
+
 def _hull(points: np.ndarray):
-    """The convex hull of points (n, 2): qhull on the array (no shapely point
-    objects: thousands of samples per call), shapely where qhull refuses a
-    degenerate set (collinear points)."""
+    """The convex hull of points (n, 2). Most calls have a few dozen points
+    (a small box's samples: median 8 while a witness is certified), where
+    GEOS's hull is four times faster than building scipy's ConvexHull; for
+    thousands of samples qhull on the array is (no shapely point objects),
+    and GEOS takes the degenerate sets qhull refuses (collinear points).
+    Both return input points: the hull is exact either way."""
+    if len(points) <= QHULL_ABOVE:
+        return shapely.convex_hull(shapely.multipoints(points))
     try:
         return Polygon(points[ConvexHull(points).vertices])
     except QhullError:

@@ -113,6 +113,11 @@ robot:
     default: 1.0
     range: [0.001, 100.0]
     description: Reference governor's speed cap, m/s, beyond the paper (docs/method.md); Eq. 14b's field speed grows with the distance to the target (4 m/s across a room), a slower governor is as safe.
+  governor_field_gain:
+    type: double
+    default: 4.0
+    range: [0.001, 100.0]
+    description: Gain k_v on the harmonic-map field in the reference governor's speed, 1/s, beyond the paper (1 there; docs/method.md, Governor field gain); the field's magnitude is about the distance to the target, so at 1 the governor nears each target at 1/s; any positive gain is as safe (the speed stays under k_G times the energy margin).
   governor_recovery_rate:
     type: double
     default: 5.0
@@ -145,9 +150,9 @@ robot:
     description: Contraction rate of the joints' performance functions, 1/s (paper Eq. 39, Table 2 value 2).
   funnel_accel:
     type: double
-    default: 1.0
+    default: 2.0
     range: [0.0, 1000.0]
-    description: A cell's funnels contract faster than lambda_theta / lambda_q when the move is short, up to this nominal peak acceleration (travel x rate^2), rad/s^2 or m/s^2, fixed per cell from its first state, beyond the paper (docs/method.md, Rate per cell); 0 keeps the paper's lambdas (the shipped warehouse then takes 43 s instead of 36 s).
+    description: A cell's funnels contract faster than lambda_theta / lambda_q when the move is short, up to this nominal peak acceleration (travel x rate^2), rad/s^2 or m/s^2, fixed per cell from its first state, beyond the paper (docs/method.md, Rate per cell); 0 keeps the paper's lambdas (docs/benchmarks.md, Speed, for what each costs and gives).
   max_funnel_rate:
     type: double
     default: 6.0

@@ -183,6 +183,39 @@ def test_governor_keeps_a_point_mass_in_the_region_and_reaches_the_goal():
     assert np.linalg.norm(p - law.target) < 0.02
 
 
+def _time_to_goal(gains, dt=1e-3, steps=60000):
+    """A point mass driven by one position law from a corner of REGION: the
+    first time (s) within 2 cm of the target, and whether it stayed inside."""
+    law = PositionLaw(REGION, np.array([5.5, 1.0]), gains)
+    p, v = np.array([0.5, 4.5]), np.zeros(2)
+    gov, inside = p.copy(), True
+    for i in range(steps):
+        inside = inside and REGION.contains(Point(p))
+        if np.linalg.norm(p - law.target) < 0.02:
+            return i * dt, inside
+        gov = gov + dt * law.governor_rate(gov, p, v)
+        v = v + law.force(1.0, gov, p, v) * dt
+        p = p + v * dt
+    return math.inf, inside
+
+
+def test_the_field_gain_speeds_the_governor_up_along_the_same_safe_law():
+    """k_v scales Eq. 14b's field term only: the governor still stops where
+    ΔE <= 0, the point mass stays in the region, and it arrives sooner
+    (docs/method.md, "Governor field gain")."""
+    from dataclasses import replace
+    paper = replace(ControlGains().governor, field_gain=1.0)
+    fast = replace(paper, field_gain=4.0)
+    law = PositionLaw(REGION, np.array([5.5, 1.0]), fast)
+    gov = np.array([3.0, 2.0])
+    # Where ΔE < 0 (the object far outside the governor's ball) nothing moves.
+    assert np.allclose(law.governor_rate(gov, gov + [1.5, 0.0], np.zeros(2)), 0.0)
+    slow_t, slow_inside = _time_to_goal(paper)
+    fast_t, fast_inside = _time_to_goal(fast)
+    assert slow_inside and fast_inside
+    assert fast_t < 0.8 * slow_t, (fast_t, slow_t)
+
+
 def test_harmonic_map_ignores_repeated_vertices():
     # Region rings with a repeated vertex (as Minkowski sums can leave) give
     # no zero-length boundary element: the map stays finite.

@@ -75,7 +75,8 @@ class ControlGains:
                                             _DEFAULTS['governor_k_g'],
                                             _DEFAULTS['governor_max_speed'],
                                             _DEFAULTS['governor_recovery_rate'],
-                                            _DEFAULTS['governor_recovery_delay'])
+                                            _DEFAULTS['governor_recovery_delay'],
+                                            _DEFAULTS['governor_field_gain'])
     lambda_theta: float = _DEFAULTS['lambda_theta']
     k_theta: tuple[float, float] = (_DEFAULTS['k1_theta'], _DEFAULTS['k2_theta'])
     lambda_q: float = _DEFAULTS['lambda_q']
@@ -115,7 +116,8 @@ class ControlGains:
         p = {**_DEFAULTS, **(values or {})}
         return cls(governor=GovernorGains(p['governor_k_p'], p['governor_xi'], p['governor_k_g'],
                                           p['governor_max_speed'], p['governor_recovery_rate'],
-                                          p['governor_recovery_delay']),
+                                          p['governor_recovery_delay'],
+                                          p['governor_field_gain']),
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
                    funnel_accel=p['funnel_accel'], max_funnel_rate=p['max_funnel_rate'],

@@ -4,13 +4,15 @@ Arslan and Koditschek, paper ref. [41]; docs/method.md).
 
     v(p)   = J(p)^-1 (q_G - T(p))                                  (13)
     f_des  = -M_L (K_p (p_L - p_G) + ξ ṗ_L)                         (14a)
-    ṗ_G    = v(p_G)/|v(p_G)| · min(|v(p_G)|, k_G max(ΔE, 0), v_max) (14b)
+    ṗ_G    = v/|v| · min(k_v |v|, k_G max(ΔE, 0), v_max), v = v(p_G) (14b)
     ΔE     = ½ K_p d(p_G, ∂F)² - E                                  (15)
     E      = ½ (|ṗ_L|² + K_p |p_L - p_G|²)                           (16)
 
 ΔE >= 0 keeps |p_L - p_G| <= d(p_G, ∂F), so the object stays in the ball
-around p_G that lies inside the cell's region F. The cap v_max is ours
-(docs/method.md): it only slows the governor, so the argument is unchanged.
+around p_G that lies inside the cell's region F. The cap v_max and the
+field gain k_v (1 in the paper) are ours (docs/method.md): they change the
+governor's speed along the same field lines, never past k_G ΔE, so the
+argument is unchanged.
 F is the cell's region itself and q_G = T(p*) for a point p* well inside the
 goal set (docs/method.md, transition point). Units: m, s, kg; world frame.
 """
@@ -49,6 +51,7 @@ class GovernorGains:
     xi: float
     k_g: float
     max_speed: float = float('inf')   # m/s, the governor's speed cap (docs/method.md)
+    field_gain: float = 1.0           # 1/s, k_v on Eq. 13's field in Eq. 14b (docs/method.md)
     recovery_rate: float = 0.0        # 1/s, towards the object while ΔE < 0 (docs/method.md)
     recovery_delay: float = 0.0       # s of ΔE < 0 before the recovery acts
 
@@ -101,9 +104,11 @@ class PositionLaw:
         if speed < 1e-12:
             return np.zeros(2)
         allowed = self.gains.k_g * max(self.energy_margin(p_gov, p_obj, v_obj), 0.0)
-        # Eq. 14b with a speed cap: the field's |v| grows with the distance to the
-        # target (4 m/s across a room), and a slower governor is as safe (ΔE >= 0).
-        return v / speed * min(speed, allowed, self.gains.max_speed)
+        # Eq. 14b with a speed cap and a gain on the field: |v| is about the
+        # distance to the target, so at gain 1 the governor nears every target
+        # at 1/s (the warehouse's last 0.4 m took 3.8 s) and a short cell's
+        # at a few cm/s; neither changes the direction or the bound k_G ΔE.
+        return v / speed * min(self.gains.field_gain * speed, allowed, self.gains.max_speed)
 
     def governor_step(self, p_gov, p_obj, v_obj, dt: float, stalled_for: float = 0.0
                       ) -> tuple[np.ndarray, float]:

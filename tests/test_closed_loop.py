@@ -162,8 +162,8 @@ def test_warehouse_transport_completes(planned):
 
 @pytest.mark.parametrize('team_brake', [True, False])
 def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake):
-    # Robot 1 stops for 300 ms at 4 s (its drives brake after command_timeout),
-    # the object at about 1 m/s: with the team brake robot 0 notices and brakes
+    # Robot 1 stops for 300 ms at 3 s (its drives brake after command_timeout),
+    # the object under way: with the team brake robot 0 notices and brakes
     # too, and the grasps carry little from then on; without it robot 0 drives
     # the object on against the braking teammate. Both robots then end the
     # brake on the same measured rest (docs/method.md, "Team brake"): when
@@ -172,14 +172,14 @@ def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake):
     scenario, plan = pillar
     gains = closed_loop.ControlGains.from_parameters(None if team_brake else
                                                      {'mismatch_accel': 0.0})
-    freeze = closed_loop.Freeze(4.0, 0.3, 1)
+    freeze = closed_loop.Freeze(3.0, 0.3, 1)
     trace, _, _ = closed_loop.run(scenario, plan, 40.0, period=0.01, freeze=freeze,
                                   gains=gains, stop_at_goal=True)
     assert trace.goal_time is not None and not trace.violations and trace.collisions == 0
     internal = np.array(trace.internal)
     t = np.array(trace.t)[:len(internal)]
     # Noticed within 0.1 s of the drives' timeout: from then on 3.9 N on
-    # today's plan, against 47 N without the team brake.
+    # today's plan and gains, against 98 N without the team brake.
     noticed = internal[t >= freeze.start + freeze.command_timeout + 0.1]
     if team_brake:
         assert trace.brakes > 0 and noticed.max() < 25.0

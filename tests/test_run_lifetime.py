@@ -31,10 +31,10 @@ def _wait(condition, timeout: float, what: str) -> None:
         time.sleep(0.05)
 
 
-def _start_run(tmp_path, did: int, scenario=SCENARIO) -> subprocess.Popen:
+def _start_run(tmp_path, did: int, scenario=SCENARIO, extra=()) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, '-m', 'transport_system.run', str(scenario), '--out',
-         str(tmp_path / 'out'), '--domain-id', str(did), '--quiet'],
+         str(tmp_path / 'out'), '--domain-id', str(did), '--quiet', *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env=dict(os.environ, PYTHONUNBUFFERED='1'))
 
@@ -113,8 +113,10 @@ def test_the_planner_leaving_goes_on_and_a_dead_simulator_still_gives_metrics(tm
     import json
     out = tmp_path / 'out'
     with domain_id() as did:
-        # The warehouse: long enough a transport (70 s simulated) to outlive both kills.
-        runner = _start_run(tmp_path, did, SCENARIOS / 'warehouse.yaml')
+        # The warehouse with the governor held to 0.2 m/s: a transport long
+        # enough (about 50 s simulated for its 9.8 m) to outlive both kills.
+        runner = _start_run(tmp_path, did, SCENARIOS / 'warehouse.yaml',
+                            ('--robot-param', 'governor_max_speed=0.2'))
         try:
             _wait(lambda: len(_nodes_in_domain(did)) == 4, 60, 'the four nodes')
             recording = out / 'run.mcap.part'

@@ -8,7 +8,7 @@ import dataclasses
 import pytest
 
 from scenario_fixtures import TWO_CELLS
-from transport_planner.serving import STOP_SETTLE, GoalService, Outcome, Phase
+from transport_planner.serving import GOAL_SETTLE, STOP_SETTLE, GoalService, Outcome, Phase
 
 REST = 0.05
 DELAY = 0.02
@@ -50,7 +50,13 @@ def test_goals_are_served_in_order_each_with_the_next_plan_id(open_room):
         service.update(1.0 + c, scenario.start_object, (0, 0, 0))
         _all_ready(service, c, 1.0 + c)
     service.ready(0, 1, 9.0, plan_id=7)                   # another plan's: ignored
-    feedback, result = service.update(20.0, scenario.goal_object, (0, 0, 0))
+    # At the goal, but still ringing (1.5 cm/s, above "at rest"), then at rest:
+    # the goal succeeds only after GOAL_SETTLE at rest there without a break.
+    assert service.update(19.0, scenario.goal_object, (0, 0, 0))[1] is None
+    assert service.update(19.2, scenario.goal_object, (0.015, 0, 0))[1] is None
+    assert service.update(19.5, scenario.goal_object, (0, 0, 0))[1] is None
+    assert service.update(19.5 + 0.9 * GOAL_SETTLE, scenario.goal_object, (0, 0, 0))[1] is None
+    feedback, result = service.update(19.5 + GOAL_SETTLE, scenario.goal_object, (0, 0, 0))
     assert result.outcome is Outcome.GOAL and result.position_error == 0.0
     assert f'{len(plan.cells)} cells' in result.detail
     assert service.current is None and first.result is result

@@ -38,6 +38,12 @@ from transport_common.progress import ProgressWatch
 # stopped goal ends: the robots take the plan some milliseconds after it is
 # published, and a result must not report rest before they all brake.
 STOP_SETTLE = 0.5
+# s of simulated time the object must stay at the goal (at_goal: 1 cm, 0.01
+# rad, at rest) before the goal succeeds: it first arrives with a little
+# ringing of the position loop, its speed crossing the 1 cm/s of "at rest"
+# for some 0.3 s, and a robot handed the next plan in such a moment would
+# find its transport unfinished and refuse the plan.
+GOAL_SETTLE = 0.5
 
 
 class Phase(enum.StrEnum):
@@ -91,6 +97,7 @@ class Goal:
     began: float | None = None          # s: when its plan was published
     result: Result | None = None
     _stop: tuple[Outcome, str, float] | None = None   # why it is stopping, and since when
+    _at_goal_since: float | None = None   # s: the object at the goal without a break since
     _counted: Announcements | None = None
     _watch: ProgressWatch | None = None
     _ready: list = field(default_factory=list)
@@ -207,12 +214,17 @@ class GoalService:
         assert goal.plan is not None and goal._counted is not None and goal._watch is not None
         if goal.cancel_requested:
             return self._stop_all(goal, Outcome.CANCELED, 'canceled by its client')
-        cell = goal._counted.executing(self.t or 0.0)
-        if cell == len(goal.plan.cells) - 1 and \
-                at_goal(self.pose, self.twist, goal.pose)[0]:
-            took = (self.t or 0.0) - (goal.began or 0.0)
-            return self._finish(goal, Outcome.GOAL, f'{len(goal.plan.cells)} cells in '
-                                                    f'{took:.2f} s of simulated time')
+        t = self.t or 0.0
+        cell = goal._counted.executing(t)
+        if cell == len(goal.plan.cells) - 1 and at_goal(self.pose, self.twist, goal.pose)[0]:
+            if goal._at_goal_since is None:
+                goal._at_goal_since = t
+            if t - goal._at_goal_since >= GOAL_SETTLE - 1e-9:
+                took = goal._at_goal_since - (goal.began or 0.0)
+                return self._finish(goal, Outcome.GOAL, f'{len(goal.plan.cells)} cells in '
+                                                        f'{took:.2f} s of simulated time')
+            return None
+        goal._at_goal_since = None
         stalled = goal._watch.update(self.t or 0.0, cell, self.pose)
         if stalled:
             return self._stop_all(goal, Outcome.STALLED, stalled)

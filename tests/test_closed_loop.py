@@ -179,7 +179,7 @@ def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake):
     internal = np.array(trace.internal)
     t = np.array(trace.t)[:len(internal)]
     # Noticed within 0.1 s of the drives' timeout: from then on 3.9 N on
-    # today's plan and gains, against 98 N without the team brake.
+    # today's plan and gains, against 96 N without the team brake.
     noticed = internal[t >= freeze.start + freeze.command_timeout + 0.1]
     if team_brake:
         assert trace.brakes > 0 and noticed.max() < 25.0

@@ -279,3 +279,14 @@ def test_the_final_orientation_goal_is_centred_on_the_goal():
     lo, hi = final_theta_goal(1.0, (0.5, 1.0276), 0.05)
     assert 0.5 * (lo + hi) == pytest.approx(1.0) and hi == pytest.approx(1.0276)
     assert final_theta_goal(1.0, (0.5, 1.0002), 0.05) == pytest.approx((0.95, 1.0002))
+
+
+def test_every_governor_gain_takes_its_own_parameter():
+    """Each GovernorGains field comes from the parameter of its name (a
+    positional construction once gave the field gain the recovery rate's
+    value, and the recovery its delay's)."""
+    from dataclasses import fields
+    from transport_robot.controller import ROBOT_PARAMETERS
+    for gains in (ControlGains().governor, ControlGains.from_parameters().governor):
+        for f in fields(gains):
+            assert getattr(gains, f.name) == ROBOT_PARAMETERS[f'governor_{f.name}'], f.name

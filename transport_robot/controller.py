@@ -71,12 +71,12 @@ class ControlGains:
     """The robot node's control parameters (config/parameters.yaml, which
     gives each one's meaning, units and the paper's value; docs/method.md)."""
 
-    governor: GovernorGains = GovernorGains(_DEFAULTS['governor_k_p'], _DEFAULTS['governor_xi'],
-                                            _DEFAULTS['governor_k_g'],
-                                            _DEFAULTS['governor_max_speed'],
-                                            _DEFAULTS['governor_recovery_rate'],
-                                            _DEFAULTS['governor_recovery_delay'],
-                                            _DEFAULTS['governor_field_gain'])
+    governor: GovernorGains = GovernorGains(
+        k_p=_DEFAULTS['governor_k_p'], xi=_DEFAULTS['governor_xi'], k_g=_DEFAULTS['governor_k_g'],
+        max_speed=_DEFAULTS['governor_max_speed'],
+        recovery_rate=_DEFAULTS['governor_recovery_rate'],
+        recovery_delay=_DEFAULTS['governor_recovery_delay'],
+        field_gain=_DEFAULTS['governor_field_gain'])
     lambda_theta: float = _DEFAULTS['lambda_theta']
     k_theta: tuple[float, float] = (_DEFAULTS['k1_theta'], _DEFAULTS['k2_theta'])
     lambda_q: float = _DEFAULTS['lambda_q']
@@ -114,10 +114,12 @@ class ControlGains:
         """The gains from robot node parameter values (name -> value, as in
         config/parameters.yaml); missing ones take the schema's defaults."""
         p = {**_DEFAULTS, **(values or {})}
-        return cls(governor=GovernorGains(p['governor_k_p'], p['governor_xi'], p['governor_k_g'],
-                                          p['governor_max_speed'], p['governor_recovery_rate'],
-                                          p['governor_recovery_delay'],
-                                          p['governor_field_gain']),
+        return cls(governor=GovernorGains(k_p=p['governor_k_p'], xi=p['governor_xi'],
+                                          k_g=p['governor_k_g'],
+                                          max_speed=p['governor_max_speed'],
+                                          recovery_rate=p['governor_recovery_rate'],
+                                          recovery_delay=p['governor_recovery_delay'],
+                                          field_gain=p['governor_field_gain']),
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
                    funnel_accel=p['funnel_accel'], max_funnel_rate=p['max_funnel_rate'],

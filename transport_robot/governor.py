@@ -51,9 +51,9 @@ class GovernorGains:
     xi: float
     k_g: float
     max_speed: float = float('inf')   # m/s, the governor's speed cap (docs/method.md)
-    field_gain: float = 1.0           # 1/s, k_v on Eq. 13's field in Eq. 14b (docs/method.md)
     recovery_rate: float = 0.0        # 1/s, towards the object while ΔE < 0 (docs/method.md)
     recovery_delay: float = 0.0       # s of ΔE < 0 before the recovery acts
+    field_gain: float = 1.0           # 1/s, k_v on Eq. 13's field in Eq. 14b (docs/method.md)
 
 
 class PositionLaw:

@@ -286,6 +286,7 @@ def test_every_governor_gain_takes_its_own_parameter():
     positional construction once gave the field gain the recovery rate's
     value, and the recovery its delay's)."""
     from dataclasses import fields
+
     from transport_robot.controller import ROBOT_PARAMETERS
     for gains in (ControlGains().governor, ControlGains.from_parameters().governor):
         for f in fields(gains):

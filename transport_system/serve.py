@@ -77,14 +77,16 @@ def progress_text(monitor, procs) -> str:
             f'{monitor.t:7.2f} s{to_goal}')
 
 
-def serve(monitor, procs, progress: runner.Progress) -> str:
-    """Spin the observer until a node exits (what it says) or Ctrl-C."""
-    while True:
+def serve(monitor, procs, progress: runner.Progress, stops: list[str]) -> str | None:
+    """Spin the observer until a node exits (what it says) or a stop signal
+    is noted in ``stops`` (None)."""
+    while not stops:
         monitor.spin_for(0.05)
         progress.show(progress_text(monitor, procs))
         for p in procs:
             if not p.alive():
                 return runner.exit_text(p)
+    return None
 
 
 def main(argv=None) -> int:
@@ -124,17 +126,25 @@ def main(argv=None) -> int:
                  '"{x: X, y: Y, theta: THETA}". Ctrl-C stops.')
             procs: list[runner.NodeProcess] = []
             why = 'stopped by Ctrl-C'
+            # Stop signals are noted and acted on between spins: raised as an
+            # exception wherever they land, one landed inside rclpy's take of
+            # a message (C++), came out as a RuntimeError and a traceback.
+            stops: list[str] = []
+
+            def note_stop(signum, _frame) -> None:
+                stops.append(signal.Signals(signum).name)
             try:
-                for sig in (signal.SIGTERM, signal.SIGHUP):
-                    signal.signal(sig, runner.on_terminate)
+                for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+                    signal.signal(sig, note_stop)
                 procs = [runner.NodeProcess(spec, runner.node_environment(did), out / 'logs')
                          for spec in nodes]
-                why = serve(monitor, procs, progress)
-                code = FAILED
+                failed = serve(monitor, procs, progress, stops)
+                if failed is not None:
+                    why, code = failed, FAILED
+                elif stops[0] != 'SIGINT':
+                    why = f'stopped by {stops[0]}'
             except KeyboardInterrupt:
                 pass
-            except runner.Terminated as exc:
-                why = f'stopped by {exc}'
             finally:
                 runner.ignore_stop_signals()
                 progress.show(progress_text(monitor, procs), final=True)

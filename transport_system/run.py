@@ -102,6 +102,9 @@ class Terminated(Exception):
     """The runner got SIGTERM or SIGHUP: stop the nodes in order, as on Ctrl-C."""
 
 
+SIGNAL_IN_TAKE = 'Unable to convert call argument'
+
+
 def on_terminate(signum, frame) -> None:
     raise Terminated(signal.Signals(signum).name)
 
@@ -575,6 +578,12 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
                 pass
             except Terminated as exc:
                 outcome = Outcome(OutcomeKind.INTERRUPTED, f'stopped by {exc}')
+            except RuntimeError as exc:
+                # A stop signal's exception raised inside rclpy's take of a
+                # message (C++) comes out as this pybind11 error instead.
+                if SIGNAL_IN_TAKE not in str(exc):
+                    raise
+                outcome = Outcome(OutcomeKind.INTERRUPTED, 'stopped by a signal')
             finally:
                 ignore_stop_signals()
                 progress.show(_progress_text(monitor, scenario, args.ready_delay,

@@ -133,7 +133,10 @@ def test_a_flood_on_ready_changes_nothing(ros_domain, tmp_path):
         pace = time.monotonic() + 0.02
         while time.monotonic() < pace:
             system.monitor.spin_for(max(0.0, pace - time.monotonic()))
-    assert sent > 5000
+    # Through the whole transport (which, lock-stepped, lasts about 5 s of
+    # wall time here: its length is the machine's, the flood's rate is ours).
+    assert system.at_goal() or time.monotonic() >= until
+    assert sent > 1000
     _assert_safe_and_at_goal(system)
     counted = system.monitor.counted()
     assert counted.refused > 1000

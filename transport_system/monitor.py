@@ -9,6 +9,7 @@ slow the simulator down (a reliable reader that falls behind would).
 from __future__ import annotations
 
 import time
+from typing import Callable
 
 import numpy as np
 from nav_msgs.msg import Odometry
@@ -22,6 +23,7 @@ from transport_common.ros import interfaces as topics
 from transport_common.ros.interfaces import odometry_pose_twist, stamp_seconds
 from transport_common.ros.plan_msgs import plan_from_msg
 from transport_common.ros.qos import OBSERVER_STATE_QOS, PLAN_QOS, ready_sub_qos
+from transport_common.ros.runner import spin_once
 from transport_msgs.msg import CellPlan as CellPlanMsg
 from transport_msgs.msg import Ready
 from transport_system.recording import ReadyRecord
@@ -54,20 +56,21 @@ class RunMonitor(Node):
         self.executor_ = SingleThreadedExecutor(context=context)
         self.executor_.add_node(self)
 
-    def other_nodes(self, wait: float) -> list[str]:
+    def other_nodes(self, wait: float, stopped: Callable[[], bool] = lambda: False) -> list[str]:
         """The other nodes of this domain seen within ``wait`` s of wall time
-        (full names), waiting the whole time only when there are none."""
+        (full names), waiting the whole time only when there are none and
+        not ``stopped()``."""
         deadline = time.monotonic() + wait
         while True:
             names = sorted(f'{ns.rstrip("/")}/{name}' for name, ns in
                            self.get_node_names_and_namespaces()
                            if name != self.get_name())
-            if names or time.monotonic() >= deadline:
+            if names or time.monotonic() >= deadline or stopped():
                 return names
             self.spin_for(0.05)
 
     def spin_for(self, seconds: float) -> None:
-        self.executor_.spin_once(timeout_sec=seconds)
+        spin_once(self.executor_, self, timeout_sec=seconds)
 
     def _on_plan(self, msg: CellPlanMsg) -> None:
         # The first plan is the run's: the robots keep executing it whatever is

@@ -29,6 +29,7 @@ from pathlib import Path
 import yaml
 
 from transport_common import exit_codes
+from transport_common.interrupts import StopRequests
 from transport_common.outputs import RUN_MARKER, OutputError, check_run_directory
 from transport_common.parameters import ParameterError, node_schema
 from transport_common.plan import CellPlan, PlanStatus
@@ -46,8 +47,10 @@ OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'j
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
 DISCOVERY_WAIT = 1.0    # s of wall time to see whether a domain has live participants
 # ... when the user named the domain: its refusal is the answer, so look longer
-# (discovery of another host's or a loaded machine's nodes can take seconds).
-REQUESTED_DISCOVERY_WAIT = 3.0
+# (discovery of another host's or a loaded machine's nodes can take seconds;
+# Fast DDS announces a participant again every 3 s, so a first exchange lost
+# on a loaded machine is made up only then: 3 s missed a live node once in CI).
+REQUESTED_DISCOVERY_WAIT = 5.0
 DOMAIN_ATTEMPTS = 10
 # The planner's flags passed through (the planner's time_limit is --planner-time-limit,
 # since --time-limit is the run's limit of simulated time).
@@ -96,17 +99,6 @@ def _die_with_parent() -> None:
             os.kill(os.getpid(), signal.SIGTERM)
     except OSError:
         pass
-
-
-class Terminated(Exception):
-    """The runner got SIGTERM or SIGHUP: stop the nodes in order, as on Ctrl-C."""
-
-
-SIGNAL_IN_TAKE = 'Unable to convert call argument'
-
-
-def on_terminate(signum, frame) -> None:
-    raise Terminated(signal.Signals(signum).name)
 
 
 class NodeProcess:
@@ -160,17 +152,11 @@ def exit_text(p: NodeProcess) -> str:
     return f'{p.spec.label} exited with code {code}: {p.last_line()}'
 
 
-def ignore_stop_signals() -> None:
-    """A further Ctrl-C, SIGTERM or SIGHUP once stopping has begun changes
-    nothing (no traceback, no node left half-stopped)."""
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, signal.SIG_IGN)
-
-
 def stop_all(procs: list[NodeProcess]) -> None:
     """SIGINT the robots, then the simulator (which finishes its recording),
-    then the planner; SIGKILL what does not exit within 20 s."""
-    ignore_stop_signals()
+    then the planner; SIGKILL what does not exit within 20 s. The caller
+    ignores further stop signals first (StopRequests.ignore): one more
+    Ctrl-C must not leave a node half-stopped."""
     order = sorted(procs, key=lambda p: {'robot': 0, 'sim': 1}.get(p.spec.executable, 2))
     for group in (0, 1, 2):
         members = [p for p in order
@@ -228,8 +214,16 @@ def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float,
             f'{ori[0]:.3f} rad  ({wall:.0f} s wall)')
 
 
-def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outcome:
-    """Spin the observer until the run is over; say how it ended."""
+def stopped_by(stops: StopRequests) -> str:
+    """How a stopped run or service says why: 'stopped by Ctrl-C' (SIGINT) or
+    'stopped by SIGTERM' (SIGHUP)."""
+    return 'stopped by ' + ('Ctrl-C' if stops.first in (None, 'SIGINT') else str(stops.first))
+
+
+def watch(monitor, procs, scenario: Scenario, args, progress: Progress,
+          stops: StopRequests) -> Outcome:
+    """Spin the observer until the run is over or a stop signal is noted in
+    ``stops``; say how it ended."""
     from transport_system.metrics import at_goal
     ready_delay = args.ready_delay
     t0 = time.monotonic()
@@ -239,6 +233,8 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress) -> Outco
     left: set[NodeProcess] = set()   # nodes whose exit does not end the run
     while True:
         monitor.spin_for(0.05)
+        if stops:
+            return Outcome(OutcomeKind.INTERRUPTED, stopped_by(stops))
         wall = time.monotonic() - t0
         progress.show(_progress_text(monitor, scenario, ready_delay, wall, procs))
         for p in procs:
@@ -457,7 +453,7 @@ def main(argv=None) -> int:
     # Ctrl-C stops the run even where SIGINT was inherited as ignored (a
     # command started in the background by a script): the nodes must not be
     # left running unattended.
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    stops = StopRequests().install()
     specs = node_schema('planner')
     try:
         args = _parser(specs).parse_args(argv)
@@ -476,8 +472,11 @@ def main(argv=None) -> int:
         print(f'error: {exc}', file=sys.stderr)
         return EXIT_INVALID_INPUT
     out = Path(args.out)
+    if stops:
+        _say(f'{stopped_by(stops)} before the run began; nothing written')
+        return EXIT_FAILED
     prepare_run_directory(out, OUTPUTS)
-    return _run(args, scenario, scenario_path, out)
+    return _run(args, scenario, scenario_path, out, stops)
 
 
 def prepare_run_directory(out: Path, outputs: Sequence[str]) -> None:
@@ -503,11 +502,13 @@ class DomainRefused(Exception):
 
 @contextlib.contextmanager
 def isolated_domain(requested: int | None, n_robots: int, ready_delay: float,
-                    follow_plans: bool = False):
+                    stops: StopRequests, follow_plans: bool = False):
     """A ROS domain no other participant is alive in (the nodes of another
     run would take this run's /ready and states, and its ours), held for
     this run, with the run's observer in it: yields (domain id, monitor).
-    DomainRefused when there is none (said on stderr)."""
+    DomainRefused when there is none (said on stderr). A stop signal ends
+    the wait for other participants at once (the caller then starts no
+    node)."""
     import rclpy
     from rclpy.context import Context
 
@@ -526,7 +527,8 @@ def isolated_domain(requested: int | None, n_robots: int, ready_delay: float,
             rclpy.init(context=context, domain_id=did)
             monitor = RunMonitor(context, n_robots, ready_delay, follow_plans)
             others = monitor.other_nodes(DISCOVERY_WAIT if requested is None
-                                         else REQUESTED_DISCOVERY_WAIT)
+                                         else REQUESTED_DISCOVERY_WAIT,
+                                         stopped=lambda: bool(stops))
             if not others:
                 break
             monitor.destroy_node()
@@ -554,7 +556,8 @@ def node_environment(did: int) -> dict[str, str]:
     return env
 
 
-def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
+def _run(args, scenario: Scenario, scenario_path: Path, out: Path,
+         stops: StopRequests) -> int:
     specs = system_nodes(str(scenario_path), scenario.n_robots, mode=args.mode,
                          record=str((out / 'run.mcap').resolve()),
                          planner_parameters=args.planner_parameters,
@@ -563,29 +566,20 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path) -> int:
     progress = Progress(args.quiet)
     t0 = time.monotonic()
     try:
-        with isolated_domain(args.domain_id, scenario.n_robots, args.ready_delay) as (did, monitor):
+        with isolated_domain(args.domain_id, scenario.n_robots, args.ready_delay,
+                             stops) as (did, monitor):
             _say(f'{scenario.name}: {scenario.n_robots} robots, {args.mode} mode, ROS domain '
                  f'{did} (to look: ROS_DOMAIN_ID={did} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST '
                  f'ros2 topic list); logs in {out / "logs"}')
             procs = []
-            outcome = Outcome(OutcomeKind.INTERRUPTED, 'stopped by Ctrl-C')
+            outcome = Outcome(OutcomeKind.INTERRUPTED, stopped_by(stops))
             try:
-                for sig in (signal.SIGTERM, signal.SIGHUP):
-                    signal.signal(sig, on_terminate)
-                procs = [NodeProcess(spec, node_environment(did), out / 'logs') for spec in specs]
-                outcome = watch(monitor, procs, scenario, args, progress)
-            except KeyboardInterrupt:
-                pass
-            except Terminated as exc:
-                outcome = Outcome(OutcomeKind.INTERRUPTED, f'stopped by {exc}')
-            except RuntimeError as exc:
-                # A stop signal's exception raised inside rclpy's take of a
-                # message (C++) comes out as this pybind11 error instead.
-                if SIGNAL_IN_TAKE not in str(exc):
-                    raise
-                outcome = Outcome(OutcomeKind.INTERRUPTED, 'stopped by a signal')
+                if not stops:
+                    procs = [NodeProcess(spec, node_environment(did), out / 'logs')
+                             for spec in specs]
+                    outcome = watch(monitor, procs, scenario, args, progress, stops)
             finally:
-                ignore_stop_signals()
+                stops.ignore()
                 progress.show(_progress_text(monitor, scenario, args.ready_delay,
                                              time.monotonic() - t0, procs), final=True)
                 _say(f'{outcome.kind}: stopping the nodes')

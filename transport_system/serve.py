@@ -20,11 +20,11 @@ node exited while serving; 2 invalid input (nothing started).
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 
 from transport_common.exit_codes import FAILED, INVALID_INPUT, OK
 from transport_common.goal import goal_errors
+from transport_common.interrupts import StopRequests
 from transport_common.outputs import OutputError, check_run_directory
 from transport_common.parameters import ParameterError, node_schema
 from transport_common.resources import resolve_scenario
@@ -77,7 +77,7 @@ def progress_text(monitor, procs) -> str:
             f'{monitor.t:7.2f} s{to_goal}')
 
 
-def serve(monitor, procs, progress: runner.Progress, stops: list[str]) -> str | None:
+def serve(monitor, procs, progress: runner.Progress, stops: StopRequests) -> str | None:
     """Spin the observer until a node exits (what it says) or a stop signal
     is noted in ``stops`` (None)."""
     while not stops:
@@ -90,7 +90,9 @@ def serve(monitor, procs, progress: runner.Progress, stops: list[str]) -> str | 
 
 
 def main(argv=None) -> int:
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    # Noted, never raised (transport_common.interrupts); Ctrl-C stops even
+    # where SIGINT was inherited as ignored.
+    stops = StopRequests().install()
     specs = node_schema('planner')
     try:
         args = _parser(specs).parse_args(argv)
@@ -110,6 +112,9 @@ def main(argv=None) -> int:
     except (ScenarioError, ParameterError, OutputError) as exc:
         print(f'error: {exc}', file=sys.stderr)
         return INVALID_INPUT
+    if stops:
+        _say(f'{runner.stopped_by(stops)} before serving began; nothing written')
+        return OK
     runner.prepare_run_directory(out, OUTPUTS)
     nodes = system_nodes(str(scenario_path), scenario.n_robots, mode=args.mode,
                           record=str((out / 'run.mcap').resolve()),
@@ -117,36 +122,24 @@ def main(argv=None) -> int:
     progress = runner.Progress(args.quiet, 'serve')
     code = OK
     try:
-        with runner.isolated_domain(args.domain_id, scenario.n_robots, ready_delay,
-                             follow_plans=True) as (did, monitor):
+        with runner.isolated_domain(args.domain_id, scenario.n_robots, ready_delay, stops,
+                                    follow_plans=True) as (did, monitor):
             _say(f'{scenario.name}: {scenario.n_robots} robots, {args.mode} mode, ROS domain '
                  f'{did}; logs in {out / "logs"}. Goals: ROS_DOMAIN_ID={did} '
                  'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ros2 action send_goal --feedback '
                  '/transport_object transport_msgs/action/TransportObject '
                  '"{x: X, y: Y, theta: THETA}". Ctrl-C stops.')
             procs: list[runner.NodeProcess] = []
-            why = 'stopped by Ctrl-C'
-            # Stop signals are noted and acted on between spins: raised as an
-            # exception wherever they land, one landed inside rclpy's take of
-            # a message (C++), came out as a RuntimeError and a traceback.
-            stops: list[str] = []
-
-            def note_stop(signum, _frame) -> None:
-                stops.append(signal.Signals(signum).name)
+            why = runner.stopped_by(stops)
             try:
-                for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-                    signal.signal(sig, note_stop)
-                procs = [runner.NodeProcess(spec, runner.node_environment(did), out / 'logs')
-                         for spec in nodes]
-                failed = serve(monitor, procs, progress, stops)
-                if failed is not None:
-                    why, code = failed, FAILED
-                elif stops[0] != 'SIGINT':
-                    why = f'stopped by {stops[0]}'
-            except KeyboardInterrupt:
-                pass
+                if not stops:
+                    procs = [runner.NodeProcess(spec, runner.node_environment(did), out / 'logs')
+                             for spec in nodes]
+                    failed = serve(monitor, procs, progress, stops)
+                    why, code = (failed, FAILED) if failed is not None else \
+                        (runner.stopped_by(stops), OK)
             finally:
-                runner.ignore_stop_signals()
+                stops.ignore()
                 progress.show(progress_text(monitor, procs), final=True)
                 _say(f'{why}: stopping the nodes')
                 runner.stop_all(procs)

@@ -1,7 +1,11 @@
 """The Jazzy node life cycle shared by every executable: init, build the node,
 spin, and exit 0 on SIGINT/SIGTERM (further ones while shutting down are
 ignored); exit 2 with one logged line for a refused parameter or scenario
-(no traceback)."""
+(no traceback).
+
+Stop signals are noted, never raised (transport_common.interrupts): rclpy's
+handler shuts the context down and the spin loop ends; no KeyboardInterrupt
+can land inside rclpy's C++ or half-build an executor."""
 from __future__ import annotations
 
 import signal
@@ -9,46 +13,61 @@ from typing import Callable
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from transport_common.exit_codes import INVALID_INPUT as EXIT_INVALID_INPUT
 from transport_common.exit_codes import OK as EXIT_OK
+from transport_common.interrupts import StopRequests
 from transport_common.parameters import ParameterError
 from transport_common.plan import PlanError
 from transport_common.scenario import ScenarioError
 
+TAKE_FAILED = 'Unable to convert call argument'
 
-def _spin(node: Node) -> None:
-    """Spin until shutdown. A message the middleware fails to hand over (rclpy
-    raises RuntimeError from the take, seen when a killed peer's participant
-    is replaced) is dropped with an error: one lost sample must not bring a
-    robot down."""
+
+def spin_once(executor: Executor, node: Node, timeout_sec: float | None = None) -> None:
+    """One spin of ``executor``. A message the middleware fails to hand over
+    (rclpy raises RuntimeError from the take, seen when a killed peer's
+    participant is replaced) is dropped with an error on ``node``'s log: one
+    lost sample must not bring a robot, or a run's observer, down."""
+    try:
+        executor.spin_once(timeout_sec=timeout_sec)
+    except RCLError:
+        raise
+    except RuntimeError as exc:
+        if TAKE_FAILED not in str(exc):
+            raise
+        node.get_logger().error(f'dropped a message that could not be taken: {exc}',
+                                throttle_duration_sec=1.0)
+
+
+def _spin(node: Node, stops: StopRequests) -> None:
+    """Spin until shutdown or a stop signal."""
+    if stops or not rclpy.ok():
+        return
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    while rclpy.ok():
+    while rclpy.ok() and not stops:
         try:
-            executor.spin_once()
-        except RCLError:
-            raise
-        except RuntimeError as exc:
-            if not rclpy.ok():
-                return
-            if 'Unable to convert call argument' not in str(exc):
+            spin_once(executor, node)
+        except RuntimeError:
+            if rclpy.ok():
                 raise
-            node.get_logger().error(f'dropped a message that could not be taken: {exc}',
-                                    throttle_duration_sec=1.0)
+            return
 
 
 def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
     """Run the node built by ``make_node`` until shutdown; return the exit code."""
+    # Before rclpy.init: its handlers (SIGINT, SIGTERM) chain to these.
+    stops = StopRequests().install((signal.SIGINT, signal.SIGTERM))
     rclpy.init(args=args)
     node = None
     code = EXIT_OK
     try:
         node = make_node()
-        _spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+        _spin(node, stops)
+    except ExternalShutdownException:
         pass
     except RCLError:
         # A callback that was running while Ctrl-C shut the context down and then
@@ -60,18 +79,10 @@ def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
         code = EXIT_INVALID_INPUT
     finally:
         # Ctrl-C in a terminal reaches the whole process group and ros2 launch
-        # forwards one more: a second SIGINT (or a SIGTERM) while the node tears
-        # down must not interrupt it with a KeyboardInterrupt traceback.
-        _ignore_stop_signals()
-        try:
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
-        except KeyboardInterrupt:   # raised before the handlers were replaced
-            pass
+        # forwards one more: a second SIGINT (or a SIGTERM) while the node
+        # tears down changes nothing.
+        stops.ignore()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
     return code
-
-
-def _ignore_stop_signals() -> None:
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, signal.SIG_IGN)

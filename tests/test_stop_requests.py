@@ -1,0 +1,68 @@
+"""Stop signals noted, never raised (transport_common.interrupts.StopRequests):
+what every program that spins rclpy relies on to end cleanly on Ctrl-C."""
+import os
+import signal
+import subprocess
+import sys
+
+from transport_common.interrupts import StopRequests
+
+
+def _restoring(signals):
+    saved = {sig: signal.getsignal(sig) for sig in signals}
+
+    def restore():
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+    return restore
+
+
+def test_a_stop_signal_is_noted_in_order_and_raises_nothing():
+    restore = _restoring((signal.SIGINT, signal.SIGTERM))
+    try:
+        stops = StopRequests().install((signal.SIGINT, signal.SIGTERM))
+        assert not stops and stops.first is None
+        os.kill(os.getpid(), signal.SIGTERM)
+        os.kill(os.getpid(), signal.SIGINT)
+        assert stops and stops.names == ['SIGTERM', 'SIGINT'] and stops.first == 'SIGTERM'
+        stops.ignore()
+        os.kill(os.getpid(), signal.SIGINT)
+        assert stops.names == ['SIGTERM', 'SIGINT']
+    finally:
+        restore()
+
+
+# Installed before rclpy.init, rclpy's own handler still shuts the default
+# context down (so a blocked spin wakes and rclpy.ok() turns false) and then
+# chains to ours: the runner's loop ends with no KeyboardInterrupt anywhere.
+CHAINED = """
+import os, signal, threading, time
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from transport_common.interrupts import StopRequests
+stops = StopRequests().install((signal.SIGINT, signal.SIGTERM))
+rclpy.init()
+node = rclpy.create_node('stop_requests_probe')
+executor = SingleThreadedExecutor()
+executor.add_node(node)
+def interrupt():
+    time.sleep(0.3)
+    for _ in range(3):
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.01)
+threading.Thread(target=interrupt, daemon=True).start()
+try:
+    while rclpy.ok() and not stops:
+        executor.spin_once()          # blocks: only the shutdown can wake it
+except ExternalShutdownException:
+    pass
+print('ended', stops.first, rclpy.ok(), flush=True)
+"""
+
+
+def test_rclpy_still_shuts_down_and_chains_to_the_noting_handler():
+    proc = subprocess.run([sys.executable, '-c', CHAINED], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert 'ended SIGINT False' in proc.stdout, proc.stdout + proc.stderr
+    assert 'Traceback' not in proc.stderr and 'KeyboardInterrupt' not in proc.stderr

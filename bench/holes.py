@@ -19,7 +19,11 @@ Two generated families, seeded (the same cases on every machine):
   (transport_system/closed_loop.py); success is the goal reached with no
   state outside its cell and no collision.
 
-Prints the number of cases, the successes and the worst time to the target.
+Prints the number of cases, the successes and the worst time to the target;
+for the closed loop also how far from its region's edge the object's path
+keeps, as a fraction of the local free width there (the chord of the region
+through the point along the normal from its nearest edge; 0.5 is the
+middle), every 5 cm of path outside 0.5 m of a cell's ends.
 """
 from __future__ import annotations
 
@@ -157,19 +161,69 @@ def closed_loop_scenarios(n: int, seed: int = 11) -> list[dict]:
     return out
 
 
-def run_closed_loop(data: dict, duration: float = 90.0) -> tuple[bool, float | None, str]:
+EDGE_STEP = 0.05     # m of path between the points whose edge distance is measured
+END_ZONE = 0.5       # m round a cell's first and last point, which the plan fixes
+
+
+def free_width(region, point: Point) -> tuple[float, float]:
+    """(distance to the region's edge, local free width) at ``point`` (m):
+    the width is the chord of the region through the point along the normal
+    from its nearest edge point, from that edge to the next."""
+    from shapely.geometry import LineString
+    from shapely.ops import nearest_points
+    edge = region.boundary
+    d = edge.distance(point)
+    if d <= 1e-9:
+        return 0.0, 0.0
+    b = np.asarray(nearest_points(edge, point)[0].coords[0])
+    p = np.asarray(point.coords[0])
+    u = (p - b) / d
+    reach = 2.0 * math.hypot(*np.ptp(np.asarray(region.envelope.exterior.coords), axis=0))
+    chord = LineString([b - 1e-6 * u, b + reach * u]).intersection(region)
+    pieces = getattr(chord, 'geoms', [chord])
+    width = next((g.length for g in pieces if g.distance(point) < 1e-6), 2.0 * d)
+    return d, width
+
+
+def edge_fractions(plan, trace) -> tuple[float, float]:
+    """Along the path, every EDGE_STEP m, the distance to the executing
+    cell's region edge as a fraction of the local free width (0.5: the
+    middle), outside END_ZONE of the cell's first and last point: (the
+    share of those points at a quarter or more, the smallest fraction)."""
+    pose = np.asarray(trace.pose)[:, :2]
+    cells = np.array([max(c) for c in trace.cells])
+    fractions = []
+    for k, cell in enumerate(plan.cells):
+        xy = pose[cells == k]
+        if len(xy) < 2:
+            continue
+        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+        for s in np.arange(0.0, along[-1], EDGE_STEP):
+            q = xy[min(int(np.searchsorted(along, s)), len(xy) - 1)]
+            if min(np.linalg.norm(q - xy[0]), np.linalg.norm(q - xy[-1])) < END_ZONE:
+                continue
+            d, width = free_width(cell.region, Point(q))
+            fractions.append(d / width if width > 0 else 0.0)
+    if not fractions:
+        return 1.0, 0.5
+    f = np.asarray(fractions)
+    return float(np.mean(f >= 0.25)), float(f.min())
+
+
+def run_closed_loop(data: dict, duration: float = 90.0
+                    ) -> tuple[bool, float | None, str, tuple[float, float] | None]:
     from transport_common.scenario import scenario_from_dict
     from transport_planner.decomposition import PlannerConfig, plan_scenario
     from transport_system.closed_loop import run
     scenario = scenario_from_dict(data, data['name'])
     plan = plan_scenario(scenario, PlannerConfig()).plan
     if plan.status != 'found':
-        return False, None, f'plan {plan.status}: {plan.reason}'
+        return False, None, f'plan {plan.status}: {plan.reason}', None
     trace, _, _ = run(scenario, plan, duration, period=0.01, stop_at_goal=True)
     ok = trace.goal_time is not None and not trace.violations and trace.collisions == 0
     why = '' if ok else (f'goal {trace.goal_time}, {len(trace.violations)} violations, '
                          f'{trace.collisions} collisions')
-    return ok, trace.goal_time, why
+    return ok, trace.goal_time, why, edge_fractions(plan, trace)
 
 
 def main(argv=None) -> int:
@@ -191,13 +245,17 @@ def main(argv=None) -> int:
             print(f'  FAILED {case.kind}: start {case.start}, target {case.target}: {why}')
     t1 = time.time()
     loops = [run_closed_loop(d) for d in closed_loop_scenarios(args.closed_loop)]
-    goal_times = [t for ok, t, _ in loops if ok and t is not None]
+    goal_times = [t for ok, t, _, _ in loops if ok and t is not None]
     print(f'closed loop: {len(loops)} scenarios (a pillar on the start-goal line, 1-3 '
           f'pillars), {len(goal_times)} reached the goal safely; worst time '
           f'{max(goal_times) if goal_times else math.nan:.1f} s ({time.time() - t1:.0f} s wall)')
-    for i, (ok, _, why) in enumerate(loops):
-        if not ok:
-            print(f'  FAILED holes_{i}: {why}')
+    print('  distance to the region\'s edge as a fraction of the local free width, every '
+          f'{EDGE_STEP * 100:.0f} cm of path, {END_ZONE} m or more from a cell\'s ends:')
+    for i, (ok, t, why, edges) in enumerate(loops):
+        state = f'goal at {t:.1f} s' if ok and t is not None else f'FAILED: {why}'
+        edge = '' if edges is None else \
+            f'; a quarter or more at {100 * edges[0]:.0f} % of points, smallest {edges[1]:.2f}'
+        print(f'  holes_{i}: {state}{edge}')
     return 0 if len(times) == len(cases) and len(goal_times) == len(loops) else 1
 
 

@@ -2,9 +2,14 @@
 
     ./transport env -- python bench/speed.py [--scenarios warehouse pillar_room ...]
         [--robot-param NAME=VALUE ...]
+    ./transport env -- python bench/speed.py --families rooms hairpin ... [--held-out]
+        [--per-family 2]
 
 Each scenario is run with ``./transport run`` (lock-step: the figures are the
-same on every machine), and its recording measured up to the goal: the
+same on every machine): the shipped ones, or with ``--families`` the first
+``--per-family`` feasible layouts of each of the planner benchmark's
+generated families (bench/families.py; ``--held-out`` its held-out seeds,
+which nothing was tuned on). Its recording is measured up to the goal: the
 simulated time to the goal, the object's path length and mean speed, the
 time it spends below 5 cm/s, and the longest such stretch outside the final
 approach (the last cell). ``--robot-param NAME=VALUE`` (repeatable) also
@@ -30,9 +35,24 @@ SLOW = 0.05   # m/s
 
 
 def _path(name: str) -> Path:
+    if name.endswith('.yaml'):
+        return Path(name)
     if name.startswith('maps/'):
         return REPO / 'config' / f'{name}.yaml'
     return REPO / 'config' / 'scenarios' / f'{name}.yaml'
+
+
+def generated(families: list[str], held_out: bool, per_family: int, directory: Path) -> list[str]:
+    """The first ``per_family`` layouts of each family that have a path (the
+    ones infeasible by construction have nothing to measure), written as
+    scenario files into ``directory``: their paths."""
+    sys.path.insert(0, str(REPO / 'bench'))
+    from families import layouts
+    chosen: dict[str, list[str]] = {f: [] for f in families}
+    for lay in layouts(families, held_out):
+        if not lay.infeasible_by_construction and len(chosen[lay.kind]) < per_family:
+            chosen[lay.kind].append(str(lay.write(directory)))
+    return [path for f in families for path in chosen[f]]
 
 
 def measure(out: Path, n_robots: int) -> dict:
@@ -72,17 +92,27 @@ def run(name: str, extra: list[str]) -> dict:
     with tempfile.TemporaryDirectory(prefix='speed-') as tmp:
         out = Path(tmp) / 'run'
         proc = subprocess.run([sys.executable, '-m', 'transport_system.run', str(_path(name)),
-                               '--out', str(out), '--quiet', '--time-limit', '300', *extra],
+                               '--out', str(out), '--quiet', '--time-limit', '300',
+                               '--planner-time-limit', '60', *extra],
                               capture_output=True, text=True)
         if not (out / 'metrics.json').exists():
             return {'error': proc.stderr.strip().splitlines()[-1:]}
+        metrics = json.loads((out / 'metrics.json').read_text())
+        if metrics['plan_status'] != 'found':
+            return {'error': f'plan {metrics["plan_status"]} after '
+                             f'{metrics["planner_seconds"]:.1f} s'}
         return measure(out, scenario.n_robots)
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--scenarios', nargs='*', default=SCENARIOS)
+    parser.add_argument('--scenarios', nargs='*', default=SCENARIOS,
+                        help='shipped scenario names or scenario files')
+    parser.add_argument('--families', nargs='*', default=[],
+                        help="the planner benchmark's generated families instead")
+    parser.add_argument('--held-out', action='store_true', help="the families' held-out seeds")
+    parser.add_argument('--per-family', type=int, default=2)
     parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
                         help='robot gains to run besides the defaults')
     args = parser.parse_args()
@@ -94,14 +124,18 @@ def main() -> int:
           'collisions | violations | internal force [N] |')
     print('|---|---|---|---|---|---|---|---|---|---|---|---|')
     means: dict[str, list[float]] = {c: [] for c, _ in configs}
-    for name in args.scenarios:
+    layouts_dir = tempfile.TemporaryDirectory(prefix='speed-layouts-')
+    names = generated(args.families, args.held_out, args.per_family,
+                      Path(layouts_dir.name)) if args.families else args.scenarios
+    for name in names:
         for label, extra in configs:
             r = run(name, extra)
+            shown = Path(name).stem if name.endswith('.yaml') else name
             if 'error' in r:
-                print(f'| {name} | {label} | error: {r["error"]} |', flush=True)
+                print(f'| {shown} | {label} | error: {r["error"]} |', flush=True)
                 continue
             means[label].append(r['mean_speed'])
-            print(f'| {name} | {label} | {"yes" if r["reached"] else "no"} | '
+            print(f'| {shown} | {label} | {"yes" if r["reached"] else "no"} | '
                   f'{r["sim_time"]:.2f} | {r["cells"]} | {r["path"]:.2f} | '
                   f'{r["mean_speed"]:.3f} | {r["slow_time"]:.2f} | {r["longest_slow"]:.2f} '
                   f'(t = {r["at"]:.2f}) | {r["collisions"]} | {r["violations"]} | '

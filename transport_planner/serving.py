@@ -225,7 +225,7 @@ class GoalService:
                                                         f'{took:.2f} s of simulated time')
             return None
         goal._at_goal_since = None
-        stalled = goal._watch.update(self.t or 0.0, cell, self.pose)
+        stalled = goal._watch.update(t, cell, self.pose)
         if stalled:
             return self._stop_all(goal, Outcome.STALLED, stalled)
         return None

@@ -33,5 +33,5 @@ def test_the_position_law_reaches_the_target_inside_the_region(case):
 @pytest.mark.parametrize('index', [0, 1, 2], ids=['aligned-1-pillar', 'nearly-2-pillars',
                                                    'aligned-3-pillars'])
 def test_the_team_passes_pillars_on_its_line_in_closed_loop(index):
-    ok, goal_time, why = run_closed_loop(closed_loop_scenarios(3)[index])
+    ok, goal_time, why, _ = run_closed_loop(closed_loop_scenarios(3)[index])
     assert ok, why

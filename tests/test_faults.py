@@ -133,9 +133,9 @@ def test_a_flood_on_ready_changes_nothing(ros_domain, tmp_path):
         pace = time.monotonic() + 0.02
         while time.monotonic() < pace:
             system.monitor.spin_for(max(0.0, pace - time.monotonic()))
-    # Through the whole transport (which, lock-stepped, lasts about 5 s of
-    # wall time here: its length is the machine's, the flood's rate is ours).
-    assert system.at_goal() or time.monotonic() >= until
+    # The loop floods until the goal (or 10 s): through the whole transport,
+    # which lock-stepped lasts about 5 s of wall time here. How many that
+    # makes is the machine's; more than a thousand is a flood on any.
     assert sent > 1000
     _assert_safe_and_at_goal(system)
     counted = system.monitor.counted()

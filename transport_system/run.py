@@ -215,8 +215,8 @@ def _progress_text(monitor, scenario: Scenario, ready_delay: float, wall: float,
 
 
 def stopped_by(stops: StopRequests) -> str:
-    """How a stopped run or service says why: 'stopped by Ctrl-C' (SIGINT) or
-    'stopped by SIGTERM' (SIGHUP)."""
+    """How a stopped run or service says why: 'stopped by Ctrl-C' for SIGINT
+    (or no signal yet), else 'stopped by SIGTERM' or 'stopped by SIGHUP'."""
     return 'stopped by ' + ('Ctrl-C' if stops.first in (None, 'SIGINT') else str(stops.first))
 
 

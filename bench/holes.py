@@ -124,7 +124,7 @@ def run_position_case(case: HoleCase, duration: float = 60.0) -> tuple[bool, flo
     v: np.ndarray = np.zeros(2)
     gov = p.copy()
     for i in range(int(duration / DT)):
-        gov = gov + DT * law.governor_rate(gov, p, v)
+        gov, _ = law.governor_step(gov, p, v, DT)
         a = law.force(1.0, gov, p, v)
         v = v + DT * a
         p = p + DT * v

@@ -118,6 +118,11 @@ robot:
     default: 4.0
     range: [0.001, 100.0]
     description: Gain k_v on the harmonic-map field in the reference governor's speed, 1/s, beyond the paper (1 there; docs/method.md, Governor field gain); the field's magnitude is about the distance to the target, so at 1 the governor nears each target at 1/s; any positive gain is as safe (the speed stays under k_G times the energy margin).
+  governor_margin_rate:
+    type: double
+    default: 10.0
+    range: [0.0, 1000.0]
+    description: Margin bound kappa of the reference governor, 1/s, beyond the paper (docs/method.md, Governor margin bound); where the paper's speed bound k_G times the energy margin (Eq. 14b) is lower, the governor may go as fast as keeps that margin from falling faster than at this rate, so it stays non-negative; near a region's edge the paper's bound shrinks with the squared clearance even for motion along the edge, this one does not. 0 is the paper's law.
   governor_recovery_rate:
     type: double
     default: 5.0

@@ -176,7 +176,7 @@ def test_governor_keeps_a_point_mass_in_the_region_and_reaches_the_goal():
     gov, dt = p.copy(), 1e-3
     for _ in range(60000):
         assert REGION.contains(Point(p))
-        gov = gov + dt * law.governor_rate(gov, p, v)
+        gov, _ = law.governor_step(gov, p, v, dt)
         a = law.force(1.0, gov, p, v)
         v = v + a * dt
         p = p + v * dt
@@ -193,7 +193,7 @@ def _time_to_goal(gains, dt=1e-3, steps=60000):
         inside = inside and REGION.contains(Point(p))
         if np.linalg.norm(p - law.target) < 0.02:
             return i * dt, inside
-        gov = gov + dt * law.governor_rate(gov, p, v)
+        gov, _ = law.governor_step(gov, p, v, dt)
         v = v + law.force(1.0, gov, p, v) * dt
         p = p + v * dt
     return math.inf, inside
@@ -209,11 +209,75 @@ def test_the_field_gain_speeds_the_governor_up_along_the_same_safe_law():
     law = PositionLaw(REGION, np.array([5.5, 1.0]), fast)
     gov = np.array([3.0, 2.0])
     # Where ΔE < 0 (the object far outside the governor's ball) nothing moves.
-    assert np.allclose(law.governor_rate(gov, gov + [1.5, 0.0], np.zeros(2)), 0.0)
+    assert np.allclose(law.governor_step(gov, gov + [1.5, 0.0], np.zeros(2), 0.01)[0], gov)
     slow_t, slow_inside = _time_to_goal(paper)
     fast_t, fast_inside = _time_to_goal(fast)
     assert slow_inside and fast_inside
     assert fast_t < 0.8 * slow_t, (fast_t, slow_t)
+
+
+def _leave_the_edge(gains, dt=1e-3, duration=12.0):
+    """A point mass at rest 1 mm from REGION's lower wall, its target 5 m
+    along and 1 m off it: (time to within 2 cm of the target or inf, time
+    below 5 cm/s, smallest ΔE, whether it stayed inside)."""
+    law = PositionLaw(REGION, np.array([5.5, 1.0]), gains)
+    p, v = np.array([0.5, 0.001]), np.zeros(2)
+    gov, slow, least, inside = p.copy(), 0.0, math.inf, True
+    for i in range(int(duration / dt)):
+        gov, _ = law.governor_step(gov, p, v, dt)
+        v = v + law.force(1.0, gov, p, v) * dt
+        p = p + v * dt
+        least = min(least, law.energy_margin(gov, p, v))
+        inside = inside and REGION.contains(Point(p))
+        slow += dt if np.linalg.norm(v) < 0.05 else 0.0
+        if np.linalg.norm(p - law.target) < 0.02:
+            return (i + 1) * dt, slow, least, inside
+    return math.inf, slow, least, inside
+
+
+def test_the_margin_bound_leaves_a_wall_at_once_and_keeps_the_margin():
+    """Eq. 14b's k_G ΔE is ~1e-4 m/s 1 mm from a wall, whichever way the
+    governor moves; the margin bound lets it move as fast as keeps ΔE from
+    falling faster than at κ, so ΔE stays >= 0 and the object inside
+    (docs/method.md, "Governor margin bound")."""
+    from dataclasses import replace
+    ours = ControlGains().governor
+    assert ours.margin_rate > 0.0
+    t, slow, least, inside = _leave_the_edge(ours)
+    assert t < 10.0 and slow < 1.5, (t, slow)
+    assert least >= 0.0 and inside
+    t, slow, least, inside = _leave_the_edge(replace(ours, margin_rate=0.0))
+    assert math.isinf(t) and slow > 8.0, (t, slow)   # the paper's bound creeps
+    assert least >= 0.0 and inside
+
+
+def test_every_governor_step_keeps_its_promise_on_the_margin():
+    """Over one Euler step (the object's state held) the governor either
+    moves no further than the paper's k_G ΔE dt or leaves ΔE at least
+    (1 - κ dt) of what it was; where ΔE < 0 it does not move (no recovery
+    yet). Random states in REGION, many of them near its walls."""
+    gains = ControlGains().governor
+    law = PositionLaw(REGION, np.array([5.5, 1.0]), gains)
+    rng = np.random.default_rng(7)
+    inner = REGION.buffer(-1e-4)
+    dt, checked = 0.01, 0
+    while checked < 300:
+        gov = rng.uniform([0.0, 0.0], [6.0, 5.0])
+        if not inner.contains(Point(gov)):
+            continue
+        d = law.clearance(gov)
+        p = gov + rng.normal(0.0, d, 2) * rng.uniform(0.0, 1.2)
+        v = rng.normal(0.0, 1.0, 2) * d * rng.uniform(0.0, 8.0)
+        before = law.energy_margin(gov, p, v)
+        moved, _ = law.governor_step(gov, p, v, dt)
+        step = float(np.linalg.norm(moved - gov))
+        if before < 0.0:
+            assert step == 0.0
+            continue
+        after = law.energy_margin(moved, p, v)
+        assert step <= gains.k_g * before * dt + 1e-12 or \
+            after >= (1.0 - gains.margin_rate * dt) * before - 1e-12, (gov, p, v)
+        checked += 1
 
 
 def test_harmonic_map_ignores_repeated_vertices():

@@ -76,7 +76,8 @@ class ControlGains:
         max_speed=_DEFAULTS['governor_max_speed'],
         recovery_rate=_DEFAULTS['governor_recovery_rate'],
         recovery_delay=_DEFAULTS['governor_recovery_delay'],
-        field_gain=_DEFAULTS['governor_field_gain'])
+        field_gain=_DEFAULTS['governor_field_gain'],
+        margin_rate=_DEFAULTS['governor_margin_rate'])
     lambda_theta: float = _DEFAULTS['lambda_theta']
     k_theta: tuple[float, float] = (_DEFAULTS['k1_theta'], _DEFAULTS['k2_theta'])
     lambda_q: float = _DEFAULTS['lambda_q']
@@ -119,7 +120,8 @@ class ControlGains:
                                           max_speed=p['governor_max_speed'],
                                           recovery_rate=p['governor_recovery_rate'],
                                           recovery_delay=p['governor_recovery_delay'],
-                                          field_gain=p['governor_field_gain']),
+                                          field_gain=p['governor_field_gain'],
+                                          margin_rate=p['governor_margin_rate']),
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
                    funnel_accel=p['funnel_accel'], max_funnel_rate=p['max_funnel_rate'],

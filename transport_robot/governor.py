@@ -12,7 +12,11 @@ Arslan and Koditschek, paper ref. [41]; docs/method.md).
 around p_G that lies inside the cell's region F. The cap v_max and the
 field gain k_v (1 in the paper) are ours (docs/method.md): they change the
 governor's speed along the same field lines, never past k_G ΔE, so the
-argument is unchanged.
+argument is unchanged. The margin bound is ours too: where k_G ΔE is less,
+the governor may go as fast as keeps ΔE from falling faster than at the
+rate κ, so ΔE >= 0 still holds, yet the speed does not collapse near the
+region's edge while the governor moves along it or away from it
+(docs/method.md, "Governor margin bound").
 F is the cell's region itself and q_G = T(p*) for a point p* well inside the
 goal set (docs/method.md, transition point). Units: m, s, kg; world frame.
 """
@@ -36,6 +40,8 @@ WAYPOINT_REACHED = 0.02
 # anew, instead of jumping past the point where ΔE reaches 0.
 GOVERNOR_STEP = 0.01
 GOVERNOR_MAX_STEPS = 50
+# The margin bound's step is found to 1/2^MARGIN_BISECTIONS of the longest step.
+MARGIN_BISECTIONS = 8
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,7 @@ class GovernorGains:
     recovery_rate: float = 0.0        # 1/s, towards the object while ΔE < 0 (docs/method.md)
     recovery_delay: float = 0.0       # s of ΔE < 0 before the recovery acts
     field_gain: float = 1.0           # 1/s, k_v on Eq. 13's field in Eq. 14b (docs/method.md)
+    margin_rate: float = 0.0          # 1/s, κ of the margin bound (0: the paper's bound only)
 
 
 class PositionLaw:
@@ -95,21 +102,6 @@ class PositionLaw:
         energy = 0.5 * (float(v_obj @ v_obj) + k * float((p_obj - p_gov) @ (p_obj - p_gov)))
         return 0.5 * k * d * d - energy
 
-    def governor_rate(self, p_gov, p_obj, v_obj) -> np.ndarray:
-        """ṗ_G of Eq. 14b."""
-        if float(np.linalg.norm(p_gov - self.target)) < 1e-9:
-            return np.zeros(2)
-        v = self.field(p_gov)
-        speed = float(np.linalg.norm(v))
-        if speed < 1e-12:
-            return np.zeros(2)
-        allowed = self.gains.k_g * max(self.energy_margin(p_gov, p_obj, v_obj), 0.0)
-        # Eq. 14b with a speed cap and a gain on the field: |v| is about the
-        # distance to the target, so at gain 1 the governor nears every target
-        # at 1/s (the warehouse's last 0.4 m took 3.8 s) and a short cell's
-        # at a few cm/s; neither changes the direction or the bound k_G ΔE.
-        return v / speed * min(self.gains.field_gain * speed, allowed, self.gains.max_speed)
-
     def governor_step(self, p_gov, p_obj, v_obj, dt: float, stalled_for: float = 0.0
                       ) -> tuple[np.ndarray, float]:
         """p_G after dt s (m, world frame), and how long ΔE has been < 0 then
@@ -133,7 +125,7 @@ class PositionLaw:
     def _governor_substep(self, p_gov, p_obj, v_obj, dt: float, recover: bool) -> np.ndarray:
         margin = self.energy_margin(p_gov, p_obj, v_obj)
         if margin >= 0.0:
-            return p_gov + dt * self.governor_rate(p_gov, p_obj, v_obj)
+            return p_gov + self._advance(p_gov, p_obj, v_obj, margin, dt)
         if not recover:
             return p_gov   # Eq. 14b: min(..., k_G max(ΔE, 0)) = 0
         gap = p_obj - p_gov
@@ -143,6 +135,47 @@ class PositionLaw:
             step *= self.gains.max_speed * dt / norm
         moved = p_gov + step
         return moved if self.energy_margin(moved, p_obj, v_obj) > margin else p_gov
+
+    def _advance(self, p_gov, p_obj, v_obj, margin: float, dt: float) -> np.ndarray:
+        """One Euler step of Eq. 14b where ΔE = margin >= 0 (m, world frame):
+        along the field, as long as k_v |v| dt and v_max dt allow, and either
+        k_G ΔE dt (the paper's bound) or the longest step after which ΔE, the
+        object's state held, is still at least (1 - κ dt) ΔE (the margin
+        bound, κ = margin_rate; docs/method.md, "Governor margin bound"),
+        whichever is longer."""
+        if float(np.linalg.norm(p_gov - self.target)) < 1e-9:
+            return np.zeros(2)
+        v = self.field(p_gov)
+        speed = float(np.linalg.norm(v))
+        if speed < 1e-12:
+            return np.zeros(2)
+        u = v / speed
+        # The cap v_max and the field gain k_v are ours (docs/method.md).
+        longest = dt * min(self.gains.field_gain * speed, self.gains.max_speed)
+        paper = min(dt * self.gains.k_g * margin, longest)                  # Eq. 14b
+        if self.gains.margin_rate <= 0.0 or paper >= longest:
+            return u * paper
+        return u * max(paper, self._longest_keeping_margin(p_gov, u, longest, p_obj, v_obj,
+                                                          margin, dt))
+
+    def _longest_keeping_margin(self, p_gov, u, longest: float, p_obj, v_obj,
+                                margin: float, dt: float) -> float:
+        """The longest step σ <= longest (m) along u found by bisection after
+        which ΔE >= (1 - κ dt) ΔE before: each step taken keeps that promise
+        exactly, whatever the region's shape (the continuous law and its
+        argument: docs/method.md, "Governor margin bound")."""
+        floor = max(0.0, 1.0 - self.gains.margin_rate * dt) * margin
+
+        def keeps(sigma: float) -> bool:
+            return self.energy_margin(p_gov + sigma * u, p_obj, v_obj) >= floor
+
+        if keeps(longest):
+            return longest
+        lo, hi = 0.0, longest
+        for _ in range(MARGIN_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if keeps(mid) else (lo, mid)
+        return lo
 
     def force(self, mass: float, p_gov, p_obj, v_obj) -> np.ndarray:
         """Desired total force on the object, N (Eq. 14a)."""

@@ -1,6 +1,6 @@
 """Occupancy maps as a workspace (transport_common.occupancy): conservative
 polygons, map_server's modes and thresholds, MovingAI grids, bad maps in one
-line, and the shipped map end to end (check, plan)."""
+line, the shipped map checked and planned, and a map end to end."""
 from __future__ import annotations
 
 import json
@@ -154,15 +154,47 @@ def _run(*args):
                           cwd=REPO, timeout=600)
 
 
-def test_the_shipped_map_end_to_end(tmp_path):
-    """check, then the whole system on the map: the walls of the simulator
-    come from the same polygons; the object reaches the goal untouched."""
+def test_the_shipped_map_checks_and_plans(tmp_path):
+    """check and plan on the shipped map: its five obstacles, their growth,
+    and a plan every cell of which is safe (bench/speed.py runs the whole
+    system on it)."""
     r = _run('transport_common.cli', 'check', str(MAPS / 'warehouse_map.yaml'))
     assert r.returncode == 0, r.stderr
     assert '5 obstacles' in r.stdout and 'grown by at most 0.058 m' in r.stdout
+    r = _run('transport_planner.cli', str(MAPS / 'warehouse_map.yaml'),
+             '--out', str(tmp_path / 'plan.json'))
+    assert r.returncode == 0, r.stderr
+    plan = json.loads((tmp_path / 'plan.json').read_text())
+    assert plan['status'] == 'found' and len(plan['cells']) >= 2
+
+
+def _small_hall(tmp_path):
+    """An 8 x 5 m hall as map_server writes it (10 cm pixels, walls round it,
+    a 1 x 1.4 m box in its middle) and the warehouse team on it, from one
+    side of the box to the other."""
+    pixels = np.full((50, 80), 254, np.uint8)
+    pixels[0, :] = pixels[-1, :] = pixels[:, 0] = pixels[:, -1] = 0
+    pixels[18:32, 35:45] = 0
+    _map_files(tmp_path, pixels, mode='trinary')
+    text = (MAPS / 'warehouse_map.yaml').read_text()
+    text = text.replace('map: warehouse_floor.yaml', 'map: m.yaml')
+    text = text.replace('object: [3.0, 1.8, 0.0]', 'object: [1.8, 1.3, 0.0]')
+    text = text.replace('object: [8.0, 10.3, 0.0]', 'object: [6.2, 3.7, 0.0]')
+    path = tmp_path / 'hall.yaml'
+    path.write_text(text)
+    return path
+
+
+def test_a_map_end_to_end(tmp_path):
+    """The whole system on a map_server map: the walls of the simulator come
+    from the same polygons as the planner's; the object reaches the goal
+    untouched."""
+    scenario = _small_hall(tmp_path)
+    r = _run('transport_common.cli', 'check', str(scenario))
+    assert r.returncode == 0, r.stderr
+    assert '3 obstacles' in r.stdout, r.stdout
     out = tmp_path / 'run'
-    r = _run('transport_system.run', str(MAPS / 'warehouse_map.yaml'), '--out', str(out),
-             '--quiet')
+    r = _run('transport_system.run', str(scenario), '--out', str(out), '--quiet')
     assert r.returncode == 0, r.stderr
     metrics = json.loads((out / 'metrics.json').read_text())
     assert metrics['reached_goal'] and metrics['collisions'] == 0

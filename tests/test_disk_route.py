@@ -77,3 +77,29 @@ def test_exactly_aligned_detours_and_nearly_equal_entries_agree():
     for eps in (1e-9, -1e-9, 1e-5, -1e-5):
         other = disk_route([-0.5, eps], [0.5, 0.0], punctures)
         assert np.allclose(other[0], route[0])
+
+
+@pytest.mark.parametrize('side', [(1.0, 0.0), (0.0, 1.0), (-0.6, -0.8)])
+def test_an_entry_next_to_a_puncture_leaves_it_radially_first(side):
+    """The object can begin a cell anywhere in its first overlap, next to a
+    hole too: the route's first waypoint is 1.5 c straight out from the
+    puncture, the rest keeps every segment from coming nearer than c to it
+    (beside a hole the direct way to the target skirts the hole's boundary,
+    where the governor creeps; docs/method.md, "Holes")."""
+    h = np.array([0.1, -0.1])
+    entry = h + 0.02 * np.asarray(side)
+    target = h - 0.5 * np.asarray(side) + [0.0, 0.05]
+    route = disk_route(entry, target, [h])
+    c = CLEARANCES[0]
+    assert np.allclose(route[0], h + 1.5 * c * np.asarray(side))
+    assert np.allclose(route[-1], target)
+    assert _clearance_of(route[0], route[1:], [h]) >= c - 1e-12
+    # Nearly the same entry (another robot's measurement) gives the same first waypoint.
+    assert np.allclose(disk_route(entry + [1e-6, 0.0], target, [h])[0], route[0], atol=1e-3)
+
+
+def test_an_entry_near_a_puncture_heading_straight_away_goes_straight_out():
+    h = np.array([0.0, 0.0])
+    route = disk_route([0.01, 0.0], [0.6, 0.0], [h])
+    assert len(route) == 2 and np.allclose(route[0], [1.5 * CLEARANCES[0], 0.0])
+    assert np.allclose(route[1], [0.6, 0.0])

@@ -300,6 +300,7 @@ class RobotController:
         # Common initialisation policy (docs/method.md): p_G <- p_L, funnel time 0.
         self.cell = index
         self.p_gov = p_obj.copy()
+        self.tasks[index].position.start_from(p_obj)   # the route round the holes from here
         self.t_switch = t
         self.restart_pending = False
         self.stalled_for = 0.0   # s that ΔE has been < 0 (Governor recovery)

@@ -10,11 +10,13 @@ entry point to the target whose every segment keeps at least ``clearance``
 from every puncture and from the unit circle; the governor follows it
 segment by segment (``target_on_route``).
 
-It is a function of the cell alone (computed once when the plan arrives,
-from the cell's entry point: the previous cell's transition point, or the
-start), so every robot, a restarted one too, follows the same route; and the
-governor's next waypoint is a function of where its image is on the route,
-so they agree on it too.
+It is computed when the cell begins, from where the object is then: the
+robots begin a cell at the same state (the announcements' ready_delay), so
+they compute the same route (and where their measurements differ slightly,
+the same one: a side is decided by the puncture and the target alone when
+the way is nearly aligned). An entry near a puncture first leaves it
+radially (``_escape``). The governor's next waypoint is a function of where
+its image is on the route, so the robots agree on it too.
 
 All coordinates are disk coordinates (dimensionless).
 """
@@ -38,12 +40,13 @@ def _closest_on_segment(a: np.ndarray, b: np.ndarray, h: np.ndarray) -> tuple[fl
 
 
 def _first_blocking(a, b, punctures, clearance) -> int | None:
-    """The puncture closest to ``a`` among those the segment passes within
-    ``clearance`` of (None: the segment is clear)."""
+    """The puncture closest to ``a`` among those the segment comes within
+    ``clearance`` of, nearer than ``a`` already is (None: the segment is
+    clear; one that starts near a puncture and moves away from it is)."""
     best, best_t = None, np.inf
     for i, h in enumerate(punctures):
         dist, c = _closest_on_segment(a, b, h)
-        if dist < clearance:
+        if dist < clearance and dist < float(np.linalg.norm(a - h)) - 1e-12:
             t = float(np.linalg.norm(c - a))
             if t < best_t:
                 best, best_t = i, t
@@ -92,17 +95,41 @@ def _route(a, b, punctures, clearance, budget: list[int]) -> list[np.ndarray] | 
     return first + rest
 
 
+def _escape(a, b, punctures, clearance) -> np.ndarray | None:
+    """Where to go first from an ``a`` within ``clearance`` of a puncture:
+    1.5 clearance from it, straight away from it (towards ``b`` if ``a`` is
+    on it). Near a puncture the map crowds the whole ring round the hole, so
+    heading for the target from there skirts the hole's boundary, where the
+    governor's clearance is small; going radially out in the disk leaves the
+    hole. None: ``a`` is clear, or the point would leave the disk's margin
+    or come near another puncture."""
+    near = [h for h in punctures if np.linalg.norm(a - h) < clearance]
+    if not near:
+        return None
+    h = min(near, key=lambda h: float(np.linalg.norm(a - h)))
+    out = a - h if np.linalg.norm(a - h) > 1e-9 else b - h
+    w = h + 1.5 * clearance * out / max(float(np.linalg.norm(out)), 1e-12)
+    if np.linalg.norm(w) > 1.0 - DISK_MARGIN:
+        return None
+    if any(np.linalg.norm(w - o) < clearance for o in punctures if o is not h):
+        return None
+    return w
+
+
 def disk_route(entry, target, punctures) -> list[np.ndarray]:
     """The waypoints from ``entry`` to ``target`` (the last one), each segment
-    clear of every puncture by the largest of CLEARANCES that admits a route;
-    [target] when the straight segment is clear or no route is found (the
-    paper's field, which may then creep past the hole)."""
+    clear of every puncture by the largest of CLEARANCES that admits a route,
+    the first leaving a puncture the entry lies near; [target] when the
+    straight segment is clear or no route is found (the paper's field, which
+    may then creep past the hole)."""
     a, b = np.asarray(entry, float), np.asarray(target, float)
     punctures = [np.asarray(h, float) for h in np.asarray(punctures, float).reshape(-1, 2)]
     for clearance in CLEARANCES:
-        route = _route(a, b, punctures, clearance, [MAX_WAYPOINTS])
+        first = _escape(a, b, punctures, clearance)
+        start, head = (a, []) if first is None else (first, [first])
+        route = _route(start, b, punctures, clearance, [MAX_WAYPOINTS])
         if route is not None:
-            return route
+            return head + route
     return [b]
 
 

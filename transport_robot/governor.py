@@ -78,9 +78,18 @@ class PositionLaw:
         self.gains = gains
         # The route around the holes' punctures from the cell's entry point
         # (docs/method.md, "Holes"); without holes or entry, Eq. 13's straight line.
-        self.q_entry = self.q_goal if entry is None else self.map.value(np.asarray(entry, float))
-        self.route = [self.q_goal] if entry is None or not len(self.map.punctures) else \
-            disk_route(self.q_entry, self.q_goal, self.map.punctures)
+        self.q_entry, self.route = self.q_goal, [self.q_goal]
+        if entry is not None:
+            self.start_from(np.asarray(entry, float))
+
+    def start_from(self, entry: np.ndarray) -> None:
+        """Route from ``entry`` (m, world frame), where the object begins the
+        cell: the planned entry when the plan arrives, the object's position
+        when the cell begins (the same state on every robot, docs/method.md
+        "Holes"), which may lie far from the planned one."""
+        self.q_entry = self.map.value(np.asarray(entry, float))
+        self.route = disk_route(self.q_entry, self.q_goal, self.map.punctures) \
+            if len(self.map.punctures) else [self.q_goal]
 
     def field(self, p: np.ndarray) -> np.ndarray:
         """v(p) of Eq. 13 (m/s per unit gain), towards the next point of the

@@ -169,10 +169,12 @@ class PositionLaw:
 
     def _longest_keeping_margin(self, p_gov, u, longest: float, p_obj, v_obj,
                                 margin: float, dt: float) -> float:
-        """The longest step σ <= longest (m) along u found by bisection after
-        which ΔE >= (1 - κ dt) ΔE before: each step taken keeps that promise
-        exactly, whatever the region's shape (the continuous law and its
-        argument: docs/method.md, "Governor margin bound")."""
+        """A step σ <= longest (m) along u after which ΔE >= (1 - κ dt) ΔE
+        before: ``longest`` if it keeps that promise, else one found by
+        bisection (the longest where ΔE falls steadily along u). Each step
+        taken keeps the promise exactly, whatever the region's shape (the
+        continuous law and its argument: docs/method.md, "Governor margin
+        bound")."""
         floor = max(0.0, 1.0 - self.gains.margin_rate * dt) * margin
 
         def keeps(sigma: float) -> bool:

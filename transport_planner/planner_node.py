@@ -34,12 +34,13 @@ from transport_common.parameters import node_schema
 from transport_common.plan import CellPlan, PlanStatus, Task
 from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
+from transport_common.ros.draining import create_ready_subscription
 from transport_common.ros.interfaces import joints_by_name, odometry_pose_twist, stamp_seconds
 from transport_common.ros.map_topic import wait_for_map
 from transport_common.ros.node_params import declare_parameters
 from transport_common.ros.plan_markers import plan_markers
 from transport_common.ros.plan_msgs import plan_to_msg
-from transport_common.ros.qos import OBSERVER_STATE_QOS, PLAN_QOS, ready_sub_qos
+from transport_common.ros.qos import OBSERVER_STATE_QOS, PLAN_QOS
 from transport_common.ros.runner import run_node
 from transport_common.scenario import Scenario, load_scenario
 from transport_msgs.action import TransportObject
@@ -133,8 +134,7 @@ class GoalServer:
         for k in range(sc.n_robots):
             node.create_subscription(JointState, topics.robot_topic(k, topics.JOINT_STATES),
                                      self._joints_callback(k), OBSERVER_STATE_QOS)
-        node.create_subscription(Ready, topics.READY, self._on_ready,
-                                 ready_sub_qos(sc.n_robots))
+        create_ready_subscription(node, self._on_ready, sc.n_robots)
         self.action = ActionServer(node, TransportObject, topics.TRANSPORT_OBJECT,
                                    execute_callback=self._execute,
                                    goal_callback=self._on_goal,

@@ -41,6 +41,7 @@ from transport_common.parameters import ParameterError
 from transport_common.plan import PlanError
 from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
+from transport_common.ros.draining import create_ready_subscription
 from transport_common.ros.interfaces import (
     joints_by_name,
     odometry_pose_twist,
@@ -49,7 +50,7 @@ from transport_common.ros.interfaces import (
 )
 from transport_common.ros.node_params import checked_override, declare_parameters
 from transport_common.ros.plan_msgs import plan_from_msg
-from transport_common.ros.qos import PLAN_QOS, READY_PUB_QOS, STATE_QOS, ready_sub_qos
+from transport_common.ros.qos import PLAN_QOS, READY_PUB_QOS, STATE_QOS
 from transport_common.ros.runner import run_node
 from transport_common.scenario import load_scenario
 from transport_common.sources import SourceWatch, publishers_text
@@ -95,8 +96,7 @@ class RobotNode(Node):
         self._answering = threading.RLock()
 
         self.create_subscription(CellPlanMsg, topics.PLAN, self._on_plan, PLAN_QOS)
-        self.ready_sub = self.create_subscription(Ready, topics.READY, self._on_ready,
-                                                  ready_sub_qos(self.scenario.n_robots))
+        self.ready_sub = create_ready_subscription(self, self._on_ready, self.scenario.n_robots)
         # (count, wall time it last changed)
         self._ready_publishers: tuple[int, Time] = (-1, self.wall.now())
         # (Two-argument callbacks: rclpy passes the message info, for SourceWatch.)

@@ -45,6 +45,7 @@ from transport_common.parameters import ParameterError
 from transport_common.plan import write_atomic
 from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
+from transport_common.ros.draining import create_ready_subscription
 from transport_common.ros.footprint_markers import footprint_markers, workspace_markers
 from transport_common.ros.interfaces import (
     label_order,
@@ -54,12 +55,12 @@ from transport_common.ros.interfaces import (
 )
 from transport_common.ros.map_topic import wait_for_map
 from transport_common.ros.node_params import declare_parameters
-from transport_common.ros.qos import PLAN_QOS, STATE_QOS, ready_sub_qos
+from transport_common.ros.qos import PLAN_QOS, STATE_QOS
 from transport_common.ros.recorder import McapRecorder
 from transport_common.ros.runner import run_node
 from transport_common.scenario import Configuration, load_scenario
 from transport_common.sources import SourceWatch, publishers_text
-from transport_msgs.msg import CellPlan, Contact, Ready, SafetyStatus
+from transport_msgs.msg import CellPlan, Contact, SafetyStatus
 from transport_sim.mjcf import TIMESTEP
 from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
 
@@ -126,8 +127,7 @@ class SimNode(Node):
             # Everything else the system says, for the recording (and the plan's status).
             self.create_subscription(CellPlan, topics.PLAN, self._on_plan, PLAN_QOS)
         if self.recorder is not None:
-            self.create_subscription(Ready, topics.READY,
-                                     lambda m: self._record(topics.READY, m), ready_sub_qos(n))
+            create_ready_subscription(self, lambda m: self._record(topics.READY, m), n)
         self._last_publish = -1.0
         # Real time starts once every robot has answered the first state: a robot
         # still preparing its plan must not be dragged by the others.

@@ -20,9 +20,10 @@ from rclpy.node import Node
 from transport_common.announcements import Announcements
 from transport_common.plan import CellPlan, PlanError
 from transport_common.ros import interfaces as topics
+from transport_common.ros.draining import create_ready_subscription
 from transport_common.ros.interfaces import odometry_pose_twist, stamp_seconds
 from transport_common.ros.plan_msgs import plan_from_msg
-from transport_common.ros.qos import OBSERVER_STATE_QOS, PLAN_QOS, ready_sub_qos
+from transport_common.ros.qos import OBSERVER_STATE_QOS, PLAN_QOS
 from transport_common.ros.runner import spin_once
 from transport_msgs.msg import CellPlan as CellPlanMsg
 from transport_msgs.msg import Ready
@@ -50,7 +51,7 @@ class RunMonitor(Node):
         self.pose = np.zeros(3)
         self.twist = np.zeros(3)
         self.create_subscription(CellPlanMsg, topics.PLAN, self._on_plan, PLAN_QOS)
-        self.create_subscription(Ready, topics.READY, self._on_ready, ready_sub_qos(n_robots))
+        create_ready_subscription(self, self._on_ready, n_robots)
         self.create_subscription(Odometry, topics.OBJECT_ODOM, self._on_odom,
                                  OBSERVER_STATE_QOS)
         self.executor_ = SingleThreadedExecutor(context=context)

@@ -47,8 +47,7 @@ def physics_alone(name: str, seconds: float, period: float, with_diagnostics: bo
         if with_diagnostics:
             monitor.update(sim.contacts())
             sim.grasp_violation()
-            for k in range(s.n_robots):
-                sim.grasp_wrench(k)
+            sim.grasp_wrenches()
     return sim.time / (time.perf_counter() - t0)
 
 

@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from transport_common.footprint import body_of_geom, joined_pairs
-from transport_common.kinematics import base_pose, pose_of, se2
+from transport_common.kinematics import base_pose
 from transport_common.scenario import Configuration, Scenario
 from transport_sim.mjcf import generate_mjcf, joint_names
 
@@ -49,6 +49,20 @@ class ContactReport:
     position: tuple[float, float, float]
 
 
+@dataclass(frozen=True)
+class StateSample:
+    """The simulated state at ``time`` (s): the object's, each robot's joints
+    and applied efforts, each grasp's wrench on the object ([fx, fy] N world
+    frame, tz N m about its centre of mass), the largest grasp residual (m)."""
+
+    time: float
+    object: ObjectState
+    robots: list[RobotState]
+    efforts: list[np.ndarray]
+    wrenches: list[np.ndarray]
+    grasp_violation: float
+
+
 class Simulation:
     """The scenario's world in MuJoCo, started at the scenario's start."""
 
@@ -68,6 +82,7 @@ class Simulation:
                          for names in self.joint_names]
         self._ee_site = [m.site(f'robot_{k}/ee').id for k in range(scenario.n_robots)]
         self._weld = [m.equality(f'robot_{k}/grasp').id for k in range(scenario.n_robots)]
+        self._grasps = [tuple(robot.grasp) for robot in scenario.robots]
         self._geom_body = [body_of_geom(m.geom(i).name) for i in range(m.ngeom)]
         joined = joined_pairs(scenario)
         self._allowed = {frozenset(p) for p in joined}
@@ -143,26 +158,35 @@ class Simulation:
     def grasp_violation(self) -> float:
         """Largest distance (m) between an end effector's contact point and its
         grasp point on the object (the weld's position residual)."""
-        T_obj = se2(*self.data.qpos[self._obj_q])
+        x, y, yaw = self.data.qpos[self._obj_q]
+        c, s = math.cos(yaw), math.sin(yaw)
         worst = 0.0
-        for k, robot in enumerate(self.scenario.robots):
-            want = pose_of(T_obj @ se2(*robot.grasp))[:2]
-            have = self.data.site_xpos[self._ee_site[k]][:2]
-            worst = max(worst, float(np.linalg.norm(have - want)))
+        # Scalar arithmetic: this runs at every 1 ms physics step, and numpy's
+        # 3x3 products cost 70 us here for two robots against 5 us.
+        for site, (gx, gy, _) in zip(self._ee_site, self._grasps):
+            hx, hy = self.data.site_xpos[site][:2]
+            worst = max(worst, math.hypot(hx - (x + c * gx - s * gy), hy - (y + s * gx + c * gy)))
         return worst
 
-    def grasp_wrench(self, k: int) -> np.ndarray:
-        """[fx, fy, tz]: the force (N, world frame) and torque about the object's
-        centre of mass (N m) that robot k's grasp applies to the object."""
+    def grasp_wrenches(self) -> list[np.ndarray]:
+        """Each robot's [fx, fy, tz]: the force (N, world frame) and torque
+        about the object's centre of mass (N m) its grasp applies to the object."""
         d = self.data
         n = d.nefc
-        rows = np.flatnonzero((d.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-                              & (d.efc_id[:n] == self._weld[k]))
-        if rows.size == 0:
-            return np.zeros(3)
-        # The weld's generalized force J^T f, read on the object's x, y, yaw dofs.
-        J = d.efc_J[:n * self.model.nv].reshape(n, self.model.nv)[rows][:, self._obj_v]
-        return J.T @ d.efc_force[rows]
+        # The welds' generalized forces J^T f, read on the object's x, y, yaw dofs.
+        J = d.efc_J[:n * self.model.nv].reshape(n, self.model.nv)[:, self._obj_v]
+        weld_rows = d.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+        ids = d.efc_id[:n]
+        force = d.efc_force[:n]
+        return [J[rows].T @ force[rows] for rows in (weld_rows & (ids == w) for w in self._weld)]
+
+    def sample(self) -> StateSample:
+        """The state now, as numbers: what the node publishes and records."""
+        return StateSample(time=self.time, object=self.object_state(),
+                           robots=[self.robot_state(k) for k in range(len(self._weld))],
+                           efforts=[self.applied_effort(k) for k in range(len(self._weld))],
+                           wrenches=self.grasp_wrenches(),
+                           grasp_violation=self.grasp_violation())
 
     def contacts(self) -> list[ContactReport]:
         """Contacts between the system and walls or obstacles, and between

@@ -29,6 +29,7 @@ from __future__ import annotations
 import io
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import rclpy
@@ -45,7 +46,7 @@ from transport_common.parameters import ParameterError
 from transport_common.plan import write_atomic
 from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
-from transport_common.ros.draining import create_ready_subscription
+from transport_common.ros.draining import create_draining_subscription, create_ready_subscription
 from transport_common.ros.footprint_markers import footprint_markers, workspace_markers
 from transport_common.ros.interfaces import (
     label_order,
@@ -62,7 +63,13 @@ from transport_common.scenario import Configuration, load_scenario
 from transport_common.sources import SourceWatch, publishers_text
 from transport_msgs.msg import CellPlan, Contact, SafetyStatus
 from transport_sim.mjcf import TIMESTEP
-from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
+from transport_sim.physics import (
+    CommandBuffer,
+    ContactReport,
+    SafetyMonitor,
+    Simulation,
+    StateSample,
+)
 
 FOOTPRINT_PERIOD = 0.05  # s of simulated time between /footprint marker arrays
 # s: control_period 0 means the mode's own (config/parameters.yaml): 100 Hz in
@@ -70,6 +77,23 @@ FOOTPRINT_PERIOD = 0.05  # s of simulated time between /footprint marker arrays
 # twice real time on the warehouse (0.4x at 1 kHz; docs/benchmarks.md). The
 # physics stays at 1 ms, every step checked and recorded.
 MODE_PERIOD = {'lockstep': 0.01, 'realtime': 0.01}
+
+
+class _CheckedState(NamedTuple):
+    """A simulated state, its forbidden contacts and the collision count then."""
+
+    sample: StateSample
+    contacts: list[ContactReport]
+    collision_count: int
+
+
+class _StateMessages(NamedTuple):
+    """One state as the messages published and recorded."""
+
+    odom: Odometry
+    joints: list[JointState]
+    wrenches: list[WrenchStamped]
+    safety: SafetyStatus
 
 
 class SimNode(Node):
@@ -114,8 +138,11 @@ class SimNode(Node):
                 JointState, topics.robot_topic(k, topics.JOINT_STATES), STATE_QOS))
             self.wrench_pubs.append(self.create_publisher(
                 WrenchStamped, topics.robot_topic(k, topics.GRASP_WRENCH), STATE_QOS))
-            self.create_subscription(JointState, topics.robot_topic(k, topics.EFFORT_COMMAND),
-                                     self._command_callback(k), STATE_QOS)
+            # Drained: in real time the newest command must reach the next step
+            # however slowly this node's loop turns (docs/robustness.md, "Real time").
+            create_draining_subscription(self, JointState,
+                                         topics.robot_topic(k, topics.EFFORT_COMMAND),
+                                         self._command_callback(k), STATE_QOS, STATE_QOS.depth)
         # For RViz: the walls once (latched), the footprint at 20 Hz of simulated time.
         self.footprint_pub = self.create_publisher(MarkerArray, topics.FOOTPRINT, STATE_QOS)
         self.create_publisher(MarkerArray, topics.WORKSPACE_MARKERS, PLAN_QOS).publish(
@@ -168,9 +195,11 @@ class SimNode(Node):
 
     # ------------------------------------------------------------ commands
 
-    def _record(self, topic: str, msg) -> None:
+    def _record(self, topic: str, msg, t: float | None = None) -> None:
+        """Record ``msg`` at simulated time ``t`` (s; default now)."""
         if self.recorder is not None:
-            self.recorder.write(topic, msg, int(round(self.sim.time * 1e9)))
+            at = self.sim.time if t is None else t
+            self.recorder.write(topic, msg, int(round(at * 1e9)))
 
     def destroy_node(self):
         if self.recorder is not None:
@@ -258,19 +287,22 @@ class SimNode(Node):
 
     def _advance(self, efforts) -> None:
         """One control period: the physics step by step, each state checked by
-        the safety monitor and recorded (so metrics.json sees every 1 ms state
-        whatever the control period), the last one published to the robots."""
+        the safety monitor; the last one published to the robots at once, then
+        every one recorded (metrics.json sees each 1 ms state whatever the
+        control period). Publishing before recording lets the robots compute
+        their answers while this node records: in real time the recording
+        took most of the period and the answers came a period or two late."""
         alarm = self._alarm()
         if alarm:
             self.get_logger().error(f'{alarm}: every robot\'s drives brake',
                                     throttle_duration_sec=2.0)
             efforts = [self.sim.drive_brake(k, self.drive_brake_rate)
                        for k in range(self.scenario.n_robots)]
-        for i in range(self.steps_per_period):
+        steps = []
+        for _ in range(self.steps_per_period):
             self.sim.step(efforts, 1)
-            if i < self.steps_per_period - 1:
-                self._emit_state(publish=False)
-        self._publish_state()
+            steps.append(self._checked_state())
+        self._emit(steps)
 
     def _realtime_tick(self) -> None:
         if not self.running:
@@ -304,57 +336,81 @@ class SimNode(Node):
     # ------------------------------------------------------------ publishing
 
     def _publish_state(self) -> None:
-        self._emit_state(publish=True)
+        """The current state, checked, published and recorded (the first one,
+        and the heartbeat's repeats while the world waits)."""
+        self._emit([self._checked_state()])
 
-    def _emit_state(self, publish: bool) -> None:
-        """The current state: checked by the safety monitor, recorded, and,
-        with ``publish``, sent to the robots (then /clock)."""
-        t = self.sim.time
+    def _checked_state(self) -> _CheckedState:
+        """The current state with the safety monitor's verdict on it."""
+        contacts = self._check_safety()
+        return _CheckedState(self.sim.sample(), contacts, self.monitor.count)
+
+    def _emit(self, steps: list[_CheckedState]) -> None:
+        """Publish the last of ``steps`` (then /clock), then record them all in
+        order; what else a published state triggers (footprint, checkpoint,
+        the end at the goal)."""
+        last = steps[-1]
+        t = last.sample.time
         stamp = stamp_from_seconds(t)
-        if not publish and self.recorder is None:
-            self._check_safety()   # nothing to build messages for
-            return
-        obj = self.sim.object_state()
-        odom = odometry_message(obj.pose, obj.twist, stamp, self.frame_id)
-        if publish:
-            self.odom_pub.publish(odom)
-        self._record(topics.OBJECT_ODOM, odom)
+        published = self._state_messages(last)
+        self.odom_pub.publish(published.odom)
         for k in range(self.scenario.n_robots):
-            rs = self.sim.robot_state(k)
-            js = JointState(name=self.joint_labels[k], position=rs.position.tolist(),
-                            velocity=rs.velocity.tolist(),
-                            effort=self.sim.applied_effort(k).tolist())
-            js.header.stamp = stamp
-            if publish:
-                self.joint_pubs[k].publish(js)
-            self._record(topics.robot_topic(k, topics.JOINT_STATES), js)
-            w = self.sim.grasp_wrench(k)
-            ws = WrenchStamped()
-            ws.header.stamp = stamp
-            ws.header.frame_id = self.frame_id
-            ws.wrench.force.x, ws.wrench.force.y, ws.wrench.torque.z = (float(v) for v in w)
-            if publish:
-                self.wrench_pubs[k].publish(ws)
-            self._record(topics.robot_topic(k, topics.GRASP_WRENCH), ws)
-        self._publish_safety(stamp, publish)
-        if not publish:
-            return
+            self.joint_pubs[k].publish(published.joints[k])
+            self.wrench_pubs[k].publish(published.wrenches[k])
+        self.safety_pub.publish(published.safety)
+        clock = ClockMsg(clock=stamp)
+        self.clock_pub.publish(clock)  # state first, then the clock tick
+        self._last_publish = self._wall_seconds()
+        if self.recorder is not None:
+            for step in steps[:-1]:
+                self._record_state(self._state_messages(step), step.sample.time)
+            self._record_state(published, t)
+            self._record(topics.CLOCK, clock)
+        obj = last.sample.object
         if t >= self._next_footprint - 1e-9:
             self._next_footprint = t + FOOTPRINT_PERIOD
-            joints = tuple(tuple(self.sim.robot_state(k).position[3:])
-                           for k in range(self.scenario.n_robots))
+            joints = tuple(tuple(r.position[3:]) for r in last.sample.robots)
             self.footprint_pub.publish(footprint_markers(
                 self.scenario, Configuration.at(obj.pose, joints), self.frame_id, stamp))
         if self.checkpoint is not None and t >= self._next_checkpoint - 1e-9:
             self._next_checkpoint = t + self.checkpoint_period
             self._save_checkpoint()
-        clock = ClockMsg(clock=stamp)
-        self.clock_pub.publish(clock)  # state first, then the clock tick
-        self._record(topics.CLOCK, clock)
-        self._last_publish = self._wall_seconds()
         if self.end_after_result and t > 0.0 and \
                 at_goal(obj.pose, obj.twist, self.scenario.goal_object)[0]:
             self._end(f'the object rests at the goal at t = {t:.3f} s')
+
+    def _state_messages(self, step: _CheckedState) -> _StateMessages:
+        sample = step.sample
+        stamp = stamp_from_seconds(sample.time)
+        joints, wrenches = [], []
+        for k, (robot, effort, w) in enumerate(zip(sample.robots, sample.efforts,
+                                                   sample.wrenches)):
+            js = JointState(name=self.joint_labels[k], position=robot.position.tolist(),
+                            velocity=robot.velocity.tolist(), effort=effort.tolist())
+            js.header.stamp = stamp
+            joints.append(js)
+            ws = WrenchStamped()
+            ws.header.stamp = stamp
+            ws.header.frame_id = self.frame_id
+            ws.wrench.force.x, ws.wrench.force.y, ws.wrench.torque.z = (float(v) for v in w)
+            wrenches.append(ws)
+        safety = SafetyStatus(collision_count=step.collision_count,
+                              max_grasp_violation=sample.grasp_violation)
+        safety.header.stamp = stamp
+        safety.header.frame_id = self.frame_id
+        for c in step.contacts:
+            m = Contact(body1=c.body1, body2=c.body2, distance=c.distance)
+            m.position.x, m.position.y, m.position.z = c.position
+            safety.contacts.append(m)
+        odom = odometry_message(sample.object.pose, sample.object.twist, stamp, self.frame_id)
+        return _StateMessages(odom, joints, wrenches, safety)
+
+    def _record_state(self, msgs: _StateMessages, t: float) -> None:
+        self._record(topics.OBJECT_ODOM, msgs.odom, t)
+        for k in range(self.scenario.n_robots):
+            self._record(topics.robot_topic(k, topics.JOINT_STATES), msgs.joints[k], t)
+            self._record(topics.robot_topic(k, topics.GRASP_WRENCH), msgs.wrenches[k], t)
+        self._record(topics.SAFETY, msgs.safety, t)
 
     def _check_safety(self) -> list:
         """The safety monitor on the current state; a new contact is logged."""
@@ -366,20 +422,6 @@ class SimNode(Node):
                     f'{c.body1} with {c.body2} ({c.distance * 1000:.1f} mm)' for c in contacts)
                 + f' (total {self.monitor.count})')
         return contacts
-
-    def _publish_safety(self, stamp, publish: bool = True) -> None:
-        contacts = self._check_safety()
-        msg = SafetyStatus(collision_count=self.monitor.count,
-                           max_grasp_violation=self.sim.grasp_violation())
-        msg.header.stamp = stamp
-        msg.header.frame_id = self.frame_id
-        for c in contacts:
-            m = Contact(body1=c.body1, body2=c.body2, distance=c.distance)
-            m.position.x, m.position.y, m.position.z = c.position
-            msg.contacts.append(m)
-        if publish:
-            self.safety_pub.publish(msg)
-        self._record(topics.SAFETY, msg)
 
 
 def main(args=None) -> None:

@@ -84,7 +84,7 @@ def _measure(sim: Simulation, n: int) -> _Measurement:
 
 
 def _internal_force(sim: Simulation, n: int) -> float:
-    return float(internal_force(np.array([sim.grasp_wrench(k)[:2] for k in range(n)])).max())
+    return float(internal_force(np.array([w[:2] for w in sim.grasp_wrenches()])).max())
 
 
 def _agents(scenario: Scenario, plan: CellPlan, gains: ControlGains,

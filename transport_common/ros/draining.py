@@ -56,9 +56,10 @@ def create_draining_subscription(node: Node, msg_type: Any, topic: str,
         callback(msg, info)
         take_more()
 
-    # The take is the one the executor itself makes (Executor._take_subscription).
-    subscription = node.create_subscription(  # type: ignore[call-overload]
-        msg_type, topic, on_message_info if with_info else on_message, qos)
+    # The take is the one the executor itself makes (Executor._take_subscription);
+    # rclpy, like take_more, passes the info to a callback of two parameters.
+    served: Callable[..., None] = on_message_info if with_info else on_message
+    subscription = node.create_subscription(msg_type, topic, served, qos)
     return subscription
 
 

@@ -9,7 +9,12 @@ import pytest
 from scenario_fixtures import SCENARIOS
 from transport_common.dynamics import robot_dynamics
 from transport_common.footprint import component_transforms, components
-from transport_common.kinematics import pose_of, quaternion_xyzw_to_yaw, yaw_to_quaternion_xyzw
+from transport_common.kinematics import (
+    pose_of,
+    quaternion_xyzw_to_yaw,
+    se2,
+    yaw_to_quaternion_xyzw,
+)
 from transport_common.scenario import Configuration, load_scenario
 from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
 
@@ -178,3 +183,35 @@ def test_a_restored_snapshot_continues_exactly():
     assert np.array_equal(b.robot_state(1).velocity, a.robot_state(1).velocity)
     with pytest.raises(ValueError, match='this model needs'):
         b.restore(saved[:-1])
+
+
+def test_a_sample_is_the_state_its_diagnostics_describe(sim):
+    """Simulation.sample, what the node publishes and records: the object's
+    and robots' state, and the grasp diagnostics, against their definitions
+    (the residual by the scenario's kinematics, each wrench as the weld's
+    generalized force J^T f on the object's dofs) under random efforts."""
+    s = sim.scenario
+    sim.reset(Configuration(*s.start_object, joints=s.start_joints))
+    rng = np.random.default_rng(4)
+    m, d = sim.model, sim.data
+    obj_v = [m.joint(f'object/{a}').dofadr[0] for a in ('x', 'y', 'yaw')]
+    for _ in range(20):
+        sim.step([rng.normal(0.0, 20.0, 3 + r.n_joints) for r in s.robots], 25)
+        sample = sim.sample()
+        assert sample.time == sim.time
+        assert np.array_equal(sample.object.pose, sim.object_state().pose)
+        residual = 0.0
+        for k, robot in enumerate(s.robots):
+            assert np.array_equal(sample.robots[k].position, sim.robot_state(k).position)
+            want = pose_of(se2(*sample.object.pose) @ se2(*robot.grasp))
+            have = d.site_xpos[m.site(f'robot_{k}/ee').id][:2]
+            residual = max(residual, float(np.linalg.norm(have - want[:2])))
+            weld = m.equality(f'robot_{k}/grasp').id
+            rows = [i for i in range(d.nefc)
+                    if d.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+                    and d.efc_id[i] == weld]
+            J = d.efc_J[:d.nefc * m.nv].reshape(d.nefc, m.nv)[rows][:, obj_v]
+            np.testing.assert_allclose(sample.wrenches[k], J.T @ d.efc_force[rows], atol=1e-9)
+        assert sample.grasp_violation == pytest.approx(residual, abs=1e-12)
+        assert 0.0 < sample.grasp_violation < WELD_BOUND
+

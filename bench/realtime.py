@@ -7,13 +7,16 @@ Runs one after the other (they must have the machine to themselves; run
 nothing else meanwhile) and prints a markdown table: per run the outcome,
 collisions, states outside their cell, the achieved control rate and the
 state ages the robots acted on (metrics.json's control_rate and state_age),
-the peak internal force, simulated and wall time.
+the peak internal force, simulated and wall time. A run that fails
+(not at the goal, a collision or a state outside its cell) is copied whole
+into ``--keep`` (default bench/results/realtime_failures/) to be diagnosed.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -32,16 +35,20 @@ def main(argv=None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--runs', type=int, default=5)
     parser.add_argument('--scenarios', nargs='+', default=['warehouse', 'open_room'])
+    parser.add_argument('--keep', default='bench/results/realtime_failures',
+                        help='where a run that fails is copied whole (recording, logs, metrics)')
     args = parser.parse_args(argv)
     print('| scenario | run | outcome | collisions | invariance violations | control rate (Hz) '
           '| state age median / p99 / max (ms) | peak internal force (N) | sim time (s) '
           '| wall time (s) |')
     print('|---|---|---|---|---|---|---|---|---|---|')
     bad = 0
+    keep = Path(args.keep)
     with tempfile.TemporaryDirectory() as tmp:
         for scenario in args.scenarios:
             for i in range(args.runs):
-                m = _run(scenario, Path(tmp) / f'{scenario}_{i}')
+                out = Path(tmp) / f'{scenario}_{i}'
+                m = _run(scenario, out)
                 age = m.get('state_age', {})
                 ages = ' / '.join(f'{1000 * age.get(k, float("nan")):.0f}'
                                   for k in ('median', 'p99', 'max'))
@@ -49,8 +56,14 @@ def main(argv=None) -> int:
                       f'{m["invariance_violations"]} | {m["control_rate"]:.1f} | {ages} | '
                       f'{m["max_internal_force"]:.1f} | {m["sim_time"]:.1f} | '
                       f'{m["wall_time"]:.0f} |', flush=True)
-                bad += not (m['reached_goal'] and m['collisions'] == 0
-                            and m['invariance_violations'] == 0)
+                failed = not (m['reached_goal'] and m['collisions'] == 0
+                              and m['invariance_violations'] == 0)
+                if failed:   # its recording and logs, to find out why
+                    kept = keep / out.name
+                    shutil.rmtree(kept, ignore_errors=True)
+                    shutil.copytree(out, kept)
+                    print(f'(run kept in {kept})', file=sys.stderr, flush=True)
+                bad += failed
     return 1 if bad else 0
 
 

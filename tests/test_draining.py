@@ -17,14 +17,21 @@ def _burst_then_one_spin(ros_domain, subscribe) -> list[int]:
     """The cell indices one spin of a reader hands its callback after a burst
     of BURST messages has reached its history."""
     sender, reader = ros_domain.node('sender'), ros_domain.node('reader')
+    watcher = ros_domain.node('watcher')
     got: list[int] = []
+    watched: list[int] = []
     sub = subscribe(reader, lambda m: got.append(m.cell_index))
+    watcher.create_subscription(Ready, '/test/burst', lambda m: watched.append(1), QOS)
     pub = sender.create_publisher(Ready, '/test/burst', QOS)
-    sender.wait_for(lambda: pub.get_subscription_count() == 1, 30.0, 'the reader to match')
+    sender.wait_for(lambda: pub.get_subscription_count() == 2, 30.0, 'both readers to match')
     reader.wait_for(lambda: sub.get_publisher_count() == 1, 30.0, 'the sender to match')
     for k in range(BURST):
         pub.publish(Ready(robot_id=0, cell_index=k))
-    time.sleep(1.0)     # delivered into the reader's history, not yet taken
+    # The reader must not spin before the burst is in its history: a second
+    # reader of the same writer, spun, tells when the burst has been sent out
+    # (the writer is reliable; the reader's own copy follows within moments).
+    watcher.wait_for(lambda: len(watched) == BURST, 30.0, 'the burst at the watcher')
+    time.sleep(0.2)
     reader.executor_.spin_once(timeout_sec=5.0)
     return got
 

@@ -299,9 +299,12 @@ class SimNode(Node):
             efforts = [self.sim.drive_brake(k, self.drive_brake_rate)
                        for k in range(self.scenario.n_robots)]
         steps = []
-        for _ in range(self.steps_per_period):
+        for i in range(self.steps_per_period):
             self.sim.step(efforts, 1)
-            steps.append(self._checked_state())
+            if self.recorder is not None or i == self.steps_per_period - 1:
+                steps.append(self._checked_state())
+            else:
+                self._check_safety()   # nothing records it: no sample to take
         self._emit(steps)
 
     def _realtime_tick(self) -> None:

@@ -2,6 +2,7 @@
 realtime`, real nodes over DDS, 100 Hz) on the shipped scenarios.
 
     ./transport env -- python bench/realtime.py [--runs 5] [--scenarios warehouse open_room]
+        [--robot-param NAME=VALUE ...]
 
 Runs one after the other (they must have the machine to themselves; run
 nothing else meanwhile) and prints a markdown table: per run the outcome,
@@ -10,6 +11,8 @@ state ages the robots acted on (metrics.json's control_rate and state_age),
 the peak internal force, simulated and wall time. A run that fails
 (not at the goal, a collision or a state outside its cell) is copied whole
 into ``--keep`` (default bench/results/realtime_failures/) to be diagnosed.
+``--robot-param`` (repeatable) is passed to every run, as ``./transport run``
+takes it (e.g. ``--robot-param funnel_accel=3``).
 """
 from __future__ import annotations
 
@@ -23,9 +26,10 @@ import tempfile
 from pathlib import Path
 
 
-def _run(scenario: str, out: Path) -> dict:
+def _run(scenario: str, out: Path, robot_params: list[str]) -> dict:
     subprocess.run([sys.executable, '-m', 'transport_system.run', scenario, '--out', str(out),
-                    '--mode', 'realtime', '--time-limit', '300', '--quiet'],
+                    '--mode', 'realtime', '--time-limit', '300', '--quiet']
+                   + [a for p in robot_params for a in ('--robot-param', p)],
                    env=dict(os.environ, PYTHONUNBUFFERED='1'), capture_output=True, text=True)
     return json.loads((out / 'metrics.json').read_text())
 
@@ -37,6 +41,8 @@ def main(argv=None) -> int:
     parser.add_argument('--scenarios', nargs='+', default=['warehouse', 'open_room'])
     parser.add_argument('--keep', default='bench/results/realtime_failures',
                         help='where a run that fails is copied whole (recording, logs, metrics)')
+    parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
+                        help='a robot parameter for every run, as ./transport run takes it')
     args = parser.parse_args(argv)
     print('| scenario | run | outcome | collisions | invariance violations | control rate (Hz) '
           '| state age median / p99 / max (ms) | peak internal force (N) | sim time (s) '
@@ -48,7 +54,7 @@ def main(argv=None) -> int:
         for scenario in args.scenarios:
             for i in range(args.runs):
                 out = Path(tmp) / f'{scenario}_{i}'
-                m = _run(scenario, out)
+                m = _run(scenario, out, args.robot_param)
                 age = m.get('state_age', {})
                 ages = ' / '.join(f'{1000 * age.get(k, float("nan")):.0f}'
                                   for k in ('median', 'p99', 'max'))

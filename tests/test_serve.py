@@ -28,30 +28,61 @@ START = (3.0, 4.5, 0.0)      # open_room's start; its goal is (7.0, 4.5, 1.0)
 ELSEWHERE = (5.0, 5.5, 0.5)
 
 
-class Client:
-    """An action client of /transport_object that keeps every feedback."""
+# rmw_fastrtps drops a service response when the server has not yet matched
+# the client's response reader within 100 ms ("client will not receive
+# response"); rclpy's action server then logs this and never hears of the goal
+# again, so the client's acceptance never comes. On a loaded machine that can
+# happen to a goal sent right after wait_for_server. Sending the goal again is
+# safe then (the serving planner never saw it) and is what a client should do.
+RESPONSE_LOST = 'Failed to send goal response'
+ACCEPTANCE_WAIT = 20.0       # s, per attempt
+ATTEMPTS = 3
 
-    def __init__(self, node):
+
+class Client:
+    """An action client of /transport_object that keeps every feedback;
+    ``planner_log`` is the serving planner's log, read to tell a lost goal
+    response (sent again) from a server that does not answer (a failure)."""
+
+    def __init__(self, node, planner_log):
         self.node = node
+        self.planner_log = planner_log
         self.executor = SingleThreadedExecutor(context=node.context)
         self.executor.add_node(node)
         self.action = ActionClient(node, TransportObject, '/transport_object')
 
-    def spin_until(self, future, timeout: float, what: str) -> None:
+    def spin_until(self, future, timeout: float) -> bool:
+        """True once ``future`` is done, False after ``timeout`` s."""
         deadline = time.monotonic() + timeout
         while not future.done():
-            assert time.monotonic() < deadline, f'timed out after {timeout} s waiting for {what}'
+            if time.monotonic() >= deadline:
+                return False
             self.executor.spin_once(timeout_sec=0.1)
+        return True
+
+    def lost_responses(self) -> int:
+        return self.planner_log.read_text().count(RESPONSE_LOST)
+
+    def send_until_answered(self, goal, feedback: list):
+        """The goal's handle (accepted or not), sending again only after the
+        server logged that its answer was lost."""
+        for _ in range(ATTEMPTS):
+            lost = self.lost_responses()
+            sent = self.action.send_goal_async(
+                goal, feedback_callback=lambda m: feedback.append(m.feedback))
+            if self.spin_until(sent, ACCEPTANCE_WAIT):
+                return sent.result()
+            assert self.lost_responses() > lost, (
+                f'no answer to the goal in {ACCEPTANCE_WAIT} s, none lost; the planner\'s log:\n'
+                + self.planner_log.read_text()[-3000:])
+        raise AssertionError(f'the goal\'s answer lost {ATTEMPTS} times')
 
     def send(self, pose, timeout: float = 300.0, cancel_when=None):
         """(accepted, result message, feedback list): the goal ``pose`` to its end;
         ``cancel_when(feedback)`` True cancels it."""
         feedback: list = []
-        sent = self.action.send_goal_async(
-            TransportObject.Goal(x=pose[0], y=pose[1], theta=pose[2]),
-            feedback_callback=lambda m: feedback.append(m.feedback))
-        self.spin_until(sent, 60.0, 'the goal\'s acceptance')
-        handle = sent.result()
+        handle = self.send_until_answered(
+            TransportObject.Goal(x=pose[0], y=pose[1], theta=pose[2]), feedback)
         if not handle.accepted:
             return False, None, feedback
         result = handle.get_result_async()
@@ -93,7 +124,7 @@ def serving(ros_domain, tmp_path):
 
 def test_goals_in_sequence_a_refused_one_and_a_cancel_without_restarting(serving, ros_domain):
     proc, out, log = serving
-    client = Client(ros_domain.node('goal_client'))
+    client = Client(ros_domain.node('goal_client'), out / 'logs' / 'planner.log')
     assert client.action.wait_for_server(timeout_sec=60.0)
 
     # 1: back to the start, sent while the scenario's own goal runs: queued first.

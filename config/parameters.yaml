@@ -155,7 +155,7 @@ robot:
     description: Contraction rate of the joints' performance functions, 1/s (paper Eq. 39, Table 2 value 2).
   funnel_accel:
     type: double
-    default: 2.0
+    default: 3.0
     range: [0.0, 1000.0]
     description: A cell's funnels contract faster than lambda_theta / lambda_q when the move is short, up to this nominal peak acceleration (travel x rate^2), rad/s^2 or m/s^2, fixed per cell from its first state, beyond the paper (docs/method.md, Rate per cell); 0 keeps the paper's lambdas (docs/benchmarks.md, Speed, for what each costs and gives).
   max_funnel_rate:

@@ -1,6 +1,7 @@
 """Convergence of the position law in cells with holes (docs/method.md, "Holes").
 
     ./transport env -- python bench/holes.py [--cases 48] [--starts 4] [--closed-loop 8]
+        [--robot-param NAME=VALUE ...]
 
 Two generated families, seeded (the same cases on every machine):
 
@@ -24,6 +25,8 @@ for the closed loop also how far from its region's edge the object's path
 keeps, as a fraction of the local free width there (the chord of the region
 through the point along the normal from its nearest edge; 0.5 is the
 middle), every 5 cm of path outside 0.5 m of a cell's ends.
+``--robot-param`` (repeatable, as ``./transport run`` takes it) sets a gain
+for both families, e.g. ``--robot-param governor_middle_cap=0.5``.
 """
 from __future__ import annotations
 
@@ -114,11 +117,13 @@ def position_cases(n: int, starts: int, seed: int = 7) -> list[HoleCase]:
     return cases
 
 
-def run_position_case(case: HoleCase, duration: float = 60.0) -> tuple[bool, float, str]:
-    """(reached, time to reach s, why not) of one case under the position law."""
+def run_position_case(case: HoleCase, duration: float = 60.0, gains=None
+                      ) -> tuple[bool, float, str]:
+    """(reached, time to reach s, why not) of one case under the position law
+    (``gains``: a ControlGains, default config/parameters.yaml's)."""
     from transport_robot.controller import ControlGains
     from transport_robot.governor import PositionLaw
-    law = PositionLaw(case.region, np.array(case.target), ControlGains().governor,
+    law = PositionLaw(case.region, np.array(case.target), (gains or ControlGains()).governor,
                       entry=np.array(case.start))
     p: np.ndarray = np.array(case.start, float)
     v: np.ndarray = np.zeros(2)
@@ -210,7 +215,7 @@ def edge_fractions(plan, trace) -> tuple[float, float]:
     return float(np.mean(f >= 0.25)), float(f.min())
 
 
-def run_closed_loop(data: dict, duration: float = 90.0
+def run_closed_loop(data: dict, duration: float = 90.0, gains=None
                     ) -> tuple[bool, float | None, str, tuple[float, float] | None]:
     from transport_common.scenario import scenario_from_dict
     from transport_planner.decomposition import PlannerConfig, plan_scenario
@@ -219,7 +224,7 @@ def run_closed_loop(data: dict, duration: float = 90.0
     plan = plan_scenario(scenario, PlannerConfig()).plan
     if plan.status != 'found':
         return False, None, f'plan {plan.status}: {plan.reason}', None
-    trace, _, _ = run(scenario, plan, duration, period=0.01, stop_at_goal=True)
+    trace, _, _ = run(scenario, plan, duration, period=0.01, stop_at_goal=True, gains=gains)
     ok = trace.goal_time is not None and not trace.violations and trace.collisions == 0
     why = '' if ok else (f'goal {trace.goal_time}, {len(trace.violations)} violations, '
                          f'{trace.collisions} collisions')
@@ -232,10 +237,15 @@ def main(argv=None) -> int:
     parser.add_argument('--cases', type=int, default=48, help='regions of the position family')
     parser.add_argument('--starts', type=int, default=4, help='starts per region')
     parser.add_argument('--closed-loop', type=int, default=8, help='closed-loop scenarios')
+    parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
+                        help='a robot parameter (config/parameters.yaml) for every case')
     args = parser.parse_args(argv)
+    from transport_robot.controller import ControlGains
+    from transport_system.run import robot_parameters
+    gains = ControlGains.from_parameters(robot_parameters(args))
     t0 = time.time()
     cases = position_cases(args.cases, args.starts)
-    results = [run_position_case(c) for c in cases]
+    results = [run_position_case(c, gains=gains) for c in cases]
     times = [t for ok, t, _ in results if ok]
     print(f'position law: {len(cases)} cases (regions with 1-3 holes; starts aligned, nearly '
           f'aligned, a hand\'s width from a hole, anywhere), {len(times)} reached the target; '
@@ -244,7 +254,7 @@ def main(argv=None) -> int:
         if not ok:
             print(f'  FAILED {case.kind}: start {case.start}, target {case.target}: {why}')
     t1 = time.time()
-    loops = [run_closed_loop(d) for d in closed_loop_scenarios(args.closed_loop)]
+    loops = [run_closed_loop(d, gains=gains) for d in closed_loop_scenarios(args.closed_loop)]
     goal_times = [t for ok, t, _, _ in loops if ok and t is not None]
     print(f'closed loop: {len(loops)} scenarios (a pillar on the start-goal line, 1-3 '
           f'pillars), {len(goal_times)} reached the goal safely; worst time '

@@ -77,7 +77,8 @@ class ControlGains:
         recovery_rate=_DEFAULTS['governor_recovery_rate'],
         recovery_delay=_DEFAULTS['governor_recovery_delay'],
         field_gain=_DEFAULTS['governor_field_gain'],
-        margin_rate=_DEFAULTS['governor_margin_rate'])
+        margin_rate=_DEFAULTS['governor_margin_rate'],
+        middle_cap=_DEFAULTS['governor_middle_cap'])
     lambda_theta: float = _DEFAULTS['lambda_theta']
     k_theta: tuple[float, float] = (_DEFAULTS['k1_theta'], _DEFAULTS['k2_theta'])
     lambda_q: float = _DEFAULTS['lambda_q']
@@ -121,7 +122,8 @@ class ControlGains:
                                           recovery_rate=p['governor_recovery_rate'],
                                           recovery_delay=p['governor_recovery_delay'],
                                           field_gain=p['governor_field_gain'],
-                                          margin_rate=p['governor_margin_rate']),
+                                          margin_rate=p['governor_margin_rate'],
+                                          middle_cap=p['governor_middle_cap']),
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
                    funnel_accel=p['funnel_accel'], max_funnel_rate=p['max_funnel_rate'],

@@ -1,0 +1,79 @@
+"""The middle route (transport_robot/middle_route.py; docs/method.md,
+"Middle route"): through the middle of ways, every segment in the region,
+to the target; none where the grid finds no way; and the position law
+following it reaches its target without leaving the region."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from shapely.geometry import LineString, Point, box
+
+from transport_robot.controller import ControlGains
+from transport_robot.governor import PositionLaw
+from transport_robot.middle_route import MiddleRoutes
+
+ROOM = box(0.0, 0.0, 9.0, 5.0).difference(box(4.1, 1.7, 4.9, 3.3))   # a pillar in the way
+CAP = 0.5
+
+
+def _in_region(region, entry, route) -> bool:
+    points = [np.asarray(entry)] + route
+    return all(region.covers(LineString([a, b])) for a, b in zip(points, points[1:]))
+
+
+def test_the_route_passes_a_pillar_through_the_middle_of_the_gap():
+    routes = MiddleRoutes.build(ROOM, (8.0, 2.5), CAP)
+    assert routes is not None
+    route = routes.route((1.0, 2.5))
+    assert route is not None and np.allclose(route[-1], (8.0, 2.5))
+    assert _in_region(ROOM, (1.0, 2.5), route)
+    line = LineString([(1.0, 2.5)] + [tuple(w) for w in route])
+    # Beside the pillar (x 4.1-4.9) the gap to the wall is 1.7 m wide: the way
+    # keeps at least a quarter of it from either side (the cap, 0.5 m, from the pillar).
+    beside = line.intersection(box(4.1, 0.0, 4.9, 5.0))
+    pillar = box(4.1, 1.7, 4.9, 3.3)
+    wall = ROOM.exterior
+    assert beside.distance(pillar) >= 0.25 * 1.7 - 0.05
+    assert beside.distance(wall) >= 0.25 * 1.7 - 0.05
+
+
+def test_a_corridor_is_followed_along_its_middle():
+    corridor = box(0.0, 0.0, 6.0, 0.3)
+    routes = MiddleRoutes.build(corridor, (5.9, 0.05), CAP)
+    assert routes is not None
+    route = routes.route((0.1, 0.25))
+    assert route is not None
+    line = LineString([(0.1, 0.25)] + [tuple(w) for w in route])
+    middle = line.intersection(box(1.0, 0.0, 5.0, 0.3))
+    ys = np.asarray(middle.coords)[:, 1]
+    assert np.all(np.abs(ys - 0.15) <= 0.03), ys
+
+
+def test_a_way_narrower_than_the_grid_gives_no_route():
+    # Two rooms joined by a 1 cm slit: the grid (2 cm at least) has no node in it.
+    rooms = box(0.0, 0.0, 2.0, 2.0).union(box(2.0, 0.995, 3.0, 1.005)).union(
+        box(3.0, 0.0, 5.0, 2.0))
+    routes = MiddleRoutes.build(rooms, (4.0, 1.0), CAP)
+    assert routes is not None
+    assert routes.route((1.0, 1.0)) is None
+    assert routes.route((3.5, 0.5)) is not None
+
+
+@pytest.mark.parametrize('entry', [(1.0, 2.5), (0.3, 0.3), (4.5, 1.2), (4.5, 4.7)])
+def test_the_position_law_on_the_middle_route_reaches_the_target(entry):
+    gains = ControlGains.from_parameters({'governor_middle_cap': CAP}).governor
+    target = np.array([8.0, 2.5])
+    law = PositionLaw(ROOM, target, gains, entry=np.array(entry))
+    assert law.middle_route is not None
+    p, v = np.array(entry, float), np.zeros(2)
+    gov, dt = p.copy(), 0.001
+    for i in range(40_000):
+        gov, _ = law.governor_step(gov, p, v, dt)
+        v = v + dt * law.force(1.0, gov, p, v)
+        p = p + dt * v
+        if i % 10 == 0:
+            assert ROOM.covers(Point(*p)), f'left the region at {p}'
+        if np.linalg.norm(p - target) < 0.01 and np.linalg.norm(v) < 0.01:
+            break
+    else:
+        pytest.fail(f'{np.linalg.norm(p - target):.3f} m from the target after 40 s')

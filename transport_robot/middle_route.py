@@ -1,0 +1,170 @@
+"""A route through the middle of a cell's region (docs/method.md, "Middle
+route"; beyond the paper).
+
+The governor's speed is bounded by its clearance (ΔE >= 0 keeps the object in
+the ball of radius d(p_G, ∂F) about p_G), and Eq. 13's straight line in the
+disk runs wherever the harmonic map sends it, often a few centimetres from
+the region's edge. This module finds, once per cell when the plan arrives, a
+way to the cell's target that keeps to the middle of the region: the path of
+least cost over a grid of the region, a step of length ds costing
+ds / min(d, cap), d the clearance there. It keeps to the middle of ways up to
+2 cap wide and ``cap`` from the edges of wider ones; with every grid node at
+the same cost (d above cap everywhere) it is the shortest path.
+
+One Dijkstra from the target gives every node its way there, so the route
+from wherever the object begins the cell is read off at once (the control
+loop never searches). The route is a polyline in the world frame whose every
+segment lies in the region; the governor goes straight along it segment by
+segment (governor.py), which is what the disk route does in the disk.
+
+Units: m, world frame.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.ndimage
+import scipy.sparse
+import scipy.sparse.csgraph
+import shapely
+from shapely.geometry import LineString, Point, Polygon
+
+GRID_NODES = 40_000    # a region's grid has about this many nodes at most (work, not time)
+MIN_SPACING = 0.02     # m: the grid's finest spacing
+PULL_KEEP = 0.9        # a straightened segment keeps this share of the path's clearance
+# The eight neighbours of a node, as (row, column) offsets; four suffice for an undirected graph.
+_STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))
+
+
+@dataclass
+class MiddleRoutes:
+    """Every grid node's way to one target through the middle of a region."""
+
+    region: Polygon
+    target: np.ndarray            # (2,) m
+    origin: np.ndarray            # (2,) m: the node (0, 0)
+    spacing: float                # m
+    node_of: np.ndarray           # (rows, cols) int: a node's index, -1 outside the region
+    nodes: np.ndarray             # (n, 2) m: the nodes' positions
+    predecessor: np.ndarray       # (n,) int: the next node towards the target, -9999 at it
+    target_node: int
+    kept: np.ndarray              # (n,) m: min(clearance, cap) at each node
+
+    @classmethod
+    def build(cls, region: Polygon, target, cap: float) -> MiddleRoutes | None:
+        """The routes to ``target`` (m) in ``region``, a step costing ds / min(d, cap);
+        None where the grid holds no node near the target."""
+        minx, miny, maxx, maxy = region.bounds
+        spacing = max(MIN_SPACING, float(np.sqrt(region.area / GRID_NODES)))
+        xs = np.arange(minx + 0.5 * spacing, maxx, spacing)
+        ys = np.arange(miny + 0.5 * spacing, maxy, spacing)
+        if len(xs) == 0 or len(ys) == 0:
+            return None
+        gx, gy = np.meshgrid(xs, ys)             # (rows, cols): row = y, column = x
+        inside = shapely.contains_xy(region, gx, gy)
+        if not inside.any():
+            return None
+        node_of = np.full(inside.shape, -1, dtype=np.int64)
+        node_of[inside] = np.arange(int(inside.sum()))
+        nodes = np.column_stack([gx[inside], gy[inside]])
+        # Clearance to the nearest node outside, less half a spacing: within a
+        # spacing of the true distance to the edge, and never 0 at a node.
+        padded = np.pad(inside, 1)
+        depth = scipy.ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * spacing
+        clearance = np.maximum(depth[inside] - 0.5 * spacing, 0.25 * spacing)
+        kept = np.minimum(clearance, cap)         # what the route tries to keep, m
+        cost = 1.0 / kept                         # per metre of path
+        rows, cols, weights = [], [], []
+        n_rows, n_cols = node_of.shape
+        for dr, dc in _STEPS:    # dr >= 0: b is a's neighbour at (dr, dc)
+            a = node_of[:n_rows - dr, max(0, -dc):n_cols - max(0, dc)]
+            b = node_of[dr:, max(0, dc):n_cols - max(0, -dc)]
+            both = (a >= 0) & (b >= 0)
+            u, v = a[both], b[both]
+            length = spacing * float(np.hypot(dr, dc))
+            rows.append(u)
+            cols.append(v)
+            weights.append(0.5 * length * (cost[u] + cost[v]))
+        n = len(nodes)
+        graph = scipy.sparse.csr_matrix(
+            (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+        target = np.asarray(target, float)
+        target_node = int(np.argmin(np.sum((nodes - target) ** 2, axis=1)))
+        _, predecessor = scipy.sparse.csgraph.dijkstra(graph, directed=False, indices=target_node,
+                                                       return_predecessors=True)
+        return cls(region, target, np.array([xs[0], ys[0]]), spacing, node_of, nodes,
+                   predecessor, target_node, kept)
+
+    def _nearest_node(self, point: np.ndarray) -> int | None:
+        """The grid node nearest ``point`` that has a way to the target."""
+        col, row = np.rint((point - self.origin) / self.spacing).astype(int)
+        r0, r1 = max(0, row - 2), min(self.node_of.shape[0], row + 3)
+        c0, c1 = max(0, col - 2), min(self.node_of.shape[1], col + 3)
+        block = self.node_of[r0:r1, c0:c1].ravel()
+        inside = block[block >= 0]
+        near = inside[(self.predecessor[inside] >= 0) | (inside == self.target_node)]
+        if len(near) == 0:
+            return None
+        return int(near[np.argmin(np.sum((self.nodes[near] - point) ** 2, axis=1))])
+
+    def route(self, entry) -> list[np.ndarray] | None:
+        """The waypoints after ``entry`` (m) up to the target (the last), every
+        segment in the region; None where the grid gives no way (a passage
+        narrower than its spacing) or a segment would leave the region."""
+        entry = np.asarray(entry, float)
+        node = self._nearest_node(entry)
+        if node is None:
+            return None
+        path, kept = [entry], [self._clearance(entry)]
+        while node != self.target_node:
+            path.append(self.nodes[node])
+            kept.append(float(self.kept[node]))
+            node = int(self.predecessor[node])
+        path.append(self.target)
+        kept.append(self._clearance(self.target))
+        route = self._pulled(path, kept)
+        if route is None:
+            return None
+        return [np.array(c) for c in route[1:]]
+
+    def _clearance(self, point: np.ndarray) -> float:
+        return float(self.region.boundary.distance(Point(point)))
+
+    def _straight(self, path: list[np.ndarray], kept: list[float], i: int, j: int) -> bool:
+        """The segment from vertex i to j lies in the region and keeps, at every
+        point (sampled a grid spacing apart), PULL_KEEP of what the path kept
+        at the vertex as far along (by index) as that point is along the segment."""
+        segment = LineString([path[i], path[j]])
+        if not self.region.covers(segment):
+            return False
+        n = max(2, int(np.ceil(segment.length / self.spacing)) + 1)
+        t = np.linspace(0.0, 1.0, n)[1:-1]
+        points = shapely.points(np.outer(1.0 - t, path[i]) + np.outer(t, path[j]))
+        have = shapely.distance(self.region.boundary, points)
+        need = PULL_KEEP * np.asarray(kept)[np.rint(i + t * (j - i)).astype(int)]
+        return bool(np.all(have >= need))
+
+    def _pulled(self, path: list[np.ndarray], kept: list[float]) -> list[np.ndarray] | None:
+        """The grid path straightened: from each kept vertex, straight to the
+        furthest later one whose segment keeps, all along, PULL_KEEP of what
+        the path kept there (``kept``: min(clearance, cap) at each vertex), so
+        the grid's 45-degree staircase becomes straight lines without coming
+        nearer the edge than the path itself. None: a grid step leaves the
+        region (a corner cut between two nodes)."""
+        out, i, last = [path[0]], 0, len(path) - 1
+        while i < last:
+            if not self.region.covers(LineString([path[i], path[i + 1]])):
+                return None
+            j, step = i + 1, 1
+            # Exponential then binary search for the furthest straight reach.
+            while j + step <= last and self._straight(path, kept, i, j + step):
+                j += step
+                step *= 2
+            while step > 1:
+                step //= 2
+                if j + step <= last and self._straight(path, kept, i, j + step):
+                    j += step
+            out.append(path[j])
+            i = j
+        return out

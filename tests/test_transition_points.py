@@ -55,5 +55,19 @@ def test_a_room_covered_by_every_cell_is_crossed_along_the_way():
         assert ROOM.exterior.distance(Point(p)) >= TRANSITION_CLEARANCE - 1e-6
 
 
+def test_an_overlap_eroded_into_two_pieces_offers_both():
+    # Two rooms joined by a 0.4 m passage, the right one the larger: the
+    # erosion by 0.3 m leaves a piece in each room, the inscribed circle's
+    # centre in the right one. With start and goal in the left room the
+    # point lies in the left piece, not across the passage and back.
+    rooms = box(0.0, 0.0, 3.0, 3.0).union(box(3.0, 1.3, 4.0, 1.7)).union(box(4.0, 0.0, 8.0, 4.0))
+    cells = [_cell(rooms)] * 2
+    start, goal = (1.0, 1.0, 0.0), (2.0, 2.0, 0.0)
+    centre = shapely.maximum_inscribed_circle(cell_overlap(*cells)).coords[0]
+    assert centre[0] > 4.0
+    (point,) = transition_points(cells, start, goal)
+    assert point == pytest.approx((1.5, 1.5), abs=1e-6)
+
+
 def test_one_cell_has_no_transition():
     assert transition_points([_cell(ROOM)], (1.0, 1.0), (8.0, 4.0)) == []

@@ -220,7 +220,9 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
 
     Each point lies in the overlap of its two cells' regions eroded by
     d = min(TRANSITION_CLEARANCE, r / 2), r the radius of the overlap's
-    largest inscribed circle, so that it is well inside both regions. Within
+    largest inscribed circle, so that it is well inside both regions (in any
+    of the pieces the erosion leaves, not only the one round the circle's
+    centre: three robots' overlaps erode into two, 3 m apart). Within
     those sets the points are pulled towards the straight line through their
     neighbours (start, points, goal): TRANSITION_SWEEPS passes that move each
     point to the nearest point of its set to its neighbours' midpoint
@@ -236,11 +238,10 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
         overlap = cell_overlap(a, b)
         circle = shapely.maximum_inscribed_circle(overlap)
         centre = shapely.Point(circle.coords[0])
+        # Every piece the erosion leaves (it keeps the centre: d < r): an
+        # overlap that erodes into two lets the point sit in the piece on the way.
         eroded = overlap.buffer(-min(TRANSITION_CLEARANCE, 0.5 * circle.length))
-        # the piece round the centre (the erosion keeps the centre: d < r)
-        piece = next((g for g in getattr(eroded, 'geoms', [eroded])
-                      if g.distance(centre) < 1e-9), None)
-        sets.append(piece if piece is not None and not piece.is_empty else centre)
+        sets.append(eroded if not eroded.is_empty else centre)
         points.append(np.array(centre.coords[0]))
     ends = np.array(start[:2], float), np.array(goal[:2], float)
     for _ in range(TRANSITION_SWEEPS):

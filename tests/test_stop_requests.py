@@ -38,6 +38,7 @@ def test_a_stop_signal_is_noted_in_order_and_raises_nothing():
 CHAINED = """
 import os, signal, threading, time
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from transport_common.interrupts import StopRequests
 stops = StopRequests().install((signal.SIGINT, signal.SIGTERM))
@@ -56,6 +57,11 @@ try:
         executor.spin_once()          # blocks: only the shutdown can wake it
 except ExternalShutdownException:
     pass
+except RCLError:
+    # The signal landed between rclpy.ok() and the wait set's creation: the
+    # context was already shut down (runner.py handles it the same way).
+    if rclpy.ok():
+        raise
 print('ended', stops.first, rclpy.ok(), flush=True)
 """
 

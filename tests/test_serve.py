@@ -28,12 +28,13 @@ START = (3.0, 4.5, 0.0)      # open_room's start; its goal is (7.0, 4.5, 1.0)
 ELSEWHERE = (5.0, 5.5, 0.5)
 
 
-# rmw_fastrtps drops a service response when the server has not yet matched
-# the client's response reader within 100 ms ("client will not receive
-# response"); rclpy's action server then logs this and never hears of the goal
-# again, so the client's acceptance never comes. On a loaded machine that can
-# happen to a goal sent right after wait_for_server. Sending the goal again is
-# safe then (the serving planner never saw it) and is what a client should do.
+# rmw_fastrtps gives up a service response when the server has not yet
+# matched the client's response reader ("client will not receive response");
+# rclpy's action server then logs this and never hears of the goal again, so
+# the client's acceptance never comes. On a loaded machine that can happen to
+# a goal sent right after wait_for_server (the likely cause of one CI failure,
+# not reproduced). Sending the goal again is safe then (the serving planner
+# never saw it) and is what a client should do.
 RESPONSE_LOST = 'Failed to send goal response'
 ACCEPTANCE_WAIT = 20.0       # s, per attempt
 ATTEMPTS = 3

@@ -50,28 +50,25 @@ def samples() -> dict:
 
 
 def main() -> int:
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
+    # The product's node life cycle (transport_common/ros/runner.py): stop
+    # signals noted before rclpy.init, so a SIGINT at any moment ends it with 0.
     from rclpy.node import Node
 
     from transport_common.ros.qos import PLAN_QOS
+    from transport_common.ros.runner import run_node
 
-    rclpy.init()
-    node = Node('every_message_publisher')
     pubs = []
-    for name, msg in samples().items():
-        pub = node.create_publisher(type(msg), f'/test/{name}', PLAN_QOS)
-        pub.publish(msg)
-        pubs.append(pub)
-    node.get_logger().info(f'published {len(pubs)} message types')
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+
+    def make_node() -> Node:
+        node = Node('every_message_publisher')
+        for name, msg in samples().items():
+            pub = node.create_publisher(type(msg), f'/test/{name}', PLAN_QOS)
+            pub.publish(msg)
+            pubs.append(pub)
+        node.get_logger().info(f'published {len(pubs)} message types')
+        return node
+
+    return run_node('every_message_publisher', make_node)
 
 
 if __name__ == '__main__':

@@ -21,7 +21,7 @@ Units: m, world frame.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.ndimage
@@ -50,6 +50,11 @@ class MiddleRoutes:
     predecessor: np.ndarray       # (n,) int: the next node towards the target, -9999 at it
     target_node: int
     kept: np.ndarray              # (n,) m: min(clearance, cap) at each node
+    boundary: shapely.Geometry = field(init=False)   # prepared once: route() runs at a cell's start
+
+    def __post_init__(self):
+        self.boundary = self.region.boundary
+        shapely.prepare(self.boundary)
 
     @classmethod
     def build(cls, region: Polygon, target, cap: float) -> MiddleRoutes | None:
@@ -129,7 +134,7 @@ class MiddleRoutes:
         return [np.array(c) for c in route[1:]]
 
     def _clearance(self, point: np.ndarray) -> float:
-        return float(self.region.boundary.distance(Point(point)))
+        return float(self.boundary.distance(Point(point)))
 
     def _straight(self, path: list[np.ndarray], kept: list[float], i: int, j: int) -> bool:
         """The segment from vertex i to j lies in the region and keeps, at every
@@ -141,7 +146,7 @@ class MiddleRoutes:
         n = max(2, int(np.ceil(segment.length / self.spacing)) + 1)
         t = np.linspace(0.0, 1.0, n)[1:-1]
         points = shapely.points(np.outer(1.0 - t, path[i]) + np.outer(t, path[j]))
-        have = shapely.distance(self.region.boundary, points)
+        have = shapely.distance(self.boundary, points)
         need = PULL_KEEP * np.asarray(kept)[np.rint(i + t * (j - i)).astype(int)]
         return bool(np.all(have >= need))
 

@@ -120,14 +120,21 @@ class NodeProcess:
         return self.returncode
 
     def stop(self, timeout: float = 15.0) -> int:
-        """SIGINT, as Ctrl-C would; the exit code is returned (and kept)."""
+        """SIGINT, as Ctrl-C would; the exit code is returned (and kept). A
+        node still there after ``timeout`` s is asked for its threads' stacks
+        (SIGUSR1, transport_common/ros/runner.py), killed, and the end of its
+        log printed: pytest shows it with the failure."""
         if self.popen.poll() is None:
             self.popen.send_signal(signal.SIGINT)
             try:
                 self.popen.wait(timeout=timeout)
             except subprocess.TimeoutExpired:
+                self.popen.send_signal(signal.SIGUSR1)
+                time.sleep(2.0)
                 os.killpg(self.popen.pid, signal.SIGKILL)
                 self.popen.wait()
+                print(f'{self.log_path.name}: still running {timeout} s after SIGINT, killed; '
+                      f'the end of its log (stacks after SIGUSR1):\n{self.output()[-6000:]}')
         self.returncode = self.popen.returncode
         return self.returncode
 

@@ -1,5 +1,7 @@
 """The planner node publishes the plan once on the latched /plan topic; late
 subscribers (a test probe, a robot node) still receive it."""
+import signal
+
 import shapely
 from visualization_msgs.msg import MarkerArray
 
@@ -54,4 +56,8 @@ def test_infeasible_plan_is_published_with_its_reason(ros_domain, tmp_path):
     assert 'no chain of over-approximation cells' in got[0].reason
     assert len(got[0].cells) == 0
     assert 'plan infeasible' in planner.output()
+    # SIGUSR1 writes every thread's stack to the log and stops nothing.
+    planner.popen.send_signal(signal.SIGUSR1)
+    planner.wait_for_output('most recent call first', timeout=10)
+    assert planner.popen.poll() is None and 'in _spin' in planner.output()
     assert planner.stop() == 0

@@ -4,10 +4,15 @@ ignored); exit 2 with one logged line for a refused parameter or scenario
 (no traceback).
 
 Stop signals are noted, never raised (transport_common.interrupts): rclpy's
-handler shuts the context down and the spin loop ends; no KeyboardInterrupt
-can land inside rclpy's C++ or half-build an executor."""
+handler wakes the executor and the spin loop ends; no KeyboardInterrupt
+can land inside rclpy's C++ or half-build an executor.
+
+SIGUSR1 writes every thread's Python stack to stderr (the node's log) and
+changes nothing else: ``kill -USR1 PID`` shows where a node that does not
+stop, or does not answer, is waiting."""
 from __future__ import annotations
 
+import faulthandler
 import signal
 from typing import Callable
 
@@ -61,6 +66,7 @@ def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
     """Run the node built by ``make_node`` until shutdown; return the exit code."""
     # Before rclpy.init: its handlers (SIGINT, SIGTERM) chain to these.
     stops = StopRequests().install((signal.SIGINT, signal.SIGTERM))
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=args)
     node = None
     code = EXIT_OK

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from shapely import unary_union
 from shapely.geometry import LineString, Point, box
 
 from transport_robot.controller import ControlGains
@@ -16,8 +17,8 @@ ROOM = box(0.0, 0.0, 9.0, 5.0).difference(box(4.1, 1.7, 4.9, 3.3))   # a pillar 
 CAP = 0.5
 
 
-def _in_region(region, entry, route) -> bool:
-    points = [np.asarray(entry)] + route
+def _in_region(region, route) -> bool:
+    points = route.points
     return all(region.covers(LineString([a, b])) for a, b in zip(points, points[1:]))
 
 
@@ -25,9 +26,10 @@ def test_the_route_passes_a_pillar_through_the_middle_of_the_gap():
     routes = MiddleRoutes.build(ROOM, (8.0, 2.5), CAP)
     assert routes is not None
     route = routes.route((1.0, 2.5))
-    assert route is not None and np.allclose(route[-1], (8.0, 2.5))
-    assert _in_region(ROOM, (1.0, 2.5), route)
-    line = LineString([(1.0, 2.5)] + [tuple(w) for w in route])
+    assert route is not None and np.allclose(route.points[-1], (8.0, 2.5))
+    assert np.allclose(route.points[0], (1.0, 2.5))
+    assert _in_region(ROOM, route)
+    line = LineString(route.points)
     # Beside the pillar (x 4.1-4.9) the gap to the wall is 1.7 m wide: the way
     # keeps at least a quarter of it from either side (the cap, 0.5 m, from the pillar).
     beside = line.intersection(box(4.1, 0.0, 4.9, 5.0))
@@ -43,7 +45,7 @@ def test_a_corridor_is_followed_along_its_middle():
     assert routes is not None
     route = routes.route((0.1, 0.25))
     assert route is not None
-    line = LineString([(0.1, 0.25)] + [tuple(w) for w in route])
+    line = LineString(route.points)
     middle = line.intersection(box(1.0, 0.0, 5.0, 0.3))
     ys = np.asarray(middle.coords)[:, 1]
     assert np.all(np.abs(ys - 0.15) <= 0.03), ys
@@ -77,3 +79,29 @@ def test_the_position_law_on_the_middle_route_reaches_the_target(entry):
             break
     else:
         pytest.fail(f'{np.linalg.norm(p - target):.3f} m from the target after 40 s')
+
+
+def test_the_position_law_follows_a_bent_way_three_centimetres_wide():
+    # Two rooms joined by an L-shaped way 3 cm wide: heading for the route's
+    # next vertex from a few centimetres before the bend would leave the way
+    # (and ΔE >= 0 would hold the governor there); the aim, never further
+    # ahead than half the route's clearance, follows the bend.
+    rooms = unary_union([box(0.0, 0.0, 0.4, 0.4), box(0.4, 0.185, 0.615, 0.215),
+                         box(0.585, 0.185, 0.615, 0.45), box(0.4, 0.45, 0.8, 0.85)])
+    gains = ControlGains.from_parameters({'governor_middle_cap': CAP}).governor
+    target, entry = np.array([0.6, 0.65]), np.array([0.2, 0.2])
+    law = PositionLaw(rooms, target, gains, entry=entry)
+    assert law.middle_route is not None
+    p, v = entry.copy(), np.zeros(2)
+    gov, dt = p.copy(), 0.002
+    for i in range(30_000):
+        gov, _ = law.governor_step(gov, p, v, dt)
+        v = v + dt * law.force(1.0, gov, p, v)
+        p = p + dt * v
+        if i % 5 == 0:
+            assert rooms.covers(Point(*p)), f'left the region at {p}'
+        if np.linalg.norm(p - target) < 0.01 and np.linalg.norm(v) < 0.01:
+            print(f'at the target after {i * dt:.1f} s')
+            break
+    else:
+        pytest.fail(f'{np.linalg.norm(p - target):.3f} m from the target after 60 s, at {p}')

@@ -31,13 +31,11 @@ from shapely.geometry import Point, Polygon
 
 from transport_robot.disk_route import disk_route, target_on_route
 from transport_robot.harmonic_map import HarmonicMap
-from transport_robot.middle_route import MiddleRoutes
+from transport_robot.middle_route import MiddleRoute, MiddleRoutes
 
 # Disk units: a waypoint of the route counts as passed this close (the field
 # vanishes at the point it aims at, so the governor would only creep onto it).
 WAYPOINT_REACHED = 0.02
-# m: the same for a middle route's waypoints, in the world frame.
-MIDDLE_WAYPOINT_REACHED = 0.05
 # s: the governor's longest Euler step. A robot that paused (lost states, a
 # brake, a frozen process) integrates the gap in such steps, each checking ΔE
 # anew, instead of jumping past the point where ΔE reaches 0.
@@ -84,8 +82,7 @@ class PositionLaw:
         # target at once, read off when the cell begins.
         self.middle = MiddleRoutes.build(region, self.target, gains.middle_cap) \
             if gains.middle_cap > 0.0 else None
-        self.middle_entry: np.ndarray | None = None
-        self.middle_route: list[np.ndarray] | None = None
+        self.middle_route: MiddleRoute | None = None
         # The route around the holes' punctures from the cell's entry point
         # (docs/method.md, "Holes"); without holes or entry, Eq. 13's straight line.
         self.q_entry, self.route = self.q_goal, [self.q_goal]
@@ -100,7 +97,6 @@ class PositionLaw:
         where there is one, else the route in the disk."""
         entry = np.asarray(entry, float)
         self.middle_route = self.middle.route(entry) if self.middle is not None else None
-        self.middle_entry = entry
         self.q_entry = self.map.value(entry)
         self.route = disk_route(self.q_entry, self.q_goal, self.map.punctures) \
             if len(self.map.punctures) else [self.q_goal]
@@ -116,18 +112,16 @@ class PositionLaw:
         return np.linalg.solve(self.map.jacobian(p), aim - q)
 
     def _middle_field(self, p: np.ndarray) -> np.ndarray:
-        """Straight at the end of the middle route's segment closest to ``p``,
-        as long as the way left along the route (m), as Eq. 13's field is
-        about as long as the way to the target: the same speed law."""
-        route = self.middle_route
-        assert route is not None and self.middle_entry is not None
-        aim = target_on_route(p, self.middle_entry, route, MIDDLE_WAYPOINT_REACHED)
+        """Straight at the middle route's aim a little ahead of ``p``
+        (MiddleRoute.aim), as long as the way left to the target through it
+        (m), as Eq. 13's field is about as long as the way to the target: the
+        same speed law."""
+        assert self.middle_route is not None
+        aim, rest = self.middle_route.aim(p)
         to_aim = aim - p
         gap = float(np.linalg.norm(to_aim))
         if gap < 1e-12:
             return np.zeros(2)
-        after = next(k for k, w in enumerate(route) if w is aim)
-        rest = sum(float(np.linalg.norm(b - a)) for a, b in zip(route[after:], route[after + 1:]))
         return to_aim * (gap + rest) / gap
 
     def clearance(self, p: np.ndarray) -> float:

@@ -14,8 +14,11 @@ the same cost (d above cap everywhere) it is the shortest path.
 One Dijkstra from the target gives every node its way there, so the route
 from wherever the object begins the cell is read off at once (the control
 loop never searches). The route is a polyline in the world frame whose every
-segment lies in the region; the governor goes straight along it segment by
-segment (governor.py), which is what the disk route does in the disk.
+segment lies in the region; the governor follows it (governor.py) by heading
+for a point on it a little ahead of the route's point nearest the governor
+(``MiddleRoute.aim``), never further ahead than half that point's clearance,
+so the governor's heading stays inside the ball about that point that lies
+in the region, even through ways a few centimetres wide.
 
 Units: m, world frame.
 """
@@ -33,8 +36,60 @@ from shapely.geometry import LineString, Point, Polygon
 GRID_NODES = 40_000    # a region's grid has about this many nodes at most (work, not time)
 MIN_SPACING = 0.02     # m: the grid's finest spacing
 PULL_KEEP = 0.9        # a straightened segment keeps this share of the path's clearance
+LOOKAHEAD_SHARE = 0.5  # the aim is at most this share of the nearest route point's clearance ahead
+MIN_LOOKAHEAD = 0.005  # m: but at least this far (a route point on the edge still leads on)
 # The eight neighbours of a node, as (row, column) offsets; four suffice for an undirected graph.
 _STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))
+
+
+@dataclass
+class MiddleRoute:
+    """One way to the target: a polyline from where the object began the
+    cell (``points[0]``) to the target (``points[-1]``), m, world frame."""
+
+    points: np.ndarray            # (n, 2) m
+    boundary: shapely.Geometry    # the region's boundary, prepared
+    along: np.ndarray = field(init=False)   # (n,) m: the way from points[0] to each point
+
+    def __post_init__(self):
+        steps = np.linalg.norm(np.diff(self.points, axis=0), axis=1)
+        self.along = np.concatenate([[0.0], np.cumsum(steps)])
+
+    @property
+    def length(self) -> float:
+        return float(self.along[-1])
+
+    def nearest(self, p: np.ndarray) -> float:
+        """How far along the route (m) its point nearest ``p`` is; the latest
+        of equally near ones (a shared vertex counts for the segment after it)."""
+        a, b = self.points[:-1], self.points[1:]
+        ab = b - a
+        sq = np.maximum(np.sum(ab * ab, axis=1), 1e-24)
+        t = np.clip(np.sum((p - a) * ab, axis=1) / sq, 0.0, 1.0)
+        gaps = np.sum((a + t[:, None] * ab - p) ** 2, axis=1)
+        k = len(gaps) - 1 - int(np.argmin(gaps[::-1]))
+        return float(self.along[k] + t[k] * np.sqrt(sq[k]))
+
+    def at(self, s: float) -> np.ndarray:
+        """The route's point ``s`` m along it (clipped to its ends)."""
+        s = min(max(s, 0.0), self.length)
+        k = min(int(np.searchsorted(self.along, s, side='right')) - 1, len(self.points) - 2)
+        span = self.along[k + 1] - self.along[k]
+        t = 0.0 if span <= 0.0 else (s - self.along[k]) / span
+        return self.points[k] + t * (self.points[k + 1] - self.points[k])
+
+    def aim(self, p: np.ndarray) -> tuple[np.ndarray, float]:
+        """Where a governor at ``p`` heads (m) and the way left from there to
+        the target along the route (m): LOOKAHEAD_SHARE of the nearest route
+        point's clearance ahead of it (MIN_LOOKAHEAD at least). The aim lies
+        in the ball about that point inside the region, so heading for it
+        from near the route never cuts a corner out of the region."""
+        if len(self.points) < 2:
+            return self.points[-1], 0.0
+        s = self.nearest(np.asarray(p, float))
+        clearance = float(self.boundary.distance(Point(self.at(s))))
+        ahead = min(s + max(LOOKAHEAD_SHARE * clearance, MIN_LOOKAHEAD), self.length)
+        return self.at(ahead), self.length - ahead
 
 
 @dataclass
@@ -80,12 +135,22 @@ class MiddleRoutes:
         clearance = np.maximum(depth[inside] - 0.5 * spacing, 0.25 * spacing)
         kept = np.minimum(clearance, cap)         # what the route tries to keep, m
         cost = 1.0 / kept                         # per metre of path
+        # node_of padded by -1 (one row below, a column each side), so that
+        # every step's neighbours are one shifted block of it.
+        grid = np.pad(node_of, ((0, 1), (1, 1)), constant_values=-1)
+        rows_, cols_ = node_of.shape
+
+        def shifted(dr: int, dc: int) -> np.ndarray:
+            return grid[dr:dr + rows_, 1 + dc:1 + dc + cols_]
+
         rows, cols, weights = [], [], []
-        n_rows, n_cols = node_of.shape
         for dr, dc in _STEPS:    # dr >= 0: b is a's neighbour at (dr, dc)
-            a = node_of[:n_rows - dr, max(0, -dc):n_cols - max(0, dc)]
-            b = node_of[dr:, max(0, dc):n_cols - max(0, -dc)]
+            a, b = node_of, shifted(dr, dc)
             both = (a >= 0) & (b >= 0)
+            if dr and dc:
+                # A diagonal step only where both nodes beside it are in the
+                # region too: never across a corner of the way (an L bend).
+                both &= (shifted(dr, 0) >= 0) & (shifted(0, dc) >= 0)
             u, v = a[both], b[both]
             length = spacing * float(np.hypot(dr, dc))
             rows.append(u)
@@ -113,10 +178,10 @@ class MiddleRoutes:
             return None
         return int(near[np.argmin(np.sum((self.nodes[near] - point) ** 2, axis=1))])
 
-    def route(self, entry) -> list[np.ndarray] | None:
-        """The waypoints after ``entry`` (m) up to the target (the last), every
-        segment in the region; None where the grid gives no way (a passage
-        narrower than its spacing) or a segment would leave the region."""
+    def route(self, entry) -> MiddleRoute | None:
+        """The way from ``entry`` (m) to the target, every segment in the
+        region; None where the grid gives no way (a passage narrower than its
+        spacing) or a segment would leave the region."""
         entry = np.asarray(entry, float)
         node = self._nearest_node(entry)
         if node is None:
@@ -131,7 +196,7 @@ class MiddleRoutes:
         route = self._pulled(path, kept)
         if route is None:
             return None
-        return [np.array(c) for c in route[1:]]
+        return MiddleRoute(np.array(route, dtype=float), self.boundary)
 
     def _clearance(self, point: np.ndarray) -> float:
         return float(self.boundary.distance(Point(point)))

@@ -1,7 +1,7 @@
 """Benchmark: how fast the object moves, from the recordings of whole runs.
 
     ./transport env -- python bench/speed.py [--scenarios warehouse pillar_room ...]
-        [--robot-param NAME=VALUE ...]
+        [--robot-param NAME=VALUE ...] [--no-defaults]
     ./transport env -- python bench/speed.py --families rooms hairpin ... [--held-out]
         [--per-family 2]
 
@@ -14,8 +14,8 @@ simulated time to the goal, the object's path length and mean speed, the
 time it spends below 5 cm/s, and the longest such stretch outside the final
 approach (the last cell). ``--robot-param NAME=VALUE`` (repeatable) also
 runs every scenario with those robot gains, side by side with the defaults,
-e.g. ``--robot-param ready_speed=0.3`` (docs/method.md, "Speed"). Prints a
-markdown table.
+e.g. ``--robot-param ready_speed=0.3`` (docs/method.md, "Speed"), or with
+``--no-defaults`` only with them. Prints a markdown table.
 """
 from __future__ import annotations
 
@@ -115,9 +115,13 @@ def main() -> int:
     parser.add_argument('--per-family', type=int, default=2)
     parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
                         help='robot gains to run besides the defaults')
+    parser.add_argument('--no-defaults', action='store_true',
+                        help='run only with the --robot-param gains')
     args = parser.parse_args()
     other = [a for p in args.robot_param for a in ('--robot-param', p)]
-    configs: list[tuple[str, list[str]]] = [('defaults', [])] + (
+    if args.no_defaults and not other:
+        parser.error('--no-defaults needs --robot-param')
+    configs: list[tuple[str, list[str]]] = ([] if args.no_defaults else [('defaults', [])]) + (
         [(' '.join(args.robot_param), other)] if other else [])
     print('| scenario | gains | at the goal | sim time [s] | cells | path [m] | mean speed '
           '[m/s] | below 5 cm/s [s] | longest below 5 cm/s outside the last cell [s] | '

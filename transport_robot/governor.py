@@ -64,6 +64,14 @@ class GovernorGains:
     margin_rate: float = 0.0          # 1/s, κ of the margin bound (0: the paper's bound only)
     middle_cap: float = 0.0           # m, the middle route's cap (0: the disk's route only)
 
+    @property
+    def free_clearance(self) -> float:
+        """The clearance d (m) past which ΔE >= 0 no longer holds the governor
+        below v_max along an edge: tracking at speed s, ΔE >= 0 asks
+        s <= d (K_p / (1 + ξ²/K_p))^½ (docs/method.md, "Governor margin bound"),
+        0.17 m with the shipped gains."""
+        return self.max_speed * math.sqrt((1.0 + self.xi ** 2 / self.k_p) / self.k_p)
+
 
 class PositionLaw:
     """The field and the governor for one cell (map built once, when the plan
@@ -80,7 +88,8 @@ class PositionLaw:
         self.gains = gains
         # The middle route (docs/method.md, "Middle route"): every way to the
         # target at once, read off when the cell begins.
-        self.middle = MiddleRoutes.build(region, self.target, gains.middle_cap) \
+        self.middle = MiddleRoutes.build(region, self.target, gains.middle_cap,
+                                         gains.free_clearance) \
             if gains.middle_cap > 0.0 else None
         self.middle_route: MiddleRoute | None = None
         # The route around the holes' punctures from the cell's entry point

@@ -7,9 +7,17 @@ disk runs wherever the harmonic map sends it, often a few centimetres from
 the region's edge. This module finds, once per cell when the plan arrives, a
 way to the cell's target that keeps to the middle of the region: the path of
 least cost over a grid of the region, a step of length ds costing
-ds / min(d, cap), d the clearance there. It keeps to the middle of ways up to
-2 cap wide and ``cap`` from the edges of wider ones; with every grid node at
-the same cost (d above cap everywhere) it is the shortest path.
+
+    ds (c_v / min(d, c_v) + MIDDLE_WEIGHT (1 - min(d, c) / c)),
+
+d the clearance there, c the cap and c_v = min(c, the clearance past which
+ΔE no longer holds the governor below its speed cap). The first term is the
+time the governor takes (its speed near an edge is about proportional to d,
+up to c_v); the second prefers the middle of ways up to 2 c wide, c from the
+edges of wider ones, at a bounded price: where d >= c_v everywhere a route
+is at most 1 + MIDDLE_WEIGHT times as long as the shortest (a cost of 1 /
+min(d, c) alone took the object round a 27 m detour of a 9 m way through a
+map's aisles).
 
 One Dijkstra from the target gives every node its way there, so the route
 from wherever the object begins the cell is read off at once (the control
@@ -36,6 +44,7 @@ from shapely.geometry import LineString, Point, Polygon
 GRID_NODES = 40_000    # a region's grid has about this many nodes at most (work, not time)
 MIN_SPACING = 0.02     # m: the grid's finest spacing
 PULL_KEEP = 0.9        # a straightened segment keeps this share of the path's clearance
+MIDDLE_WEIGHT = 0.5    # the middle's worth, per metre, against the time at full speed
 LOOKAHEAD_SHARE = 0.5  # the aim is at most this share of the nearest route point's clearance ahead
 MIN_LOOKAHEAD = 0.005  # m: but at least this far (a route point on the edge still leads on)
 # The eight neighbours of a node, as (row, column) offsets; four suffice for an undirected graph.
@@ -112,9 +121,12 @@ class MiddleRoutes:
         shapely.prepare(self.boundary)
 
     @classmethod
-    def build(cls, region: Polygon, target, cap: float) -> MiddleRoutes | None:
-        """The routes to ``target`` (m) in ``region``, a step costing ds / min(d, cap);
-        None where the grid holds no node near the target."""
+    def build(cls, region: Polygon, target, cap: float,
+              free_clearance: float = float('inf')) -> MiddleRoutes | None:
+        """The routes to ``target`` (m) in ``region``, a step costing as the
+        module says (``cap`` c, m; ``free_clearance``, m: where the governor
+        reaches its speed cap); None where the grid holds no node near the
+        target."""
         minx, miny, maxx, maxy = region.bounds
         spacing = max(MIN_SPACING, float(np.sqrt(region.area / GRID_NODES)))
         xs = np.arange(minx + 0.5 * spacing, maxx, spacing)
@@ -134,7 +146,8 @@ class MiddleRoutes:
         depth = scipy.ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * spacing
         clearance = np.maximum(depth[inside] - 0.5 * spacing, 0.25 * spacing)
         kept = np.minimum(clearance, cap)         # what the route tries to keep, m
-        cost = 1.0 / kept                         # per metre of path
+        c_v = min(cap, free_clearance)
+        cost = c_v / np.minimum(clearance, c_v) + MIDDLE_WEIGHT * (1.0 - kept / cap)  # per m
         # node_of padded by -1 (one row below, a column each side), so that
         # every step's neighbours are one shifted block of it.
         grid = np.pad(node_of, ((0, 1), (1, 1)), constant_values=-1)

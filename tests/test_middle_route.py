@@ -51,6 +51,19 @@ def test_a_corridor_is_followed_along_its_middle():
     assert np.all(np.abs(ys - 0.15) <= 0.03), ys
 
 
+def test_a_detour_through_a_wider_way_is_not_taken():
+    # A 0.3 m corridor straight to the target, or a 1 m one round a 16 m
+    # loop: the middle way takes the loop, more than 1.5 times as long as the
+    # fastest way, so the route is the fastest, through the corridor.
+    hall = box(0.0, 0.0, 10.0, 4.0).difference(box(1.0, 0.3, 9.0, 3.0))
+    routes = MiddleRoutes.build(hall, (9.5, 0.15), 1.0, free_clearance=0.17)
+    assert routes is not None
+    route = routes.route((0.5, 0.15))
+    assert route is not None and _in_region(hall, route)
+    assert route.length < 1.5 * 9.0
+    assert LineString(route.points).intersection(box(4.0, 0.0, 6.0, 4.0)).bounds[3] < 0.3
+
+
 def test_a_way_narrower_than_the_grid_gives_no_route():
     # Two rooms joined by a 1 cm slit: the grid (2 cm at least) has no node in it.
     rooms = box(0.0, 0.0, 2.0, 2.0).union(box(2.0, 0.995, 3.0, 1.005)).union(

@@ -5,21 +5,20 @@ The governor's speed is bounded by its clearance (ΔE >= 0 keeps the object in
 the ball of radius d(p_G, ∂F) about p_G), and Eq. 13's straight line in the
 disk runs wherever the harmonic map sends it, often a few centimetres from
 the region's edge. This module finds, once per cell when the plan arrives, a
-way to the cell's target that keeps to the middle of the region: the path of
-least cost over a grid of the region, a step of length ds costing
+way to the cell's target that keeps to the middle of the region, over a grid
+of the region, from two paths of least cost, d the clearance, c the cap:
 
-    ds (c_v / min(d, c_v) + MIDDLE_WEIGHT (1 - min(d, c) / c)),
+* the middle way, a step ds costing ds / min(d, c): through the middle of
+  ways up to 2 c wide, c from the edges of wider ones;
+* the fastest way, ds c_v / min(d, c_v), c_v = min(c, the clearance past
+  which ΔE no longer holds the governor below its speed cap): about the
+  governor's time.
 
-d the clearance there, c the cap and c_v = min(c, the clearance past which
-ΔE no longer holds the governor below its speed cap). The first term is the
-time the governor takes (its speed near an edge is about proportional to d,
-up to c_v); the second prefers the middle of ways up to 2 c wide, c from the
-edges of wider ones, at a bounded price: where d >= c_v everywhere a route
-is at most 1 + MIDDLE_WEIGHT times as long as the shortest (a cost of 1 /
-min(d, c) alone took the object round a 27 m detour of a 9 m way through a
-map's aisles).
+The route is the middle way unless that is more than DETOUR_LIMIT times as
+long as the fastest, then the fastest: 1 / min(d, c) alone once took a map's
+object round a 27 m detour of a 9 m way through a wider aisle.
 
-One Dijkstra from the target gives every node its way there, so the route
+A Dijkstra from the target for each gives every node its ways there, so the route
 from wherever the object begins the cell is read off at once (the control
 loop never searches). The route is a polyline in the world frame whose every
 segment lies in the region; the governor follows it (governor.py) by heading
@@ -44,7 +43,7 @@ from shapely.geometry import LineString, Point, Polygon
 GRID_NODES = 40_000    # a region's grid has about this many nodes at most (work, not time)
 MIN_SPACING = 0.02     # m: the grid's finest spacing
 PULL_KEEP = 0.9        # a straightened segment keeps this share of the path's clearance
-MIDDLE_WEIGHT = 0.5    # the middle's worth, per metre, against the time at full speed
+DETOUR_LIMIT = 1.5     # the middle way, unless longer than this times the fastest
 LOOKAHEAD_SHARE = 0.5  # the aim is at most this share of the nearest route point's clearance ahead
 MIN_LOOKAHEAD = 0.005  # m: but at least this far (a route point on the edge still leads on)
 # The eight neighbours of a node, as (row, column) offsets; four suffice for an undirected graph.
@@ -111,9 +110,11 @@ class MiddleRoutes:
     spacing: float                # m
     node_of: np.ndarray           # (rows, cols) int: a node's index, -1 outside the region
     nodes: np.ndarray             # (n, 2) m: the nodes' positions
-    predecessor: np.ndarray       # (n,) int: the next node towards the target, -9999 at it
+    middle: np.ndarray            # (n,) int: the next node of the middle way, -9999 at the target
+    fastest: np.ndarray           # (n,) int: the same for the fastest way
     target_node: int
     kept: np.ndarray              # (n,) m: min(clearance, cap) at each node
+    kept_fastest: np.ndarray      # (n,) m: min(clearance, c_v)
     boundary: shapely.Geometry = field(init=False)   # prepared once: route() runs at a cell's start
 
     def __post_init__(self):
@@ -123,10 +124,9 @@ class MiddleRoutes:
     @classmethod
     def build(cls, region: Polygon, target, cap: float,
               free_clearance: float = float('inf')) -> MiddleRoutes | None:
-        """The routes to ``target`` (m) in ``region``, a step costing as the
-        module says (``cap`` c, m; ``free_clearance``, m: where the governor
-        reaches its speed cap); None where the grid holds no node near the
-        target."""
+        """The ways to ``target`` (m) in ``region``, as the module says
+        (``cap`` c, m; ``free_clearance``, m: where the governor reaches its
+        speed cap); None where the grid holds no node near the target."""
         minx, miny, maxx, maxy = region.bounds
         spacing = max(MIN_SPACING, float(np.sqrt(region.area / GRID_NODES)))
         xs = np.arange(minx + 0.5 * spacing, maxx, spacing)
@@ -145,9 +145,9 @@ class MiddleRoutes:
         padded = np.pad(inside, 1)
         depth = scipy.ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * spacing
         clearance = np.maximum(depth[inside] - 0.5 * spacing, 0.25 * spacing)
-        kept = np.minimum(clearance, cap)         # what the route tries to keep, m
+        kept = np.minimum(clearance, cap)         # what the middle way tries to keep, m
         c_v = min(cap, free_clearance)
-        cost = c_v / np.minimum(clearance, c_v) + MIDDLE_WEIGHT * (1.0 - kept / cap)  # per m
+        kept_fastest = np.minimum(clearance, c_v)
         # node_of padded by -1 (one row below, a column each side), so that
         # every step's neighbours are one shifted block of it.
         grid = np.pad(node_of, ((0, 1), (1, 1)), constant_values=-1)
@@ -156,7 +156,7 @@ class MiddleRoutes:
         def shifted(dr: int, dc: int) -> np.ndarray:
             return grid[dr:dr + rows_, 1 + dc:1 + dc + cols_]
 
-        rows, cols, weights = [], [], []
+        rows, cols, lengths = [], [], []
         for dr, dc in _STEPS:    # dr >= 0: b is a's neighbour at (dr, dc)
             a, b = node_of, shifted(dr, dc)
             both = (a >= 0) & (b >= 0)
@@ -164,20 +164,22 @@ class MiddleRoutes:
                 # A diagonal step only where both nodes beside it are in the
                 # region too: never across a corner of the way (an L bend).
                 both &= (shifted(dr, 0) >= 0) & (shifted(0, dc) >= 0)
-            u, v = a[both], b[both]
-            length = spacing * float(np.hypot(dr, dc))
-            rows.append(u)
-            cols.append(v)
-            weights.append(0.5 * length * (cost[u] + cost[v]))
-        n = len(nodes)
-        graph = scipy.sparse.csr_matrix(
-            (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+            rows.append(a[both])
+            cols.append(b[both])
+            lengths.append(np.full(int(both.sum()), spacing * float(np.hypot(dr, dc))))
+        u, v, length = np.concatenate(rows), np.concatenate(cols), np.concatenate(lengths)
         target = np.asarray(target, float)
         target_node = int(np.argmin(np.sum((nodes - target) ** 2, axis=1)))
-        _, predecessor = scipy.sparse.csgraph.dijkstra(graph, directed=False, indices=target_node,
-                                                       return_predecessors=True)
+
+        def ways(per_metre: np.ndarray) -> np.ndarray:
+            """Each node's next node on its way of least cost to the target."""
+            weights = 0.5 * length * (per_metre[u] + per_metre[v])
+            graph = scipy.sparse.csr_matrix((weights, (u, v)), shape=(len(nodes), len(nodes)))
+            return scipy.sparse.csgraph.dijkstra(graph, directed=False, indices=target_node,
+                                                 return_predecessors=True)[1]
+
         return cls(region, target, np.array([xs[0], ys[0]]), spacing, node_of, nodes,
-                   predecessor, target_node, kept)
+                   ways(1.0 / kept), ways(c_v / kept_fastest), target_node, kept, kept_fastest)
 
     def _nearest_node(self, point: np.ndarray) -> int | None:
         """The grid node nearest ``point`` that has a way to the target."""
@@ -186,26 +188,38 @@ class MiddleRoutes:
         c0, c1 = max(0, col - 2), min(self.node_of.shape[1], col + 3)
         block = self.node_of[r0:r1, c0:c1].ravel()
         inside = block[block >= 0]
-        near = inside[(self.predecessor[inside] >= 0) | (inside == self.target_node)]
+        near = inside[(self.middle[inside] >= 0) | (inside == self.target_node)]
         if len(near) == 0:
             return None
         return int(near[np.argmin(np.sum((self.nodes[near] - point) ** 2, axis=1))])
 
+    def _chain(self, node: int, predecessor: np.ndarray) -> list[int]:
+        """The nodes from ``node`` to the target along ``predecessor``."""
+        chain = [node]
+        while node != self.target_node:
+            node = int(predecessor[node])
+            chain.append(node)
+        return chain
+
+    def _length(self, chain: list[int]) -> float:
+        return float(np.sum(np.linalg.norm(np.diff(self.nodes[chain], axis=0), axis=1)))
+
     def route(self, entry) -> MiddleRoute | None:
         """The way from ``entry`` (m) to the target, every segment in the
-        region; None where the grid gives no way (a passage narrower than its
-        spacing) or a segment would leave the region."""
+        region: the middle way, or the fastest where the middle one is more
+        than DETOUR_LIMIT times as long; None where the grid gives no way (a
+        passage narrower than its spacing) or a segment would leave the region."""
         entry = np.asarray(entry, float)
         node = self._nearest_node(entry)
         if node is None:
             return None
-        path, kept = [entry], [self._clearance(entry)]
-        while node != self.target_node:
-            path.append(self.nodes[node])
-            kept.append(float(self.kept[node]))
-            node = int(self.predecessor[node])
-        path.append(self.target)
-        kept.append(self._clearance(self.target))
+        chain, kept_at = self._chain(node, self.middle), self.kept
+        fastest = self._chain(node, self.fastest)
+        if self._length(chain) > DETOUR_LIMIT * self._length(fastest):
+            chain, kept_at = fastest, self.kept_fastest
+        path = [entry] + [self.nodes[k] for k in chain[:-1]] + [self.target]
+        kept = [self._clearance(entry)] + [float(kept_at[k]) for k in chain[:-1]] + \
+            [self._clearance(self.target)]
         route = self._pulled(path, kept)
         if route is None:
             return None

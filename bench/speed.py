@@ -92,8 +92,7 @@ def run(name: str, extra: list[str]) -> dict:
     with tempfile.TemporaryDirectory(prefix='speed-') as tmp:
         out = Path(tmp) / 'run'
         proc = subprocess.run([sys.executable, '-m', 'transport_system.run', str(_path(name)),
-                               '--out', str(out), '--quiet', '--time-limit', '300',
-                               '--planner-time-limit', '60', *extra],
+                               '--out', str(out), '--quiet', '--time-limit', '300', *extra],
                               capture_output=True, text=True)
         if not (out / 'metrics.json').exists():
             return {'error': proc.stderr.strip().splitlines()[-1:]}

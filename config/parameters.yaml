@@ -127,7 +127,7 @@ robot:
     type: double
     default: 0.0
     range: [0.0, 10.0]
-    description: The middle route's cap, m, beyond the paper (docs/method.md, Middle route); above 0 the governor follows, in each cell, the way to the cell's target of least cost over a grid of the region, a step ds costing ds / min(clearance, this), so the object keeps to the middle of ways up to twice this wide and this far from the edges of wider ones, unless that way is more than 1.5 times as long as the fastest (a step costing about the governor's time), then the fastest; 0 is Eq. 13's straight line in the disk (with the route round the holes).
+    description: The middle route's cap, m, beyond the paper (docs/method.md, Middle route); above 0 the governor follows, in each cell, the way to the cell's target of least cost over a grid of the region, a step ds costing ds / min(clearance, this), so the object keeps to the middle of ways up to twice this wide and this far from the edges of wider ones, unless that way is more than twice as long as the fastest (a step costing about the governor's time), then the fastest; 0 is Eq. 13's straight line in the disk (with the route round the holes).
   governor_recovery_rate:
     type: double
     default: 5.0

@@ -52,16 +52,16 @@ def test_a_corridor_is_followed_along_its_middle():
 
 
 def test_a_detour_through_a_wider_way_is_not_taken():
-    # A 0.3 m corridor straight to the target, or a 1 m one round a 16 m
-    # loop: the middle way takes the loop, more than 1.5 times as long as the
+    # A 0.3 m corridor straight to the target, or a 1 m one round a 20 m
+    # loop: the middle way takes the loop, more than twice as long as the
     # fastest way, so the route is the fastest, through the corridor.
-    hall = box(0.0, 0.0, 10.0, 4.0).difference(box(1.0, 0.3, 9.0, 3.0))
+    hall = box(0.0, 0.0, 10.0, 6.0).difference(box(1.0, 0.3, 9.0, 5.0))
     routes = MiddleRoutes.build(hall, (9.5, 0.15), 1.0, free_clearance=0.17)
     assert routes is not None
     route = routes.route((0.5, 0.15))
     assert route is not None and _in_region(hall, route)
     assert route.length < 1.5 * 9.0
-    assert LineString(route.points).intersection(box(4.0, 0.0, 6.0, 4.0)).bounds[3] < 0.3
+    assert LineString(route.points).intersection(box(4.0, 0.0, 6.0, 6.0)).bounds[3] < 0.3
 
 
 def test_a_way_narrower_than_the_grid_gives_no_route():

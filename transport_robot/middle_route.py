@@ -43,7 +43,7 @@ from shapely.geometry import LineString, Point, Polygon
 GRID_NODES = 40_000    # a region's grid has about this many nodes at most (work, not time)
 MIN_SPACING = 0.02     # m: the grid's finest spacing
 PULL_KEEP = 0.9        # a straightened segment keeps this share of the path's clearance
-DETOUR_LIMIT = 1.5     # the middle way, unless longer than this times the fastest
+DETOUR_LIMIT = 2.0     # the middle way, unless longer than this times the fastest
 LOOKAHEAD_SHARE = 0.5  # the aim is at most this share of the nearest route point's clearance ahead
 MIN_LOOKAHEAD = 0.005  # m: but at least this far (a route point on the edge still leads on)
 # The eight neighbours of a node, as (row, column) offsets; four suffice for an undirected graph.

@@ -3,6 +3,7 @@ paper, which leaves it to future work).
 
     ./transport env -- python bench/robustness.py [--scenario pillar_room] [--seeds 3]
         [--grid full|warehouse|corner] [--figure docs/images/robustness.png]
+        [--robot-param NAME=VALUE ...]
 
 Monte Carlo runs of the closed loop (the robot agents, exactly the nodes'
 code, on the MuJoCo model in one process, transport_system/closed_loop.py)
@@ -12,7 +13,8 @@ succeeds when the object reaches the goal (0.01 m, 0.01 rad, at rest) within
 the time limit, with no collision and no state outside its cell. Prints a
 markdown table: success rate, invariance violations (control steps, mean),
 brakes (commands that were not the law's, mean), time to goal (mean over
-successes) and peak internal force (median and max).
+successes) and peak internal force (median and max). ``--robot-param``
+(repeatable, as ``./transport run`` takes it) sets a robot gain for every run.
 """
 from __future__ import annotations
 
@@ -44,7 +46,7 @@ _PLAN: dict[str, tuple] = {}
 
 
 def _one(args):
-    scenario_name, period, delay, noise, drop, seed, duration = args
+    scenario_name, period, delay, noise, drop, seed, duration, gains = args
     from transport_common.scenario import load_scenario
     from transport_planner.decomposition import PlannerConfig, plan_scenario
     from transport_system.closed_loop import MeasurementFaults, run
@@ -53,7 +55,8 @@ def _one(args):
         _PLAN[scenario_name] = (s, plan_scenario(s, PlannerConfig()).plan)
     s, plan = _PLAN[scenario_name]
     tr, _, _ = run(s, plan, duration, period=period,
-                   faults=MeasurementFaults(delay, drop, noise, seed), stop_at_goal=True)
+                   faults=MeasurementFaults(delay, drop, noise, seed), stop_at_goal=True,
+                   gains=gains)
     ok = tr.goal_time is not None and not tr.violations and tr.collisions == 0
     return dict(period=period, delay=delay, noise=noise, drop=drop, seed=seed, ok=ok,
                 violations=len(tr.violations), goal_time=tr.goal_time, brakes=tr.brakes,
@@ -83,7 +86,7 @@ def _fmt(key, row) -> str:
             f'{_force(row["internal"])} | {_force(row["internal_max"])} | {row["diverged"]} |')
 
 
-def _jobs(args) -> list[tuple]:
+def _jobs(args, gains) -> list[tuple]:
     if args.grid == 'warehouse':
         points = WAREHOUSE_GRID
     elif args.grid == 'corner':
@@ -94,7 +97,7 @@ def _jobs(args) -> list[tuple]:
     for period, d, n, p in points:
         seeds = 1 if n == 0 and p == 0 else args.seeds   # a fault-free run is deterministic
         for seed in range(seeds):
-            jobs.append((args.scenario, period, d, n, p, seed, args.duration))
+            jobs.append((args.scenario, period, d, n, p, seed, args.duration, gains))
     return jobs
 
 
@@ -110,8 +113,12 @@ def main(argv=None) -> int:
                              'corner: 10 ms x 10 ms x 2 mm with and without loss')
     parser.add_argument('--workers', type=int, default=2)
     parser.add_argument('--figure', type=Path, help='PNG of success rate and internal force')
+    parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
+                        help='a robot parameter (config/parameters.yaml) for every run')
     args = parser.parse_args(argv)
-    jobs = _jobs(args)
+    from transport_robot.controller import ControlGains
+    from transport_system.run import robot_parameters
+    jobs = _jobs(args, ControlGains.from_parameters(robot_parameters(args)))
     t0 = time.time()
     results = []
     with ProcessPoolExecutor(args.workers) as pool:
@@ -124,7 +131,9 @@ def main(argv=None) -> int:
     groups: dict[tuple, list] = {}
     for r in results:
         groups.setdefault((r['period'], r['delay'], r['noise'], r['drop']), []).append(r)
-    print(f'{args.scenario}, {len(jobs)} runs of at most {args.duration:g} s simulated; '
+    gains_text = f' ({", ".join(args.robot_param)})' if args.robot_param else ''
+    print(f'{args.scenario}{gains_text}, {len(jobs)} runs of at most {args.duration:g} s '
+          'simulated; '
           f'{platform.machine()}, Python {platform.python_version()}, '
           f'{time.time() - t0:.0f} s wall\n')
     print('| period (ms) | delay (ms) | noise (mm, mrad) | loss | runs | success | invariance '

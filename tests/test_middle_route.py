@@ -114,7 +114,6 @@ def test_the_position_law_follows_a_bent_way_three_centimetres_wide():
         if i % 5 == 0:
             assert rooms.covers(Point(*p)), f'left the region at {p}'
         if np.linalg.norm(p - target) < 0.01 and np.linalg.norm(v) < 0.01:
-            print(f'at the target after {i * dt:.1f} s')
             break
     else:
         pytest.fail(f'{np.linalg.norm(p - target):.3f} m from the target after 60 s, at {p}')

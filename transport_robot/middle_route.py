@@ -18,9 +18,9 @@ The route is the middle way unless that is more than DETOUR_LIMIT times as
 long as the fastest, then the fastest: 1 / min(d, c) alone once took a map's
 object round a 27 m detour of a 9 m way through a wider aisle.
 
-A Dijkstra from the target for each gives every node its ways there, so the route
-from wherever the object begins the cell is read off at once (the control
-loop never searches). The route is a polyline in the world frame whose every
+A Dijkstra from the target for each gives every node its ways there, so
+the route from wherever the object begins the cell is read off at once (the
+control loop never searches). The route is a polyline in the world frame whose every
 segment lies in the region; the governor follows it (governor.py) by heading
 for a point on it a little ahead of the route's point nearest the governor
 (``MiddleRoute.aim``), never further ahead than half that point's clearance,

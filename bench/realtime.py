@@ -62,8 +62,9 @@ def main(argv=None) -> int:
                       f'{m["invariance_violations"]} | {m["control_rate"]:.1f} | {ages} | '
                       f'{m["max_internal_force"]:.1f} | {m["sim_time"]:.1f} | '
                       f'{m["wall_time"]:.0f} |', flush=True)
-                failed = not (m['reached_goal'] and m['collisions'] == 0
-                              and m['invariance_violations'] == 0)
+                # The outcome too: a run can reach the goal and still end stalled.
+                failed = not (m['reached_goal'] and m['outcome'] == 'goal'
+                              and m['collisions'] == 0 and m['invariance_violations'] == 0)
                 if failed:   # its recording and logs, to find out why
                     kept = keep / out.name
                     shutil.rmtree(kept, ignore_errors=True)

@@ -130,7 +130,10 @@ class NodeProcess:
                 self.popen.wait(timeout=timeout)
             except subprocess.TimeoutExpired:
                 self.popen.send_signal(signal.SIGUSR1)
-                time.sleep(2.0)
+                deadline = time.monotonic() + 2.0   # the stacks, or give up on them
+                while 'most recent call first' not in self.output() and \
+                        time.monotonic() < deadline:
+                    time.sleep(0.05)
                 os.killpg(self.popen.pid, signal.SIGKILL)
                 self.popen.wait()
                 print(f'{self.log_path.name}: still running {timeout} s after SIGINT, killed; '

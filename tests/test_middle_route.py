@@ -74,24 +74,31 @@ def test_a_way_narrower_than_the_grid_gives_no_route():
     assert routes.route((3.5, 0.5)) is not None
 
 
+def _drive_to_target(law, region, entry, dt: float, duration: float, check_every: int) -> None:
+    """A point mass (1 kg) driven by ``law`` from ``entry``: fails if it
+    leaves ``region`` (checked every ``check_every`` steps) or is not at
+    rest at the target within ``duration`` s."""
+    p, v = np.array(entry, float), np.zeros(2)
+    gov = p.copy()
+    for i in range(int(round(duration / dt))):
+        gov, _ = law.governor_step(gov, p, v, dt)
+        v = v + dt * law.force(1.0, gov, p, v)
+        p = p + dt * v
+        if i % check_every == 0:
+            assert region.covers(Point(*p)), f'left the region at {p}'
+        if np.linalg.norm(p - law.target) < 0.01 and np.linalg.norm(v) < 0.01:
+            return
+    pytest.fail(f'{np.linalg.norm(p - law.target):.3f} m from the target after {duration} s, '
+                f'at {p}')
+
+
 @pytest.mark.parametrize('entry', [(1.0, 2.5), (0.3, 0.3), (4.5, 1.2), (4.5, 4.7)])
 def test_the_position_law_on_the_middle_route_reaches_the_target(entry):
     gains = ControlGains.from_parameters({'governor_middle_cap': CAP}).governor
     target = np.array([8.0, 2.5])
     law = PositionLaw(ROOM, target, gains, entry=np.array(entry))
     assert law.middle_route is not None
-    p, v = np.array(entry, float), np.zeros(2)
-    gov, dt = p.copy(), 0.001
-    for i in range(40_000):
-        gov, _ = law.governor_step(gov, p, v, dt)
-        v = v + dt * law.force(1.0, gov, p, v)
-        p = p + dt * v
-        if i % 10 == 0:
-            assert ROOM.covers(Point(*p)), f'left the region at {p}'
-        if np.linalg.norm(p - target) < 0.01 and np.linalg.norm(v) < 0.01:
-            break
-    else:
-        pytest.fail(f'{np.linalg.norm(p - target):.3f} m from the target after 40 s')
+    _drive_to_target(law, ROOM, entry, dt=0.001, duration=40.0, check_every=10)
 
 
 def test_the_position_law_follows_a_bent_way_three_centimetres_wide():
@@ -105,15 +112,4 @@ def test_the_position_law_follows_a_bent_way_three_centimetres_wide():
     target, entry = np.array([0.6, 0.65]), np.array([0.2, 0.2])
     law = PositionLaw(rooms, target, gains, entry=entry)
     assert law.middle_route is not None
-    p, v = entry.copy(), np.zeros(2)
-    gov, dt = p.copy(), 0.002
-    for i in range(30_000):
-        gov, _ = law.governor_step(gov, p, v, dt)
-        v = v + dt * law.force(1.0, gov, p, v)
-        p = p + dt * v
-        if i % 5 == 0:
-            assert rooms.covers(Point(*p)), f'left the region at {p}'
-        if np.linalg.norm(p - target) < 0.01 and np.linalg.norm(v) < 0.01:
-            break
-    else:
-        pytest.fail(f'{np.linalg.norm(p - target):.3f} m from the target after 60 s, at {p}')
+    _drive_to_target(law, rooms, entry, dt=0.002, duration=60.0, check_every=5)

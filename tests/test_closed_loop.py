@@ -67,9 +67,11 @@ def test_clock_offsets_change_nothing(pillar, nominal):
     scenario, plan = pillar
     trace, _, _ = nominal
     shifted, _, _ = closed_loop.run(scenario, plan, DURATION, PERIOD,
-                                    clock_offsets=[0.0, 1234.5678])
+                                    clock_offsets=[0.0, 1234.5678], stop_at_goal=True)
     assert shifted.violations == []
-    assert np.allclose(shifted.pose[-1], trace.pose[-1], atol=1e-6)
+    # the same run up to the goal, where this one stops
+    assert shifted.goal_time is not None and shifted.goal_time == trace.goal_time
+    assert np.allclose(shifted.pose[-1], trace.pose[len(shifted.pose) - 1], atol=1e-6)
     assert [a[2] for a in shifted.announcements] == [a[2] for a in trace.announcements]
 
 
@@ -82,8 +84,9 @@ def test_a_restarted_controller_works_out_the_current_cell(pillar, nominal, when
     trace, agents, _ = nominal
     last = max(t for t, k, cell in trace.announcements if cell == 1)
     at = {'waiting': last + 0.5 * agents[0].gains.ready_delay, 'executing': last + 0.5}[when]
-    restarted, _, _ = closed_loop.run(scenario, plan, DURATION, PERIOD, restart=(at, 1))
-    assert restarted.violations == []
+    restarted, _, _ = closed_loop.run(scenario, plan, DURATION, PERIOD, restart=(at, 1),
+                                      stop_at_goal=True)
+    assert restarted.goal_time is not None and restarted.violations == []
     assert restarted.cells[-1] == [len(plan.cells) - 1] * scenario.n_robots
     pos_err, ang_err = _final_errors(scenario, restarted)
     assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL
@@ -139,8 +142,8 @@ def test_start_near_the_boundary_of_the_first_cell(pillar):
     p = inner.interpolate(inner.project(Point(scenario.start_object[0], 0.0)))
     start = Configuration(p.x, p.y, scenario.start_object[2], scenario.start_joints)
     assert cell.contains(p.x, p.y, start.theta, start.joints) and is_free(scenario, start)
-    trace, _, _ = closed_loop.run(scenario, plan, 25.0, PERIOD, start=start)
-    assert trace.violations == []
+    trace, _, _ = closed_loop.run(scenario, plan, 25.0, PERIOD, start=start, stop_at_goal=True)
+    assert trace.goal_time is not None and trace.violations == []
     pos_err, ang_err = _final_errors(scenario, trace)
     assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL
 

@@ -71,3 +71,36 @@ def test_an_overlap_eroded_into_two_pieces_offers_both():
 
 def test_one_cell_has_no_transition():
     assert transition_points([_cell(ROOM)], (1.0, 1.0), (8.0, 4.0)) == []
+
+
+def test_a_pull_across_a_rack_takes_the_short_way_round_it():
+    # A room with a rack across its middle, open at both ends (a 1 m gap at
+    # the left, 1 m at the right); start and goal either side of the rack
+    # near its left end. The straight pull leaves the point beside the rack,
+    # at (2, 2.2), with a leg through it (the object would go the long way
+    # round, whichever way the governor takes); the geodesic pull puts it on
+    # the short way, round the rack's left end.
+    room = box(0.0, 0.0, 10.0, 6.0).difference(box(1.0, 2.5, 9.0, 3.5))
+    left_gap = box(0.0, 2.5, 1.0, 3.5)
+    cells = [_cell(room)] * 2
+    start, goal = (2.0, 1.0, 0.0), (2.0, 5.0, 0.0)
+    (point,) = transition_points(cells, start, goal)
+    assert room.boundary.distance(Point(point)) >= TRANSITION_CLEARANCE - 1e-6
+    assert room.covers(Point(point))
+    assert left_gap.distance(Point(point)) < 0.5
+    assert point[0] < 2.0
+
+
+def test_a_leg_that_cannot_be_straight_keeps_its_geodesic_point():
+    # The way from the lower aisle to the upper one runs round the rack's
+    # right end, through the end bay both cells hold; no single point there
+    # sees both the start and the goal. The point stays in the bay, in its
+    # set, rather than beside the rack where the straight pull would leave it.
+    lower, upper = box(0.0, 0.0, 10.0, 2.5), box(0.0, 3.5, 10.0, 6.0)
+    bay = box(8.0, 0.0, 10.0, 6.0)
+    cells = [_cell(lower.union(bay)), _cell(upper.union(bay))]
+    start, goal = (1.0, 1.0, 0.0), (1.0, 5.0, 0.0)
+    (point,) = transition_points(cells, start, goal)
+    overlap = cell_overlap(*cells)
+    assert overlap.exterior.distance(Point(point)) >= TRANSITION_CLEARANCE - 1e-6
+    assert overlap.covers(Point(point))

@@ -18,10 +18,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import scipy.sparse
+import scipy.sparse.csgraph
 import shapely
 import shapely.ops
 from shapely import wkt
 from shapely.geometry import MultiPolygon, Polygon
+
+from transport_common.grid_graph import grid_edges
 
 FORMAT = 'cell-plan/1'
 
@@ -205,6 +209,9 @@ def largest_polygon(geom) -> Polygon:
 
 TRANSITION_CLEARANCE = 0.3   # m: a transition point keeps this from its overlap's edge, at most
 TRANSITION_SWEEPS = 30       # passes of the string pulling below (work, not time)
+GEODESIC_NODES = 300_000     # the chain's grid has about this many nodes at most (work, not time)
+GEODESIC_MIN_SPACING = 0.02  # m: its finest spacing
+PULL_HALVINGS = 4            # a pull that would bend a straight leg is tried this often shorter
 
 
 def cell_overlap(a: PlanCell, b: PlanCell) -> Polygon:
@@ -230,10 +237,17 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
     overlaps' centres. The centres alone send the object zig-zagging across
     a room whose cells all cover it (the pillar room's 7.6 m witness became
     19 m of travel); the pulled points stay in their overlaps, which in an
-    aisle are narrow anyway. Deterministic: every robot computes the same."""
+    aisle are narrow anyway.
+
+    Where a pulled leg (from one point to the next) leaves its cell's
+    region, the straight line has cut across an obstacle (a rack's end) and
+    sent the object the long way round it; then the points are the
+    geodesic ones instead (``_geodesic_points``), each pulled further only
+    where both its legs stay straight in their regions. Deterministic:
+    every robot computes the same."""
     if len(cells) < 2:
         return []
-    sets, points = [], []
+    sets, centres = [], []
     for a, b in zip(cells, cells[1:]):
         overlap = cell_overlap(a, b)
         circle = shapely.maximum_inscribed_circle(overlap)
@@ -242,16 +256,150 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
         # overlap that erodes into two lets the point sit in the piece on the way.
         eroded = overlap.buffer(-min(TRANSITION_CLEARANCE, 0.5 * circle.length))
         sets.append(eroded if not eroded.is_empty else centre)
-        points.append(np.array(centre.coords[0]))
+        centres.append(np.array(centre.coords[0]))
     ends = np.array(start[:2], float), np.array(goal[:2], float)
+    regions = [largest_polygon(c.region) for c in cells]
+    for region in regions:
+        shapely.prepare(region)
+    points = _pulled(sets, centres, ends)
+    if not all(_straight(regions, points, ends, k) for k in range(len(regions))):
+        geodesic = _geodesic_points(regions, sets, ends)
+        if geodesic is not None:
+            points = _pulled(sets, geodesic, ends, regions)
+    return [(float(x), float(y)) for x, y in points]
+
+
+def _leg(points: list[np.ndarray], ends, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Leg k, the object's way through cell k: from the point it enters by
+    (the start) to the point it leaves by (the goal)."""
+    return (points[k - 1] if k > 0 else ends[0]), (points[k] if k < len(points) else ends[1])
+
+
+def _straight(regions: list[Polygon], points: list[np.ndarray], ends, k: int) -> bool:
+    """Whether leg k lies in cell k's region."""
+    a, b = _leg(points, ends, k)
+    segment = shapely.LineString([a, b]) if np.any(a != b) else shapely.Point(a)
+    return bool(regions[k].covers(segment))
+
+
+def _pulled(sets, points: list[np.ndarray], ends,
+            regions: list[Polygon] | None = None) -> list[np.ndarray]:
+    """TRANSITION_SWEEPS passes of block coordinate descent on the sum of
+    squared legs, each point within its set. With ``regions``, a move is
+    taken only where both the point's legs are straight in their regions
+    afterwards (tried PULL_HALVINGS times shorter before it is given up)."""
+    points = [np.array(p, float) for p in points]
     for _ in range(TRANSITION_SWEEPS):
         for i, where in enumerate(sets):
-            before = points[i - 1] if i > 0 else ends[0]
-            after = points[i + 1] if i + 1 < len(points) else ends[1]
+            before, after = _leg(points, ends, i)[0], _leg(points, ends, i + 1)[1]
             mid = shapely.Point(0.5 * (before + after))
             nearest = mid if where.covers(mid) else shapely.ops.nearest_points(where, mid)[0]
-            points[i] = np.array(nearest.coords[0])
-    return [(float(x), float(y)) for x, y in points]
+            target = np.array(nearest.coords[0])
+            if regions is None:
+                points[i] = target
+                continue
+            was = points[i]
+            for _ in range(PULL_HALVINGS + 1):
+                points[i] = target
+                if (where.covers(shapely.Point(target)) and _straight(regions, points, ends, i)
+                        and _straight(regions, points, ends, i + 1)):
+                    break
+                target = 0.5 * (was + target)
+            else:
+                points[i] = was
+    return points
+
+
+def _geodesic_points(regions: list[Polygon], sets, ends) -> list[np.ndarray] | None:
+    """The transition points of a shortest way from the start to the goal
+    that runs through each cell's region in turn and passes from one to the
+    next in their set: one Dijkstra over a grid of the chain (a layer of
+    nodes per cell, the nodes of a region and the eight-neighbour steps
+    between them; a step of no length from a node of a set to the same node
+    of the next layer). The points are grid nodes, so in their sets; None
+    where the grid has no such way (a passage narrower than its spacing, or
+    a set with no node)."""
+    bounds = np.array([r.bounds for r in regions])
+    minx, miny = bounds[:, 0].min(), bounds[:, 1].min()
+    maxx, maxy = bounds[:, 2].max(), bounds[:, 3].max()
+    area = sum(r.area for r in regions)
+    spacing = max(GEODESIC_MIN_SPACING, float(np.sqrt(area / GEODESIC_NODES)))
+    xs = np.arange(minx + 0.5 * spacing, maxx, spacing)
+    ys = np.arange(miny + 0.5 * spacing, maxy, spacing)
+    gx, gy = np.meshgrid(xs, ys)             # (rows, cols): row = y, column = x
+    inside = [shapely.contains_xy(r, gx, gy) for r in regions]
+    offsets = np.cumsum([0] + [int(m.sum()) for m in inside])
+    us, vs, ws = [], [], []
+    for k, mask in enumerate(inside):
+        node_of = np.full(mask.shape, -1, dtype=np.int64)
+        node_of[mask] = offsets[k] + np.arange(int(mask.sum()))
+        u, v, steps = grid_edges(node_of)
+        us += [u, v]                          # both ways: the graph is directed
+        vs += [v, u]
+        ws += [spacing * steps] * 2
+        if k + 1 < len(regions):
+            passing = mask & inside[k + 1] & shapely.contains_xy(sets[k], gx, gy)
+            here, there = np.cumsum(mask) - 1, np.cumsum(inside[k + 1]) - 1
+            flat = passing.ravel()
+            us.append(offsets[k] + here.ravel()[flat])
+            vs.append(offsets[k + 1] + there.ravel()[flat])
+            # a step of no length would vanish from the sparse matrix
+            ws.append(np.full(int(flat.sum()), 1e-9))
+    u, v, w = np.concatenate(us), np.concatenate(vs), np.concatenate(ws)
+    n = int(offsets[-1])
+    graph = scipy.sparse.csr_matrix((w, (u, v)), shape=(n, n))
+    position = np.column_stack([gx.ravel(), gy.ravel()])
+    layer_nodes = [position[m.ravel()] for m in inside]
+    if any(len(nodes) == 0 for nodes in layer_nodes):
+        return None
+    source = int(np.argmin(np.sum((layer_nodes[0] - ends[0]) ** 2, axis=1)))
+    target = int(offsets[-2]) + int(np.argmin(np.sum((layer_nodes[-1] - ends[1]) ** 2, axis=1)))
+    distance, predecessor = scipy.sparse.csgraph.dijkstra(
+        graph, directed=True, indices=source, return_predecessors=True)
+    if not np.isfinite(distance[target]):
+        return None
+    layer = np.searchsorted(offsets, np.arange(n), side='right') - 1
+    chain = [target]
+    while chain[-1] != source:
+        chain.append(int(predecessor[chain[-1]]))
+    chain.reverse()
+    positions = np.array([layer_nodes[layer[j]][j - offsets[layer[j]]] for j in chain])
+    # The path's node where it steps from layer k into layer k + 1 (the
+    # same position twice: keep the first).
+    crossings = [i for i in range(len(chain) - 1) if layer[chain[i]] != layer[chain[i + 1]]]
+    keep = np.ones(len(chain), bool)
+    keep[np.array(crossings, int) + 1] = False
+    # each crossing drops one later node: crossing k's node sits at crossings[k] - k
+    return _spread_along(positions[keep], [i - k for k, i in enumerate(crossings)], regions, sets)
+
+
+def _spread_along(path: np.ndarray, at: list[int], regions: list[Polygon],
+                  sets) -> list[np.ndarray]:
+    """The transition points moved along a path through the cells (``path``,
+    (m, 2) m; ``at``, the index of each transition's node on it) so that
+    the legs' lengths along it are even (TRANSITION_SWEEPS passes of block
+    coordinate descent on the sum of their squares): the shortest way
+    passes from one cell to the next wherever its nodes lie in both, and
+    Dijkstra's choice of where is arbitrary. A transition's node stays in
+    its set, and every node of a leg in its cell's region."""
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    in_region = np.array([shapely.contains_xy(r, path[:, 0], path[:, 1]) for r in regions])
+    in_set = np.array([shapely.contains_xy(s, path[:, 0], path[:, 1]) for s in sets])
+    at, last = list(at), len(path) - 1
+    for _ in range(TRANSITION_SWEEPS):
+        for k in range(len(at)):
+            lo = at[k - 1] if k > 0 else 0
+            hi = at[k + 1] if k + 1 < len(at) else last
+            # [lo, j] in cell k's region, [j, hi] in cell k + 1's
+            outside_k = np.flatnonzero(~in_region[k, lo:hi + 1])
+            latest = lo + (int(outside_k[0]) - 1 if len(outside_k) else hi - lo)
+            outside_next = np.flatnonzero(~in_region[k + 1, lo:hi + 1])
+            earliest = lo + (int(outside_next[-1]) + 1 if len(outside_next) else 0)
+            candidates = earliest + np.flatnonzero(in_set[k, earliest:latest + 1])
+            if len(candidates):
+                middle = 0.5 * (along[lo] + along[hi])
+                at[k] = int(candidates[np.argmin(np.abs(along[candidates] - middle))])
+    return [path[j] for j in at]
 
 
 # ---------------------------------------------------------------------------

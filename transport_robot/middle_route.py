@@ -40,14 +40,14 @@ import scipy.sparse.csgraph
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 
+from transport_common.grid_graph import grid_edges
+
 GRID_NODES = 40_000    # a region's grid has about this many nodes at most (work, not time)
 MIN_SPACING = 0.02     # m: the grid's finest spacing
 PULL_KEEP = 0.9        # a straightened segment keeps this share of the path's clearance
 DETOUR_LIMIT = 2.0     # the middle way, unless longer than this times the fastest
 LOOKAHEAD_SHARE = 0.5  # the aim is at most this share of the nearest route point's clearance ahead
 MIN_LOOKAHEAD = 0.005  # m: but at least this far (a route point on the edge still leads on)
-# The eight neighbours of a node, as (row, column) offsets; four suffice for an undirected graph.
-_STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))
 
 
 @dataclass
@@ -148,26 +148,8 @@ class MiddleRoutes:
         kept = np.minimum(clearance, cap)         # what the middle way tries to keep, m
         c_v = min(cap, free_clearance)
         kept_fastest = np.minimum(clearance, c_v)
-        # node_of padded by -1 (one row below, a column each side), so that
-        # every step's neighbours are one shifted block of it.
-        grid = np.pad(node_of, ((0, 1), (1, 1)), constant_values=-1)
-        rows_, cols_ = node_of.shape
-
-        def shifted(dr: int, dc: int) -> np.ndarray:
-            return grid[dr:dr + rows_, 1 + dc:1 + dc + cols_]
-
-        rows, cols, lengths = [], [], []
-        for dr, dc in _STEPS:    # dr >= 0: b is a's neighbour at (dr, dc)
-            a, b = node_of, shifted(dr, dc)
-            both = (a >= 0) & (b >= 0)
-            if dr and dc:
-                # A diagonal step only where both nodes beside it are in the
-                # region too: never across a corner of the way (an L bend).
-                both &= (shifted(dr, 0) >= 0) & (shifted(0, dc) >= 0)
-            rows.append(a[both])
-            cols.append(b[both])
-            lengths.append(np.full(int(both.sum()), spacing * float(np.hypot(dr, dc))))
-        u, v, length = np.concatenate(rows), np.concatenate(cols), np.concatenate(lengths)
+        u, v, steps = grid_edges(node_of)
+        length = spacing * steps
         target = np.asarray(target, float)
         target_node = int(np.argmin(np.sum((nodes - target) ** 2, axis=1)))
 

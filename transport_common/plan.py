@@ -210,6 +210,7 @@ def largest_polygon(geom) -> Polygon:
 TRANSITION_CLEARANCE = 0.3   # m: a transition point keeps this from its overlap's edge, at most
 TRANSITION_SWEEPS = 30       # passes of the string pulling below (work, not time)
 GEODESIC_NODES = 300_000     # the chain's grid has about this many nodes at most (work, not time)
+GEODESIC_LOOKED_AT = 4       # and the points tested (the regions' bounding boxes) this many times
 GEODESIC_MIN_SPACING = 0.02  # m: its finest spacing
 PULL_HALVINGS = 4            # a pull that would bend a straight leg is tried this often shorter
 
@@ -310,67 +311,103 @@ def _pulled(sets, points: list[np.ndarray], ends,
     return points
 
 
+@dataclass
+class _Layer:
+    """One cell's nodes on the chain's grid: its window of the grid (rows
+    r0.., columns c0..) and each window node's index, -1 outside the region."""
+
+    r0: int
+    c0: int
+    node_of: np.ndarray      # (rows, cols) int
+
+    def window(self, r0: int, r1: int, c0: int, c1: int) -> np.ndarray:
+        """node_of over grid rows r0..r1 - 1 and columns c0..c1 - 1 (-1 off the window)."""
+        out = np.full((max(r1 - r0, 0), max(c1 - c0, 0)), -1, dtype=np.int64)
+        rows, cols = self.node_of.shape
+        lo_r, hi_r = max(r0, self.r0), min(r1, self.r0 + rows)
+        lo_c, hi_c = max(c0, self.c0), min(c1, self.c0 + cols)
+        if lo_r < hi_r and lo_c < hi_c:
+            out[lo_r - r0:hi_r - r0, lo_c - c0:hi_c - c0] = \
+                self.node_of[lo_r - self.r0:hi_r - self.r0, lo_c - self.c0:hi_c - self.c0]
+        return out
+
+
 def _geodesic_points(regions: list[Polygon], sets, ends) -> list[np.ndarray] | None:
     """The transition points of a shortest way from the start to the goal
     that runs through each cell's region in turn and passes from one to the
     next in their set: one Dijkstra over a grid of the chain (a layer of
     nodes per cell, the nodes of a region and the eight-neighbour steps
     between them; a step of no length from a node of a set to the same node
-    of the next layer). The points are grid nodes, so in their sets; None
-    where the grid has no such way (a passage narrower than its spacing, or
-    a set with no node)."""
+    of the next layer). The grid's spacing bounds the work: about
+    GEODESIC_NODES nodes, and GEODESIC_LOOKED_AT times as many points tested
+    (each region's bounding box) at most. The points are
+    grid nodes, so in their sets; None where the grid has no such way (a
+    passage narrower than its spacing, or a set with no node)."""
     bounds = np.array([r.bounds for r in regions])
-    minx, miny = bounds[:, 0].min(), bounds[:, 1].min()
-    maxx, maxy = bounds[:, 2].max(), bounds[:, 3].max()
     area = sum(r.area for r in regions)
-    spacing = max(GEODESIC_MIN_SPACING, float(np.sqrt(area / GEODESIC_NODES)))
-    xs = np.arange(minx + 0.5 * spacing, maxx, spacing)
-    ys = np.arange(miny + 0.5 * spacing, maxy, spacing)
-    gx, gy = np.meshgrid(xs, ys)             # (rows, cols): row = y, column = x
-    inside = [shapely.contains_xy(r, gx, gy) for r in regions]
-    offsets = np.cumsum([0] + [int(m.sum()) for m in inside])
-    us, vs, ws = [], [], []
-    for k, mask in enumerate(inside):
+    boxes = float(np.sum((bounds[:, 2] - bounds[:, 0]) * (bounds[:, 3] - bounds[:, 1])))
+    spacing = max(GEODESIC_MIN_SPACING, float(np.sqrt(area / GEODESIC_NODES)),
+                  float(np.sqrt(boxes / (GEODESIC_LOOKED_AT * GEODESIC_NODES))))
+    origin = bounds[:, :2].min(axis=0)
+
+    def cell_of(x: float, y: float) -> tuple[int, int]:   # grid (row, column)
+        return int(np.floor((y - origin[1]) / spacing)), int(np.floor((x - origin[0]) / spacing))
+
+    def centres(r0: int, r1: int, c0: int, c1: int) -> tuple[np.ndarray, np.ndarray]:
+        gx, gy = np.meshgrid(origin[0] + (np.arange(c0, c1) + 0.5) * spacing,
+                             origin[1] + (np.arange(r0, r1) + 0.5) * spacing)
+        return gx, gy
+
+    layers, positions, count = [], [], 0
+    for region, (minx, miny, maxx, maxy) in zip(regions, bounds):
+        (r0, c0), (r1, c1) = cell_of(minx, miny), cell_of(maxx, maxy)
+        gx, gy = centres(r0, r1 + 1, c0, c1 + 1)
+        mask = shapely.contains_xy(region, gx, gy)
+        if not mask.any():
+            return None
         node_of = np.full(mask.shape, -1, dtype=np.int64)
-        node_of[mask] = offsets[k] + np.arange(int(mask.sum()))
-        u, v, steps = grid_edges(node_of)
+        node_of[mask] = count + np.arange(int(mask.sum()))
+        count += int(mask.sum())
+        layers.append(_Layer(r0, c0, node_of))
+        positions.append(np.column_stack([gx[mask], gy[mask]]))
+    us, vs, ws = [], [], []
+    for k, layer in enumerate(layers):
+        u, v, steps = grid_edges(layer.node_of)
         us += [u, v]                          # both ways: the graph is directed
         vs += [v, u]
         ws += [spacing * steps] * 2
-        if k + 1 < len(regions):
-            passing = mask & inside[k + 1] & shapely.contains_xy(sets[k], gx, gy)
-            here, there = np.cumsum(mask) - 1, np.cumsum(inside[k + 1]) - 1
-            flat = passing.ravel()
-            us.append(offsets[k] + here.ravel()[flat])
-            vs.append(offsets[k + 1] + there.ravel()[flat])
-            # a step of no length would vanish from the sparse matrix
-            ws.append(np.full(int(flat.sum()), 1e-9))
-    u, v, w = np.concatenate(us), np.concatenate(vs), np.concatenate(ws)
-    n = int(offsets[-1])
-    graph = scipy.sparse.csr_matrix((w, (u, v)), shape=(n, n))
-    position = np.column_stack([gx.ravel(), gy.ravel()])
-    layer_nodes = [position[m.ravel()] for m in inside]
-    if any(len(nodes) == 0 for nodes in layer_nodes):
-        return None
-    source = int(np.argmin(np.sum((layer_nodes[0] - ends[0]) ** 2, axis=1)))
-    target = int(offsets[-2]) + int(np.argmin(np.sum((layer_nodes[-1] - ends[1]) ** 2, axis=1)))
+        if k + 1 < len(layers):
+            rows, cols = layer.node_of.shape
+            window = (layer.r0, layer.r0 + rows, layer.c0, layer.c0 + cols)
+            here, there = layer.node_of, layers[k + 1].window(*window)
+            passing = (here >= 0) & (there >= 0) & shapely.contains_xy(sets[k], *centres(*window))
+            us.append(here[passing])
+            vs.append(there[passing])
+            ws.append(np.full(int(passing.sum()), 1e-9))   # no length would vanish from the matrix
+    graph = scipy.sparse.csr_matrix(
+        (np.concatenate(ws), (np.concatenate(us), np.concatenate(vs))), shape=(count, count))
+    position = np.concatenate(positions)
+    first = [int(layer.node_of[layer.node_of >= 0].min()) for layer in layers]
+    source = first[0] + int(np.argmin(np.sum((positions[0] - ends[0]) ** 2, axis=1)))
+    target = first[-1] + int(np.argmin(np.sum((positions[-1] - ends[1]) ** 2, axis=1)))
     distance, predecessor = scipy.sparse.csgraph.dijkstra(
         graph, directed=True, indices=source, return_predecessors=True)
     if not np.isfinite(distance[target]):
         return None
-    layer = np.searchsorted(offsets, np.arange(n), side='right') - 1
+    layer_of = np.searchsorted(first, np.arange(count), side='right') - 1
     chain = [target]
     while chain[-1] != source:
         chain.append(int(predecessor[chain[-1]]))
     chain.reverse()
-    positions = np.array([layer_nodes[layer[j]][j - offsets[layer[j]]] for j in chain])
     # The path's node where it steps from layer k into layer k + 1 (the
     # same position twice: keep the first).
-    crossings = [i for i in range(len(chain) - 1) if layer[chain[i]] != layer[chain[i + 1]]]
+    crossings = [i for i in range(len(chain) - 1)
+                 if layer_of[chain[i]] != layer_of[chain[i + 1]]]
     keep = np.ones(len(chain), bool)
     keep[np.array(crossings, int) + 1] = False
     # each crossing drops one later node: crossing k's node sits at crossings[k] - k
-    return _spread_along(positions[keep], [i - k for k, i in enumerate(crossings)], regions, sets)
+    return _spread_along(position[np.array(chain)[keep]],
+                         [i - k for k, i in enumerate(crossings)], regions, sets)
 
 
 def _spread_along(path: np.ndarray, at: list[int], regions: list[Polygon],

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import scipy.ndimage
 import scipy.sparse
 import scipy.sparse.csgraph
 import shapely
@@ -212,6 +213,9 @@ TRANSITION_SWEEPS = 30       # passes of the string pulling below (work, not tim
 GEODESIC_NODES = 300_000     # the chain's grid has about this many nodes at most (work, not time)
 GEODESIC_LOOKED_AT = 4       # and the points tested (the regions' bounding boxes) this many times
 GEODESIC_MIN_SPACING = 0.02  # m: its finest spacing
+# m: the clearance from which the governor, with the shipped gains, moves at
+# its speed cap (docs/method.md, "Governor margin bound": s <= 5.8 d along an edge)
+GEODESIC_FREE_CLEARANCE = 0.17
 PULL_HALVINGS = 4            # a pull that would bend a straight leg is tried this often shorter
 
 
@@ -319,6 +323,7 @@ class _Layer:
     r0: int
     c0: int
     node_of: np.ndarray      # (rows, cols) int
+    first: int               # the index of its first node (row-major)
 
     def window(self, r0: int, r1: int, c0: int, c1: int) -> np.ndarray:
         """node_of over grid rows r0..r1 - 1 and columns c0..c1 - 1 (-1 off the window)."""
@@ -368,14 +373,16 @@ def _geodesic_points(regions: list[Polygon], sets, ends) -> list[np.ndarray] | N
         node_of = np.full(mask.shape, -1, dtype=np.int64)
         node_of[mask] = count + np.arange(int(mask.sum()))
         count += int(mask.sum())
-        layers.append(_Layer(r0, c0, node_of))
+        layers.append(_Layer(r0, c0, node_of, count - int(mask.sum())))
         positions.append(np.column_stack([gx[mask], gy[mask]]))
     us, vs, ws = [], [], []
     for k, layer in enumerate(layers):
         u, v, steps = grid_edges(layer.node_of)
+        per_metre = _time_per_metre(layer.node_of >= 0, spacing)
+        w = 0.5 * spacing * steps * (per_metre[u - layer.first] + per_metre[v - layer.first])
         us += [u, v]                          # both ways: the graph is directed
         vs += [v, u]
-        ws += [spacing * steps] * 2
+        ws += [w, w]
         if k + 1 < len(layers):
             rows, cols = layer.node_of.shape
             window = (layer.r0, layer.r0 + rows, layer.c0, layer.c0 + cols)
@@ -387,7 +394,7 @@ def _geodesic_points(regions: list[Polygon], sets, ends) -> list[np.ndarray] | N
     graph = scipy.sparse.csr_matrix(
         (np.concatenate(ws), (np.concatenate(us), np.concatenate(vs))), shape=(count, count))
     position = np.concatenate(positions)
-    first = [int(layer.node_of[layer.node_of >= 0].min()) for layer in layers]
+    first = [layer.first for layer in layers]
     source = first[0] + int(np.argmin(np.sum((positions[0] - ends[0]) ** 2, axis=1)))
     target = first[-1] + int(np.argmin(np.sum((positions[-1] - ends[1]) ** 2, axis=1)))
     distance, predecessor = scipy.sparse.csgraph.dijkstra(
@@ -408,6 +415,16 @@ def _geodesic_points(regions: list[Polygon], sets, ends) -> list[np.ndarray] | N
     # each crossing drops one later node: crossing k's node sits at crossings[k] - k
     return _spread_along(position[np.array(chain)[keep]],
                          [i - k for k, i in enumerate(crossings)], regions, sets)
+
+
+def _time_per_metre(mask: np.ndarray, spacing: float) -> np.ndarray:
+    """The governor's time per metre at each node of ``mask`` (row-major), in
+    units of its time at the speed cap: c / min(d, c), c =
+    GEODESIC_FREE_CLEARANCE, d the node's clearance (its distance to the
+    nearest node outside, less half a spacing, a quarter spacing at least)."""
+    depth = scipy.ndimage.distance_transform_edt(np.pad(mask, 1))[1:-1, 1:-1] * spacing
+    clearance = np.maximum(depth[mask] - 0.5 * spacing, 0.25 * spacing)
+    return GEODESIC_FREE_CLEARANCE / np.minimum(clearance, GEODESIC_FREE_CLEARANCE)
 
 
 def _spread_along(path: np.ndarray, at: list[int], regions: list[Polygon],

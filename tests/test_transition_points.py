@@ -104,3 +104,15 @@ def test_a_leg_that_cannot_be_straight_keeps_its_geodesic_point():
     overlap = cell_overlap(*cells)
     assert overlap.exterior.distance(Point(point)) >= TRANSITION_CLEARANCE - 1e-6
     assert overlap.covers(Point(point))
+
+
+def test_the_geodesic_pull_takes_the_quicker_way_not_the_shorter():
+    # The rack is 3 m deep; round its left end runs a 4 cm slot (6.4 m of
+    # way, where the governor moves at 5.8 d, about 0.1 m/s), round its
+    # right end a 1 m aisle (18 m). The object is sent round the right.
+    room = box(0.0, 0.0, 10.0, 6.0).difference(box(0.04, 1.5, 9.0, 4.5))
+    right_aisle = box(9.0, 1.5, 10.0, 4.5)
+    cells = [_cell(room)] * 2
+    start, goal = (2.0, 0.75, 0.0), (2.0, 5.25, 0.0)
+    (point,) = transition_points(cells, start, goal)
+    assert right_aisle.distance(Point(point)) < 0.5

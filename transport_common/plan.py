@@ -213,9 +213,11 @@ TRANSITION_SWEEPS = 30       # passes of the string pulling below (work, not tim
 GEODESIC_NODES = 300_000     # the chain's grid has about this many nodes at most (work, not time)
 GEODESIC_LOOKED_AT = 4       # and the points tested (the regions' bounding boxes) this many times
 GEODESIC_MIN_SPACING = 0.02  # m: its finest spacing
-# m: the clearance from which the governor, with the shipped gains, moves at
-# its speed cap (docs/method.md, "Governor margin bound": s <= 5.8 d along an edge)
-GEODESIC_FREE_CLEARANCE = 0.17
+# m: the clearance the geodesic tries to keep. The governor, with the shipped
+# gains, moves at its speed cap from 0.17 m (docs/method.md, "Governor margin
+# bound": s <= 5.8 d along an edge); up to the transition sets' erosion, so
+# that the way runs through the sets wherever it can.
+GEODESIC_FREE_CLEARANCE = TRANSITION_CLEARANCE
 PULL_HALVINGS = 4            # a pull that would bend a straight leg is tried this often shorter
 
 

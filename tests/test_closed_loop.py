@@ -16,7 +16,7 @@ from transport_robot.controller import RobotController
 from transport_system import closed_loop
 from transport_system.closed_loop import MeasurementFaults
 
-DURATION = 20.0      # s of simulated time
+DURATION = 20.0      # s of simulated time at most: the runs end at the goal
 PERIOD = 0.001       # s, control period (1 kHz)
 POSITION_TOL = 0.01  # m
 ANGLE_TOL = 0.01     # rad
@@ -34,7 +34,7 @@ def pillar():
 @pytest.fixture(scope='module')
 def nominal(pillar):
     scenario, plan = pillar
-    return closed_loop.run(scenario, plan, DURATION, PERIOD)
+    return closed_loop.run(scenario, plan, DURATION, PERIOD, stop_at_goal=True)
 
 
 def _final_errors(scenario, trace):
@@ -46,7 +46,7 @@ def _final_errors(scenario, trace):
 def test_invariance_transitions_and_convergence(pillar, nominal):
     scenario, plan = pillar
     trace, _, _ = nominal
-    assert trace.violations == []
+    assert trace.goal_time is not None and trace.violations == []
     assert trace.cells[-1] == [len(plan.cells) - 1] * scenario.n_robots
     pos_err, ang_err = _final_errors(scenario, trace)
     assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL
@@ -69,9 +69,9 @@ def test_clock_offsets_change_nothing(pillar, nominal):
     shifted, _, _ = closed_loop.run(scenario, plan, DURATION, PERIOD,
                                     clock_offsets=[0.0, 1234.5678], stop_at_goal=True)
     assert shifted.violations == []
-    # the same run up to the goal, where this one stops
+    # the same run, to the same state at the goal at the same time
     assert shifted.goal_time is not None and shifted.goal_time == trace.goal_time
-    assert np.allclose(shifted.pose[-1], trace.pose[len(shifted.pose) - 1], atol=1e-6)
+    assert np.allclose(shifted.pose[-1], trace.pose[-1], atol=1e-6)
     assert [a[2] for a in shifted.announcements] == [a[2] for a in trace.announcements]
 
 

@@ -91,11 +91,11 @@ def test_a_pull_across_a_rack_takes_the_short_way_round_it():
     assert point[0] < 2.0
 
 
-def test_a_leg_that_cannot_be_straight_keeps_its_geodesic_point():
+def test_a_leg_that_cannot_be_straight_keeps_its_point_in_its_set():
     # The way from the lower aisle to the upper one runs round the rack's
     # right end, through the end bay both cells hold; no single point there
-    # sees both the start and the goal. The point stays in the bay, in its
-    # set, rather than beside the rack where the straight pull would leave it.
+    # sees both the start and the goal, so no pull straightens both legs:
+    # the point stays where the geodesic put it, in the bay, in its set.
     lower, upper = box(0.0, 0.0, 10.0, 2.5), box(0.0, 3.5, 10.0, 6.0)
     bay = box(8.0, 0.0, 10.0, 6.0)
     cells = [_cell(lower.union(bay)), _cell(upper.union(bay))]
@@ -103,7 +103,7 @@ def test_a_leg_that_cannot_be_straight_keeps_its_geodesic_point():
     (point,) = transition_points(cells, start, goal)
     overlap = cell_overlap(*cells)
     assert overlap.exterior.distance(Point(point)) >= TRANSITION_CLEARANCE - 1e-6
-    assert overlap.covers(Point(point))
+    assert overlap.covers(Point(point)) and bay.covers(Point(point))
 
 
 def test_the_geodesic_pull_takes_the_quicker_way_not_the_shorter():

@@ -2,11 +2,12 @@
 shortest ways through it (the middle route, transport_robot/middle_route.py;
 the transition points' geodesic pull, transport_common/plan.py).
 
-Units: a step's length is in grid spacings (1 or sqrt 2).
+Units: a step's length is in grid spacings (1 or sqrt 2); clearances in m.
 """
 from __future__ import annotations
 
 import numpy as np
+import scipy.ndimage
 
 # The eight neighbours of a node, as (row, column) offsets; four suffice for an undirected graph.
 _STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))
@@ -36,3 +37,12 @@ def grid_edges(node_of: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
         vs.append(b[both])
         lengths.append(np.full(int(both.sum()), float(np.hypot(dr, dc))))
     return np.concatenate(us), np.concatenate(vs), np.concatenate(lengths)
+
+
+def node_clearance(mask: np.ndarray, spacing: float) -> np.ndarray:
+    """Each node's clearance (m; the nodes of ``mask``, (rows, cols) bool,
+    row-major): its distance to the nearest point off the mask, less half a
+    spacing, a quarter spacing at least. Within a spacing of the true
+    distance to the region's edge, and never 0 at a node."""
+    depth = scipy.ndimage.distance_transform_edt(np.pad(mask, 1))[1:-1, 1:-1] * spacing
+    return np.maximum(depth[mask] - 0.5 * spacing, 0.25 * spacing)

@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.ndimage
 import scipy.sparse
 import scipy.sparse.csgraph
 import shapely
@@ -26,7 +25,7 @@ import shapely.ops
 from shapely import wkt
 from shapely.geometry import MultiPolygon, Polygon
 
-from transport_common.grid_graph import grid_edges
+from transport_common.grid_graph import grid_edges, node_clearance
 
 FORMAT = 'cell-plan/1'
 
@@ -420,12 +419,11 @@ def _geodesic_points(regions: list[Polygon], sets, ends) -> list[np.ndarray] | N
 
 
 def _time_per_metre(mask: np.ndarray, spacing: float) -> np.ndarray:
-    """The governor's time per metre at each node of ``mask`` (row-major), in
-    units of its time at the speed cap: c / min(d, c), c =
-    GEODESIC_FREE_CLEARANCE, d the node's clearance (its distance to the
-    nearest node outside, less half a spacing, a quarter spacing at least)."""
-    depth = scipy.ndimage.distance_transform_edt(np.pad(mask, 1))[1:-1, 1:-1] * spacing
-    clearance = np.maximum(depth[mask] - 0.5 * spacing, 0.25 * spacing)
+    """A step's cost per metre at each node of ``mask`` (row-major):
+    c / min(d, c), c = GEODESIC_FREE_CLEARANCE, d the node's clearance
+    (``node_clearance``), m. Near an edge the governor's time per metre
+    grows as 1 / d; 1 where the node is c or more from the edge."""
+    clearance = node_clearance(mask, spacing)
     return GEODESIC_FREE_CLEARANCE / np.minimum(clearance, GEODESIC_FREE_CLEARANCE)
 
 

@@ -34,13 +34,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.ndimage
 import scipy.sparse
 import scipy.sparse.csgraph
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 
-from transport_common.grid_graph import grid_edges
+from transport_common.grid_graph import grid_edges, node_clearance
 
 GRID_NODES = 40_000    # a region's grid has about this many nodes at most (work, not time)
 MIN_SPACING = 0.02     # m: the grid's finest spacing
@@ -140,11 +139,7 @@ class MiddleRoutes:
         node_of = np.full(inside.shape, -1, dtype=np.int64)
         node_of[inside] = np.arange(int(inside.sum()))
         nodes = np.column_stack([gx[inside], gy[inside]])
-        # Clearance to the nearest node outside, less half a spacing: within a
-        # spacing of the true distance to the edge, and never 0 at a node.
-        padded = np.pad(inside, 1)
-        depth = scipy.ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * spacing
-        clearance = np.maximum(depth[inside] - 0.5 * spacing, 0.25 * spacing)
+        clearance = node_clearance(inside, spacing)
         kept = np.minimum(clearance, cap)         # what the middle way tries to keep, m
         c_v = min(cap, free_clearance)
         kept_fastest = np.minimum(clearance, c_v)

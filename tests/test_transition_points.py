@@ -22,6 +22,12 @@ def _cell(region):
     return PlanCell((0.0, 0.1), ((),), MultiPolygon([region]))
 
 
+def _the_point_across(room, start, goal):
+    """The one transition point of two cells that both hold ``room``."""
+    (point,) = transition_points([_cell(room)] * 2, start, goal)
+    return point
+
+
 def _travel(start, points, goal):
     route = [start[:2]] + points + [goal[:2]]
     return sum(math.dist(a, b) for a, b in zip(route, route[1:]))
@@ -82,9 +88,7 @@ def test_a_pull_across_a_rack_takes_the_short_way_round_it():
     # the short way, round the rack's left end.
     room = box(0.0, 0.0, 10.0, 6.0).difference(box(1.0, 2.5, 9.0, 3.5))
     left_gap = box(0.0, 2.5, 1.0, 3.5)
-    cells = [_cell(room)] * 2
-    start, goal = (2.0, 1.0, 0.0), (2.0, 5.0, 0.0)
-    (point,) = transition_points(cells, start, goal)
+    point = _the_point_across(room, (2.0, 1.0), (2.0, 5.0))
     assert room.boundary.distance(Point(point)) >= TRANSITION_CLEARANCE - 1e-6
     assert room.covers(Point(point))
     assert left_gap.distance(Point(point)) < 0.5
@@ -112,7 +116,5 @@ def test_the_geodesic_pull_takes_the_quicker_way_not_the_shorter():
     # right end a 1 m aisle (18 m). The object is sent round the right.
     room = box(0.0, 0.0, 10.0, 6.0).difference(box(0.04, 1.5, 9.0, 4.5))
     right_aisle = box(9.0, 1.5, 10.0, 4.5)
-    cells = [_cell(room)] * 2
-    start, goal = (2.0, 0.75, 0.0), (2.0, 5.25, 0.0)
-    (point,) = transition_points(cells, start, goal)
+    point = _the_point_across(room, (2.0, 0.75), (2.0, 5.25))
     assert right_aisle.distance(Point(point)) < 0.5

@@ -188,6 +188,10 @@ robot:
     default: 40.0
     range: [0.0, 100000.0]
     description: Largest natural frequency of the PPC loops, rad/s, beyond the paper (docs/method.md, Bandwidth); a weight on Eq. 18's stiffness term, fixed per cell, keeps it there (near a performance function a = 1/(x - rho) grows without bound, and a loop sampled at 100 Hz diverges above about 150 rad/s). 0 is the paper's law.
+  funnel_moving_start:
+    type: bool
+    default: true
+    description: Start each cell's PPC funnels from the state's rate as well as its place, beyond the paper (docs/method.md, Smooth funnels); the reference z1 tracks then begins at the measured rate of z1, so a cell begun in motion (ready_speed) commands no step of angular or joint acceleration; its rate is shrunk where the reference would otherwise go further towards a performance function than z1 = 2. false starts the reference at rest, and the law brakes the state's rate at the cell's first step.
   brake_rate:
     type: double
     default: 10.0

@@ -11,12 +11,16 @@ from transport_robot.controller import ControlGains, final_theta_goal, ready_int
 from transport_robot.governor import PositionLaw
 from transport_robot.harmonic_map import HarmonicMap, _elements, kernel
 from transport_robot.ppc import (
+    PEAK_Z1,
     Funnel,
     cell_rate,
     funnel_coordinate,
+    funnel_rate,
     nominal_stiffness,
     ppc_acceleration,
+    reference_peak,
     stiffness_weight,
+    tracked_reference,
 )
 from transport_robot.wrench import cross2, share_of_wrench
 
@@ -99,12 +103,14 @@ def test_ppc_keeps_the_state_inside_and_converges_to_the_goal_middle():
     assert x == pytest.approx(0.5 * (1.667 + 1.867), abs=1e-3)
 
 
-def _sampled_ppc(funnel, x, dx, bandwidth, period=0.01, duration=6.0):
+def _sampled_ppc(funnel, x, dx, bandwidth, period=0.01, duration=6.0, moving_start=False):
     """The PPC law held over each control period (zero-order hold, as the
     simulator applies a command): the smallest distance to a performance
-    function and the final state, or None where the state left the funnel."""
+    function and the final state, or None where the state left the funnel.
+    ``moving_start``: the tracked reference starts at the state's rate."""
     start = funnel_coordinate(x, funnel, 0.0)
-    weight = stiffness_weight(funnel, start, bandwidth)
+    rate = funnel_rate(x, dx, funnel, 0.0, start) if moving_start else 0.0
+    weight = stiffness_weight(funnel, start, bandwidth, rate)
     margin = math.inf
     for n in range(int(duration / period)):
         t = n * period
@@ -112,7 +118,7 @@ def _sampled_ppc(funnel, x, dx, bandwidth, period=0.01, duration=6.0):
         if not rl < x < ru:
             return None
         margin = min(margin, x - rl, ru - x)
-        a = ppc_acceleration(x, dx, funnel, t, 1.0, 1.0, 0.7, start, weight)
+        a = ppc_acceleration(x, dx, funnel, t, 1.0, 1.0, 0.7, start, weight, rate)
         x, dx = x + dx * period + 0.5 * a * period ** 2, dx + a * period
     return margin, x
 
@@ -131,6 +137,51 @@ def test_the_bandwidth_weight_keeps_a_sampled_loop_inside_and_converging():
     assert result is not None
     margin, x = result
     assert margin > 0.0 and x == pytest.approx(-0.49, abs=2e-3)
+
+
+# A cell's orientation funnel entered in motion, as at a switch (ready_speed
+# 0.3 rad/s): 0.1 rad wide, the state a third of the way across, turning.
+MOVING_FUNNEL = Funnel.between((0.0, 0.1), (0.06, 0.08), 3.0)
+
+
+@pytest.mark.parametrize('dx', [0.25, -0.25])
+def test_a_funnel_begun_in_motion_commands_no_step_of_acceleration(dx):
+    # z2 = ẋ - v is 0 at the cell's first step when the reference starts at
+    # the state's rate: the damping term K2 z2, the step, vanishes, whatever K2.
+    x = 0.033
+    start = funnel_coordinate(x, MOVING_FUNNEL, 0.0)
+    rate = funnel_rate(x, dx, MOVING_FUNNEL, 0.0, start)
+    soft, stiff = (ppc_acceleration(x, dx, MOVING_FUNNEL, 0.0, 1.0, k2, zeta, start, 1.0, rate)
+                   for k2, zeta in ((1.0, 0.0), (50.0, 0.7)))
+    assert soft == pytest.approx(stiff, abs=1e-9)
+    at_rest = [ppc_acceleration(x, dx, MOVING_FUNNEL, 0.0, 1.0, k2, zeta, start, 1.0, 0.0)
+               for k2, zeta in ((1.0, 0.0), (50.0, 0.7))]
+    assert abs(at_rest[1] - at_rest[0]) > 10.0   # started at rest, the law brakes ẋ at once
+    assert abs(stiff) < abs(at_rest[1]) / 5
+
+
+@pytest.mark.parametrize('start,rate', [(0.0, 5.0), (1.0, 3.0), (1.0, -6.0), (-2.5, -1.0),
+                                        (0.5, -0.2)])
+def test_the_reference_peak_is_the_sampled_peak(start, rate):
+    sampled = max(abs(tracked_reference(start, rate, 3.0, t)[0])
+                  for t in np.linspace(0.0, 6.0, 60001))
+    assert reference_peak(start, rate, 3.0) == pytest.approx(sampled, rel=1e-6)
+
+
+def test_a_start_moving_towards_an_edge_is_braked_to_the_peak_and_stays_inside():
+    # 0.4 rad/s towards the upper edge of a 0.1 rad funnel: the reference's
+    # rate is shrunk so that it goes no further than z1 = PEAK_Z1, and the
+    # sampled loop (100 Hz) stays inside and converges to the goal's middle.
+    x, dx = 0.06, 0.4
+    start = funnel_coordinate(x, MOVING_FUNNEL, 0.0)
+    rate = funnel_rate(x, dx, MOVING_FUNNEL, 0.0, start)
+    full = (1 / x + 1 / (0.1 - x)) * dx
+    assert 0.0 < rate < full
+    assert reference_peak(start, rate, MOVING_FUNNEL.rate) == pytest.approx(PEAK_Z1, rel=1e-6)
+    result = _sampled_ppc(MOVING_FUNNEL, x, dx, bandwidth=40.0, moving_start=True)
+    assert result is not None
+    margin, x_end = result
+    assert margin > 0.0 and x_end == pytest.approx(0.07, abs=1e-3)
 
 
 def test_the_stiffness_weight_bounds_the_nominal_natural_frequency():

@@ -54,6 +54,7 @@ from transport_robot.ppc import (
     OutsideFunnel,
     cell_rate,
     funnel_coordinate,
+    funnel_rate,
     ppc_acceleration,
     stiffness_weight,
 )
@@ -94,6 +95,9 @@ class ControlGains:
     # rad/s: the funnels' loops are kept under this natural frequency, a weight
     # on their stiffness fixed per cell (docs/method.md, "Bandwidth").
     ppc_bandwidth: float = _DEFAULTS['ppc_bandwidth']
+    # The funnels' tracked reference starts at the state's rate, not at rest
+    # (docs/method.md, "Smooth funnels"): no step of acceleration at a switch in motion.
+    funnel_moving_start: bool = _DEFAULTS['funnel_moving_start']
     brake_rate: float = _DEFAULTS['brake_rate']    # 1/s (docs/method.md, "Safe stop")
     filter_position_time: float = _DEFAULTS['filter_position_time']   # s (docs/method.md, "Noise")
     filter_velocity_time: float = _DEFAULTS['filter_velocity_time']   # s
@@ -127,7 +131,8 @@ class ControlGains:
                    lambda_theta=p['lambda_theta'], k_theta=(p['k1_theta'], p['k2_theta']),
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
                    funnel_accel=p['funnel_accel'], max_funnel_rate=p['max_funnel_rate'],
-                   ppc_bandwidth=p['ppc_bandwidth'], brake_rate=p['brake_rate'],
+                   ppc_bandwidth=p['ppc_bandwidth'],
+                   funnel_moving_start=p['funnel_moving_start'], brake_rate=p['brake_rate'],
                    filter_position_time=p['filter_position_time'],
                    filter_velocity_time=p['filter_velocity_time'],
                    mismatch_accel=p['mismatch_accel'], mismatch_time=p['mismatch_time'],
@@ -306,7 +311,8 @@ class RobotController:
         self.t_switch = t
         self.restart_pending = False
         self.stalled_for = 0.0   # s that ΔE has been < 0 (Governor recovery)
-        self.cell_funnels: tuple[list[Funnel], list[float], list[float]] | None = None  # 1st step
+        # The cell's funnels, and where (z1, ż1) and with which weight each starts: 1st step.
+        self.cell_funnels: tuple[list[Funnel], list[float], list[float], list[float]] | None = None
 
     # ------------------------------------------------------------ the law
 
@@ -412,9 +418,10 @@ class RobotController:
         at funnel time tau (s). OutsideFunnel where a state is not inside."""
         g = self.gains
         if self.cell_funnels is None:
-            # Each funnel's rate, where each funnel coordinate starts ("Smooth
-            # funnels") and each loop's stiffness weight ("Bandwidth"), all from
-            # the cell's first state, the same on every robot.
+            # Each funnel's rate, where each funnel coordinate starts and how
+            # fast it moves then ("Smooth funnels"), and each loop's stiffness
+            # weight ("Bandwidth"), all from the cell's first state, the same on
+            # every robot.
             rates = [cell_rate(theta, task.theta, task.theta_goal, g.lambda_theta,
                                g.funnel_accel, g.max_funnel_rate)] + \
                 [cell_rate(q[j], box, goal, g.lambda_q, g.funnel_accel, g.max_funnel_rate)
@@ -422,16 +429,19 @@ class RobotController:
             funnels = [Funnel.between(task.theta, task.theta_goal, rates[0])] + \
                 [Funnel.between(box, goal, r)
                  for box, goal, r in zip(task.joints, task.joint_goals, rates[1:])]
-            starts = [funnel_coordinate(theta, funnels[0], tau)] + \
-                [funnel_coordinate(q[j], f, tau) for j, f in enumerate(funnels[1:])]
-            weights = [stiffness_weight(f, z, g.ppc_bandwidth) for f, z in zip(funnels, starts)]
-            self.cell_funnels = (funnels, starts, weights)
-        funnels, starts, weights = self.cell_funnels
+            xs, dxs = [theta, *q], [omega, *dq]
+            starts = [funnel_coordinate(x, f, tau) for x, f in zip(xs, funnels)]
+            start_rates = [funnel_rate(x, dx, f, tau, z) if g.funnel_moving_start else 0.0
+                           for x, dx, f, z in zip(xs, dxs, funnels, starts)]
+            weights = [stiffness_weight(f, z, g.ppc_bandwidth, dz)
+                       for f, z, dz in zip(funnels, starts, start_rates)]
+            self.cell_funnels = (funnels, starts, start_rates, weights)
+        funnels, starts, start_rates, weights = self.cell_funnels
         theta_funnel, joint_funnels = funnels[0], funnels[1:]
         alpha = ppc_acceleration(theta, omega, theta_funnel, tau, *g.k_theta, g.damping,
-                                 starts[0], weights[0])                     # Eq. 18
+                                 starts[0], weights[0], start_rates[0])     # Eq. 18
         ddq = np.array([ppc_acceleration(q[j], dq[j], f, tau, *g.k_q, g.damping,
-                                         starts[j + 1], weights[j + 1])
+                                         starts[j + 1], weights[j + 1], start_rates[j + 1])
                         for j, f in enumerate(joint_funnels)])            # Eq. 36
         return alpha, ddq
 

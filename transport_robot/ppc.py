@@ -75,24 +75,91 @@ class Funnel:
         return rl < x < ru
 
 
-def nominal_stiffness(funnel: Funnel, start: float, samples: int = 33) -> float:
+# |z1| the tracked reference may reach from a start moving towards a
+# performance function (x 88 % of the way across the funnel): beyond it the
+# start's rate is shrunk and the law brakes the rest (docs/method.md, "Smooth funnels").
+PEAK_Z1 = 2.0
+NOMINAL_SPAN = 10.0      # λt over which the nominal course is sampled (s(10) = 5e-4)
+
+
+def tracked_reference(start: float, start_rate: float, rate: float, t: float
+                      ) -> tuple[float, float, float]:
+    """r(t), ṙ(t), r̈(t) of the reference z1 tracks in a cell (docs/method.md,
+    "Smooth funnels"): r = (z0 + (λ z0 + ż0) t) e^{-λt} from z1 = z0 =
+    ``start`` moving at ż0 = ``start_rate`` (1/s) at t = 0, down to 0 at rate
+    λ = ``rate``; ż0 = 0 is the start at rest, r = z0 (1 + λt) e^{-λt}."""
+    t = max(t, 0.0)
+    e = math.exp(-rate * t)
+    slope = rate * start + start_rate
+    return ((start + slope * t) * e, (start_rate - rate * slope * t) * e,
+            rate * (rate * slope * t - rate * start - 2.0 * start_rate) * e)
+
+
+def reference_peak(start: float, start_rate: float, rate: float) -> float:
+    """The largest |r(t)| over t >= 0 (closed form: with u = λt and β = ż0/λ,
+    r = (z0 + (z0 + β) u) e^{-u} has its extremum at u* = β / (z0 + β))."""
+    beta = start_rate / rate
+    top = start + beta
+    peak = abs(start)
+    if top != 0.0 and beta / top > 0.0:
+        peak = max(peak, abs(top) * math.exp(-beta / top))
+    return peak
+
+
+def nominal_stiffness(funnel: Funnel, start: float, start_rate: float = 0.0,
+                      samples: int = 65) -> float:
     """The largest a = 1/(x - ρ_l) + 1/(ρ_u - x) (Eq. 20, 1/unit) along the
-    funnel's nominal course from z1 = ``start``: ρ and the tracked r(t) share
-    the shape s(t) = (1 + λt) e^{-λt}, so there z1 = start s and the width is
-    w_G + (w_0 - w_G) s, and a = (2 + 2 cosh z1) / width, for s from 1 to 0."""
+    funnel's nominal course from z1 = ``start`` moving at ``start_rate``:
+    z1 = r(t) (``tracked_reference``) in a funnel of width
+    w_G + (w_0 - w_G) s(t), s(t) = (1 + λt) e^{-λt}, where
+    a = (2 + 2 cosh z1) / width; sampled over λt in [0, NOMINAL_SPAN], at
+    r's extremum and at the end (s = 0, r = 0)."""
     w0, wg = funnel.hi - funnel.lo, funnel.goal_hi - funnel.goal_lo
-    s = [k / (samples - 1) for k in range(samples)]
-    return max((2.0 + 2.0 * math.cosh(start * si)) / max(wg + (w0 - wg) * si, 1e-12)
-               for si in s)
+    lam = funnel.rate
+    u = [NOMINAL_SPAN * k / (samples - 1) for k in range(samples)]
+    top = start + start_rate / lam
+    if top != 0.0 and start_rate / lam / top > 0.0:
+        u.append(start_rate / lam / top)
+
+    def stiffness(z1: float, shape: float) -> float:
+        return (2.0 + 2.0 * math.cosh(z1)) / max(wg + (w0 - wg) * shape, 1e-12)
+
+    return max([stiffness(tracked_reference(start, start_rate, lam, ui / lam)[0],
+                          (1.0 + ui) * math.exp(-ui)) for ui in u] + [stiffness(0.0, 0.0)])
 
 
-def stiffness_weight(funnel: Funnel, start: float, bandwidth: float) -> float:
+def stiffness_weight(funnel: Funnel, start: float, bandwidth: float,
+                     start_rate: float = 0.0) -> float:
     """The weight c in (0, 1] on the stiffness term for a cell (constant over
     it, as the proof needs): √c a stays under ``bandwidth`` (rad/s) along the
     nominal course; bandwidth 0 (or a wide funnel) gives the paper's c = 1."""
     if bandwidth <= 0.0:
         return 1.0
-    return min(1.0, (bandwidth / nominal_stiffness(funnel, start)) ** 2)
+    return min(1.0, (bandwidth / nominal_stiffness(funnel, start, start_rate)) ** 2)
+
+
+def funnel_rate(x: float, dx: float, funnel: Funnel, t: float, start: float,
+                peak: float = PEAK_Z1) -> float:
+    """ż1 = a ẋ - b (Eq. 20; 1/s) of a state x moving at ẋ in the funnel at
+    time t, from z1 = ``start``: the rate the tracked reference starts with,
+    so that a cell begun in motion commands no step of acceleration. Shrunk
+    (by bisection) where the reference would otherwise go past |z1| =
+    max(|start|, ``peak``): towards a performance function, the law has to
+    brake what is left. OutsideFunnel if x is not inside."""
+    rl, ru, drl, dru, *_ = funnel.at(t)
+    el, eu = x - rl, ru - x
+    if el <= 0.0 or eu <= 0.0:
+        raise OutsideFunnel(f'state {x:.6g} outside the funnel [{rl:.6g}, {ru:.6g}]')
+    rate = (1.0 / el + 1.0 / eu) * dx - (drl / el + dru / eu)
+    bound = max(abs(start), peak)
+    if reference_peak(start, rate, funnel.rate) <= bound:
+        return rate
+    lo, hi = 0.0, 1.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if reference_peak(start, mid * rate, funnel.rate) <= bound else \
+            (lo, mid)
+    return lo * rate
 
 
 def cell_rate(x0: float, interval: tuple[float, float], goal: tuple[float, float],
@@ -128,15 +195,17 @@ def funnel_coordinate(x: float, funnel: Funnel, t: float) -> float:
 
 def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
                      k1: float = 1.0, k2: float = 1.0, damping: float = 0.0,
-                     start: float = 0.0, weight: float = 1.0) -> float:
+                     start: float = 0.0, weight: float = 1.0, start_rate: float = 0.0
+                     ) -> float:
     """The desired acceleration keeping x inside the funnel (Eqs. 18-20).
 
-    ``damping`` ζ adds 2 ζ a to K2. ``start`` is z1 at t = 0: z1 then tracks
-    r(t) = start (1 + λt) e^{-λt} down to 0 instead of being pulled to 0 at
-    once (docs/method.md, "Smooth funnels"). With e1 = z1 - r the proof is
-    Eq. 44's with e1 for z1 (V̇ = -K1 e1² - K2 z2²): e1 and z2 stay bounded,
-    so z1 does, so x stays strictly inside; and r → 0, so x still converges
-    to the goal interval's middle. start = 0 is the paper's law.
+    ``damping`` ζ adds 2 ζ a to K2. ``start`` is z1 at t = 0 and
+    ``start_rate`` its rate then (``funnel_rate``): z1 then tracks r(t)
+    (``tracked_reference``) down to 0 instead of being pulled to 0 at once
+    (docs/method.md, "Smooth funnels"). With e1 = z1 - r the proof is Eq.
+    44's with e1 for z1 (V̇ = -K1 e1² - K2 z2²): e1 and z2 stay bounded, so
+    z1 does, so x stays strictly inside; and r → 0, so x still converges to
+    the goal interval's middle. start = start_rate = 0 is the paper's law.
 
     ``weight`` c (constant over the cell, from ``stiffness_weight``) scales
     the stiffness term and the damping with it: V = ½ c e1² + ½ z2² gives
@@ -146,10 +215,7 @@ def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
     el, eu = x - rl, ru - x
     if el <= 0.0 or eu <= 0.0:
         raise OutsideFunnel(f'state {x:.6g} outside the funnel [{rl:.6g}, {ru:.6g}]')
-    lt = funnel.rate * max(t, 0.0)
-    e = math.exp(-lt)
-    r, dr, ddr = start * (1.0 + lt) * e, -start * funnel.rate * lt * e, \
-        -start * funnel.rate ** 2 * (1.0 - lt) * e
+    r, dr, ddr = tracked_reference(start, start_rate, funnel.rate, t)
     z1 = math.log(el / eu)                                   # Eq. 40
     e1 = z1 - r
     a = 1.0 / el + 1.0 / eu                                  # Eq. 20

@@ -3,6 +3,7 @@ sources.py): alone, from sequence numbers; over DDS, a robot braking on a
 second /object/odom publisher and the simulator braking a robot whose
 command topic has two, each naming the nodes."""
 import math
+import re
 
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
@@ -86,6 +87,8 @@ def test_a_second_command_publisher_makes_the_simulator_brake_that_robot(ros_dom
         first.executor_.spin_once(timeout_sec=0.01)
         return 'more than one publisher (/intruder, /robot_stand_in)' in sim.output()
     first.wait_for(send, 30, 'the alarm naming both nodes')
-    assert "/robot_0/effort_command has more than one publisher (/intruder, /robot_stand_in): " \
-           "every robot's drives brake" in sim.output()
+    # Both robots' topics have the two publishers: whichever the simulator's
+    # watch flags first is named (under load, robot_1's at times).
+    assert re.search(r"/robot_[01]/effort_command has more than one publisher "
+                     r"\(/intruder, /robot_stand_in\): every robot's drives brake", sim.output())
     assert sim.stop() == 0

@@ -286,6 +286,17 @@ def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
     assert 'stalled: no progress' in proc.stderr
 
 
+def test_the_stall_timeout_waits_longer_while_the_robots_prepare(tmp_path):
+    """Simulated time stands still until the robots have prepared the plan
+    (a large floor: tens of CPU seconds each): a stall timeout of 1 s ended
+    this run "stuck at None s" before the simulation began; the timeout is
+    ten times longer until simulated time first moves."""
+    out = tmp_path / 'run'
+    proc = _run(out, SCENARIO, '--stall-timeout', '1')
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((out / 'metrics.json').read_text())['outcome'] == 'goal'
+
+
 def test_progress_watch_resets_on_transitions_and_on_coming_closer():
     from transport_common.progress import ProgressWatch
     from transport_common.scenario import load_scenario

@@ -45,6 +45,10 @@ EXIT_INVALID_INPUT, EXIT_INFEASIBLE = exit_codes.INVALID_INPUT, exit_codes.INFEA
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
            'forces.png', 'run.mp4', 'run.gif')
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
+# Until simulated time first moves the robots are preparing the plan's cells
+# (harmonic maps, routes: tens of CPU seconds each on a large floor, more
+# wall time on a loaded machine), so the stall timeout is this many times longer.
+PREPARE_STALL_FACTOR = 10.0
 DISCOVERY_WAIT = 1.0    # s of wall time to see whether a domain has live participants
 # ... when the user named the domain: its refusal is the answer, so look longer
 # (discovery of another host's or a loaded machine's nodes can take seconds;
@@ -228,6 +232,7 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress,
     ready_delay = args.ready_delay
     t0 = time.monotonic()
     last_t, last_change = None, time.monotonic()
+    moved = False   # simulated time has advanced since the plan came
     hold_from = None
     watcher = None
     left: set[NodeProcess] = set()   # nodes whose exit does not end the run
@@ -257,11 +262,13 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress,
             if 0.0 < args.planner_time_limit and wall > args.planner_time_limit + 60.0:
                 return Outcome(OutcomeKind.STALLED, f'no plan after {wall:.0f} s')
             continue
+        stall_timeout = args.stall_timeout * (1.0 if moved else PREPARE_STALL_FACTOR)
         if monitor.t != last_t:
+            moved = moved or last_t is not None
             last_t, last_change = monitor.t, time.monotonic()
-        elif time.monotonic() - last_change > args.stall_timeout:
+        elif time.monotonic() - last_change > stall_timeout:
             return Outcome(OutcomeKind.STALLED, f'simulated time stuck at {last_t} s for '
-                                      f'{args.stall_timeout:.0f} s '
+                                      f'{stall_timeout:.0f} s '
                                       f'(see {procs[0].log_path.parent})')
         if monitor.t is None:
             continue
@@ -327,7 +334,8 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
                              'before the run ends as stalled (default 60)')
     parser.add_argument('--stall-timeout', type=float, default=60.0,
                         help='wall seconds without simulated time advancing before the '
-                             'run counts as stalled (default 60)')
+                             'run counts as stalled (default 60; ten times that until it '
+                             'first advances, while the robots prepare the plan)')
     parser.add_argument('--domain-id', type=int,
                         help='ROS domain to run in (default: a free one, reserved)')
     parser.add_argument('--quiet', action='store_true', help='no progress on stderr')

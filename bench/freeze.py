@@ -2,7 +2,7 @@
 of the robots' own agents on the MuJoCo model (transport_system/closed_loop.py):
 
     ./transport env -- python bench/freeze.py [--scenarios open_room pillar_room]
-        [--at 2 3 4 5 6] [--duration 0.3]
+        [--at 2 3 4 5 6] [--duration 0.3] [--robot-param NAME=VALUE ...]
 
 Robot k gets no state and sends nothing for ``duration`` s from each time in
 ``--at``; its last command is held for the simulator's command_timeout, then
@@ -12,6 +12,8 @@ and prints a markdown table: outcome, invariance violations,
 collisions, brakes (the other robots' and the stopped one's commands that
 were not the law's), the peak internal force over the whole run and from
 60 ms after the watchdog's brake on (the time the others need to notice).
+``--robot-param`` (repeatable, as ``./transport run`` takes it) sets a
+robot gain for every case, e.g. ``--robot-param governor_middle_cap=1.0``.
 """
 from __future__ import annotations
 
@@ -29,7 +31,7 @@ _PLAN: dict[str, tuple] = {}
 
 
 def _one(args):
-    name, at, robot, duration, team_brake = args
+    name, at, robot, duration, team_brake, values = args
     from transport_common.scenario import load_scenario
     from transport_planner.decomposition import PlannerConfig, plan_scenario
     from transport_robot.controller import ControlGains
@@ -38,7 +40,8 @@ def _one(args):
         s = load_scenario(REPO / 'config' / 'scenarios' / f'{name}.yaml')
         _PLAN[name] = (s, plan_scenario(s, PlannerConfig()).plan)
     s, plan = _PLAN[name]
-    gains = ControlGains.from_parameters(None if team_brake else {'mismatch_accel': 0.0})
+    gains = ControlGains.from_parameters(
+        values if team_brake else {**values, 'mismatch_accel': 0.0})
     freeze = Freeze(at, duration, robot)
     tr, _, _ = run(s, plan, 60.0, period=0.01, freeze=freeze, gains=gains, stop_at_goal=True)
     internal = np.array(tr.internal)
@@ -58,16 +61,22 @@ def main(argv=None) -> int:
                         help='times the robot is stopped, s simulated')
     parser.add_argument('--duration', type=float, default=0.3, help='how long, s')
     parser.add_argument('--workers', type=int, default=2)
+    parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
+                        help='a robot gain for every case, as ./transport run takes it')
     args = parser.parse_args(argv)
     from transport_common.scenario import load_scenario
+    from transport_system.run import robot_parameters
+    values = robot_parameters(args)
     jobs = []
     for name in args.scenarios:
         n = load_scenario(REPO / 'config' / 'scenarios' / f'{name}.yaml').n_robots
         for at, robot, team in itertools.product(args.at, range(n), (True, False)):
-            jobs.append((name, at, robot, args.duration, team))
+            jobs.append((name, at, robot, args.duration, team, values))
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_one, jobs))
-    print(f'A robot stopped for {args.duration * 1000:g} ms (closed loop, 10 ms control)\n')
+    gains_text = f', {", ".join(args.robot_param)}' if args.robot_param else ''
+    print(f'A robot stopped for {args.duration * 1000:g} ms (closed loop, 10 ms control'
+          f'{gains_text})\n')
     print('| scenario | stopped at (s) | robot | team brake | outcome | invariance violations '
           '| collisions | brakes | peak internal force (N) '
           '| from 60 ms after its drives brake (N) |')

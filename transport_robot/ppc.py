@@ -95,15 +95,21 @@ def tracked_reference(start: float, start_rate: float, rate: float, t: float
             rate * (rate * slope * t - rate * start - 2.0 * start_rate) * e)
 
 
-def reference_peak(start: float, start_rate: float, rate: float) -> float:
-    """The largest |r(t)| over t >= 0 (closed form: with u = λt and β = ż0/λ,
-    r = (z0 + (z0 + β) u) e^{-u} has its extremum at u* = β / (z0 + β))."""
+def reference_extremum(start: float, start_rate: float, rate: float) -> float | None:
+    """λt* > 0 where ṙ = 0, if there is one: with u = λt and β = ż0/λ,
+    r = (z0 + (z0 + β) u) e^{-u} has its extremum at u* = β / (z0 + β)."""
     beta = start_rate / rate
     top = start + beta
-    peak = abs(start)
-    if top != 0.0 and beta / top > 0.0:
-        peak = max(peak, abs(top) * math.exp(-beta / top))
-    return peak
+    return beta / top if top != 0.0 and beta / top > 0.0 else None
+
+
+def reference_peak(start: float, start_rate: float, rate: float) -> float:
+    """The largest |r(t)| over t >= 0: at t = 0 or at the extremum, where
+    |r| = |z0 + β| e^{-u*} (closed form, ``reference_extremum``)."""
+    u = reference_extremum(start, start_rate, rate)
+    if u is None:
+        return abs(start)
+    return max(abs(start), abs(start + start_rate / rate) * math.exp(-u))
 
 
 def nominal_stiffness(funnel: Funnel, start: float, start_rate: float = 0.0,
@@ -117,9 +123,9 @@ def nominal_stiffness(funnel: Funnel, start: float, start_rate: float = 0.0,
     w0, wg = funnel.hi - funnel.lo, funnel.goal_hi - funnel.goal_lo
     lam = funnel.rate
     u = [NOMINAL_SPAN * k / (samples - 1) for k in range(samples)]
-    top = start + start_rate / lam
-    if top != 0.0 and start_rate / lam / top > 0.0:
-        u.append(start_rate / lam / top)
+    extremum = reference_extremum(start, start_rate, lam)
+    if extremum is not None:
+        u.append(extremum)
 
     def stiffness(z1: float, shape: float) -> float:
         return (2.0 + 2.0 * math.cosh(z1)) / max(wg + (w0 - wg) * shape, 1e-12)

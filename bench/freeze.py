@@ -35,7 +35,7 @@ def _one(args):
     from transport_common.scenario import load_scenario
     from transport_planner.decomposition import PlannerConfig, plan_scenario
     from transport_robot.controller import ControlGains
-    from transport_system.closed_loop import Freeze, run
+    from transport_system.closed_loop import COMMAND_TIMEOUT, Freeze, run
     if name not in _PLAN:
         s = load_scenario(REPO / 'config' / 'scenarios' / f'{name}.yaml')
         _PLAN[name] = (s, plan_scenario(s, PlannerConfig()).plan)
@@ -46,7 +46,7 @@ def _one(args):
     tr, _, _ = run(s, plan, 60.0, period=0.01, freeze=freeze, gains=gains, stop_at_goal=True)
     internal = np.array(tr.internal)
     t = np.array(tr.t)[:len(internal)]
-    late = internal[t >= at + freeze.command_timeout + NOTICE]
+    late = internal[t >= at + COMMAND_TIMEOUT + NOTICE]
     return dict(name=name, at=at, robot=robot, team_brake=team_brake,
                 goal=tr.goal_time, violations=len(tr.violations), collisions=tr.collisions,
                 brakes=tr.brakes, peak=tr.max_internal_force,

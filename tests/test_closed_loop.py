@@ -163,8 +163,9 @@ def test_warehouse_transport_completes(planned):
     assert trace.max_grasp_violation < 0.01
 
 
-@pytest.mark.parametrize('team_brake', [True, False])
-def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake):
+@pytest.mark.parametrize('team_brake, middle_cap', [(True, 0.0), (False, 0.0), (True, 1.0)],
+                         ids=['team-brake', 'no-team-brake', 'team-brake-middle-route'])
+def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake, middle_cap):
     # Robot 1 stops for 300 ms at 3 s (its drives brake after command_timeout),
     # the object under way: with the team brake robot 0 notices and brakes
     # too, and the grasps carry little from then on; without it robot 0 drives
@@ -173,17 +174,24 @@ def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake):
     # each ended it on its own estimate, the one back from the stop resumed
     # while the other still braked, and the grasps carried up to 96 N.
     scenario, plan = pillar
-    gains = closed_loop.ControlGains.from_parameters(None if team_brake else
-                                                     {'mismatch_accel': 0.0})
+    values = {'governor_middle_cap': middle_cap}
+    if not team_brake:
+        values['mismatch_accel'] = 0.0
+    gains = closed_loop.ControlGains.from_parameters(values)
     freeze = closed_loop.Freeze(3.0, 0.3, 1)
     trace, _, _ = closed_loop.run(scenario, plan, 40.0, period=0.01, freeze=freeze,
                                   gains=gains, stop_at_goal=True)
     assert trace.goal_time is not None and not trace.violations and trace.collisions == 0
     internal = np.array(trace.internal)
     t = np.array(trace.t)[:len(internal)]
-    # Noticed within 0.1 s of the drives' timeout: from then on 3.9 N on
-    # today's plan and gains, against 96 N without the team brake.
-    noticed = internal[t >= freeze.start + freeze.command_timeout + 0.1]
+    # Noticed within 0.1 s of the drives' timeout: from then on 4.6 N on
+    # today's plan and gains (3.2 N with the middle route), against 96 N
+    # without the team brake. The drives brake until the stopped robot's
+    # first command after the stop, as the simulator's watchdog does: when
+    # the harness ended the brake at the stop's nominal end, the robot's
+    # 300 ms old command acted for one more control period (43.4 N with the
+    # middle route).
+    noticed = internal[t >= freeze.start + closed_loop.COMMAND_TIMEOUT + 0.1]
     if team_brake:
         assert trace.brakes > 0 and noticed.max() < 25.0
     else:

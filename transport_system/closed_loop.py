@@ -20,14 +20,19 @@ import numpy as np
 from transport_common.parameters import node_defaults
 from transport_common.plan import CellPlan
 from transport_common.scenario import Scenario
-from transport_robot.agent import Command, MeasuredState, Reason, RobotAgent
+from transport_robot.agent import MeasuredState, Reason, RobotAgent
 from transport_robot.controller import ROBOT_PARAMETERS, ControlGains
 from transport_sim.mjcf import TIMESTEP
-from transport_sim.physics import SafetyMonitor, Simulation
+from transport_sim.physics import CommandBuffer, SafetyMonitor, Simulation
 from transport_system.metrics import at_goal, internal_force
 
 DIVERGED = 1e4  # N of internal force: the run has blown up, stop it
 SIM_PARAMETERS = node_defaults('sim')
+# The simulator node's watchdog (config/parameters.yaml, sim): a robot whose
+# last command is older than COMMAND_TIMEOUT s has its drives braked at
+# DRIVE_BRAKE_RATE 1/s until its next command arrives.
+COMMAND_TIMEOUT: float = SIM_PARAMETERS['command_timeout']
+DRIVE_BRAKE_RATE: float = SIM_PARAMETERS['drive_brake_rate']
 
 
 @dataclass(frozen=True)
@@ -114,20 +119,15 @@ def _restarted(scenario, plan, k, gains, max_state_age, announcements, t) -> Rob
 class Freeze:
     """Robot ``robot`` gets no state and sends no command for ``duration`` s
     from ``start`` s (a SIGSTOPped node); its last command is held for
-    ``command_timeout`` s, then its drives brake at ``drive_brake_rate`` 1/s,
-    as the simulator node's watchdog does (config/parameters.yaml, sim)."""
+    COMMAND_TIMEOUT s, then its drives brake until its first command after
+    the stop, as the simulator node's watchdog does."""
 
     start: float
     duration: float
     robot: int
-    command_timeout: float = SIM_PARAMETERS['command_timeout']
-    drive_brake_rate: float = SIM_PARAMETERS['drive_brake_rate']
 
     def frozen(self, t: float) -> bool:
         return self.start <= t < self.start + self.duration
-
-    def braked(self, t: float) -> bool:
-        return self.start + self.command_timeout <= t < self.start + self.duration
 
 
 def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.001,
@@ -157,7 +157,11 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
     lag = int(round(faults.delay / TIMESTEP))
     rng = np.random.default_rng(faults.seed)
     history: list[_Measurement] = []        # the last lag + 1 physics steps' states
-    commands = [Command(np.zeros(3 + r.n_joints), Reason.CONTROL) for r in scenario.robots]
+    # Every effort goes through the simulator node's own watchdog: a stopped
+    # robot's drives brake from COMMAND_TIMEOUT after its last command until
+    # its next one, not until the stop's nominal end (which applied its
+    # 300 ms old command for the rest of that control period).
+    drives = CommandBuffer([3 + r.n_joints for r in scenario.robots], COMMAND_TIMEOUT)
     trace = Trace()
     monitor = SafetyMonitor()
     while sim.time < duration - 1e-9:
@@ -186,7 +190,7 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
                                   t=seen.t + offsets[k])
             if answer is None:
                 continue
-            commands[k] = answer.command
+            drives.put(k, answer.command.effort, seen.t, t)
             if answer.command.reason is Reason.OUTSIDE:
                 trace.outside_funnel += 1
             if not answer.command.is_control:
@@ -212,10 +216,9 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
             if stop_at_goal:
                 break
         for _ in range(steps):
-            efforts = [c.effort for c in commands]
-            if freeze is not None and freeze.braked(sim.time):
-                efforts[freeze.robot] = sim.drive_brake(freeze.robot, freeze.drive_brake_rate)
-            sim.step(efforts, 1)
+            efforts = [drives.effort(k, sim.time) for k in range(n)]
+            sim.step([sim.drive_brake(k, DRIVE_BRAKE_RATE) if e is None else e
+                      for k, e in enumerate(efforts)], 1)
             trace.max_grasp_violation = max(trace.max_grasp_violation, sim.grasp_violation())
             internal = _internal_force(sim, n)
             trace.max_internal_force = max(trace.max_internal_force, internal)

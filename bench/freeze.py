@@ -11,7 +11,9 @@ team brake (docs/method.md, "Team brake") and without it (mismatch_accel 0),
 and prints a markdown table: outcome, invariance violations,
 collisions, brakes (the other robots' and the stopped one's commands that
 were not the law's), the peak internal force over the whole run and from
-60 ms after the watchdog's brake on (the time the others need to notice).
+60 ms after the watchdog's brake on, when a teammate noticed (its first
+team brake, ms after the watchdog's brake; how long depends on how hard
+the stop decelerates the object) and the peak from then on.
 ``--robot-param`` (repeatable, as ``./transport run`` takes it) sets a
 robot gain for every case, e.g. ``--robot-param governor_middle_cap=1.0``.
 """
@@ -47,10 +49,22 @@ def _one(args):
     internal = np.array(tr.internal)
     t = np.array(tr.t)[:len(internal)]
     late = internal[t >= at + COMMAND_TIMEOUT + NOTICE]
+    noticed = [s for s, k in tr.team_brakes if k != robot and s >= at]
+    since = internal[t > noticed[0]] if noticed else internal[:0]
     return dict(name=name, at=at, robot=robot, team_brake=team_brake,
                 goal=tr.goal_time, violations=len(tr.violations), collisions=tr.collisions,
                 brakes=tr.brakes, peak=tr.max_internal_force,
-                after=float(late.max()) if len(late) else 0.0)
+                after=float(late.max()) if len(late) else 0.0,
+                notice=noticed[0] - at - COMMAND_TIMEOUT if noticed else None,
+                noticed=float(since.max()) if len(since) else None)
+
+
+def _ms(seconds: float | None) -> str:
+    return '-' if seconds is None else f'{seconds * 1000:.0f}'
+
+
+def _newtons(force: float | None) -> str:
+    return '-' if force is None else f'{force:.1f}'
 
 
 def main(argv=None) -> int:
@@ -79,19 +93,26 @@ def main(argv=None) -> int:
           f'{gains_text})\n')
     print('| scenario | stopped at (s) | robot | team brake | outcome | invariance violations '
           '| collisions | brakes | peak internal force (N) '
-          '| from 60 ms after its drives brake (N) |')
-    print('|---|---|---|---|---|---|---|---|---|---|')
+          '| from 60 ms after its drives brake (N) | noticed after its drives brake (ms) '
+          '| once noticed (N) |')
+    print('|---|---|---|---|---|---|---|---|---|---|---|---|')
     for r in results:
         outcome = f'goal at {r["goal"]:.1f} s' if r['goal'] is not None else 'not reached'
         print(f'| {r["name"]} | {r["at"]:g} | {r["robot"]} | {"on" if r["team_brake"] else "off"} '
               f'| {outcome} | {r["violations"]} | {r["collisions"]} | {r["brakes"]} '
-              f'| {r["peak"]:.1f} | {r["after"]:.1f} |')
+              f'| {r["peak"]:.1f} | {r["after"]:.1f} | {_ms(r["notice"])} '
+              f'| {_newtons(r["noticed"])} |')
     for team in (True, False):
         rows = [r for r in results if r['team_brake'] is team]
         print(f'\nteam brake {"on" if team else "off"}: {sum(r["goal"] is not None for r in rows)}'
               f'/{len(rows)} reach the goal; peak {max(r["peak"] for r in rows):.1f} N; from 60 ms '
               f'after the drives brake, at most {max(r["after"] for r in rows):.1f} N, median '
               f'{float(np.median([r["after"] for r in rows])):.1f} N')
+        seen = [r for r in rows if r['notice'] is not None]
+        if seen:
+            print(f'  noticed by a teammate in {len(seen)}/{len(rows)}: after '
+                  f'{_ms(min(r["notice"] for r in seen))}-{_ms(max(r["notice"] for r in seen))} '
+                  f'ms; once noticed at most {max(r["noticed"] for r in seen):.1f} N')
     return 0
 
 

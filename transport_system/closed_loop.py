@@ -52,8 +52,10 @@ class MeasurementFaults:
 class Trace:
     """What happened: per control step the time, the object pose, every
     robot's cell and joints; the steps where the true state left the cell all
-    robots executed; the announcements (t, robot, cell); the largest weld
-    violation (m) and internal force (N); the first time at the goal (s)."""
+    robots executed; the announcements (t, robot, cell); the team brakes'
+    starts (t, robot: the first of a run of brakes for the object's mismatch,
+    docs/method.md "Team brake"); the largest weld violation (m) and internal
+    force (N); the first time at the goal (s)."""
 
     t: list = field(default_factory=list)
     pose: list = field(default_factory=list)
@@ -63,6 +65,7 @@ class Trace:
     joints: list = field(default_factory=list)
     violations: list = field(default_factory=list)
     announcements: list = field(default_factory=list)
+    team_brakes: list = field(default_factory=list)
     max_grasp_violation: float = 0.0
     max_internal_force: float = 0.0
     goal_time: float | None = None
@@ -161,6 +164,7 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
     # robot's drives brake from COMMAND_TIMEOUT after its last command until
     # its next one, not until the stop's nominal end (which applied its
     # 300 ms old command for the rest of that control period).
+    team_braking = [False] * n
     drives = CommandBuffer([3 + r.n_joints for r in scenario.robots], COMMAND_TIMEOUT)
     trace = Trace()
     monitor = SafetyMonitor()
@@ -195,6 +199,10 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
                 trace.outside_funnel += 1
             if not answer.command.is_control:
                 trace.brakes += 1
+            mismatch = answer.command.reason is Reason.MISMATCH
+            if mismatch and not team_braking[k]:
+                trace.team_brakes.append((t, k))
+            team_braking[k] = mismatch
             if answer.announce is not None:
                 trace.announcements.append((seen.t, k, answer.announce))
                 for other in agents:

@@ -1,7 +1,7 @@
 """Benchmark: how fast the object moves, from the recordings of whole runs.
 
     ./transport env -- python bench/speed.py [--scenarios warehouse pillar_room ...]
-        [--robot-param NAME=VALUE ...] [--no-defaults]
+        [--robot-param NAME=VALUE ...] [--run-args "--witness-room 0.5"] [--no-defaults]
     ./transport env -- python bench/speed.py --families rooms hairpin ... [--held-out]
         [--per-family 2]
 
@@ -15,12 +15,15 @@ time it spends below 5 cm/s, and the longest such stretch outside the final
 approach (the last cell). ``--robot-param NAME=VALUE`` (repeatable) also
 runs every scenario with those robot gains, side by side with the defaults,
 e.g. ``--robot-param ready_speed=0.3`` (docs/method.md, "Speed"), or with
-``--no-defaults`` only with them. Prints a markdown table.
+``--no-defaults`` only with them; ``--run-args`` adds other flags of
+``./transport run`` to that second configuration (e.g. a planner flag).
+Prints a markdown table.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -114,14 +117,19 @@ def main() -> int:
     parser.add_argument('--per-family', type=int, default=2)
     parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
                         help='robot gains to run besides the defaults')
+    parser.add_argument('--run-args', default='', metavar='FLAGS',
+                        help='other ./transport run flags for the second configuration, '
+                             'e.g. "--witness-room 0.5"')
     parser.add_argument('--no-defaults', action='store_true',
-                        help='run only with the --robot-param gains')
+                        help='run only with the --robot-param gains and --run-args')
     args = parser.parse_args()
-    other = [a for p in args.robot_param for a in ('--robot-param', p)]
+    other = [a for p in args.robot_param for a in ('--robot-param', p)] + \
+        shlex.split(args.run_args)
     if args.no_defaults and not other:
-        parser.error('--no-defaults needs --robot-param')
+        parser.error('--no-defaults needs --robot-param or --run-args')
+    label = ' '.join(args.robot_param + ([args.run_args] if args.run_args else []))
     configs: list[tuple[str, list[str]]] = ([] if args.no_defaults else [('defaults', [])]) + (
-        [(' '.join(args.robot_param), other)] if other else [])
+        [(label, other)] if other else [])
     print('| scenario | gains | at the goal | sim time [s] | cells | path [m] | mean speed '
           '[m/s] | below 5 cm/s [s] | longest below 5 cm/s outside the last cell [s] | '
           'collisions | violations | internal force [N] |')

@@ -50,6 +50,11 @@ planner:
     default: 8
     range: [0, 1000]
     description: Witness searches at most (OMPL RRT-Connect, seeded, bounded by iterations, certified by cells grown round the path; docs/method.md "Witness paths"), interleaved with the decomposition by work; 0 is the paper's search alone. Only the decomposition proves infeasibility.
+  witness_room:
+    type: double
+    default: 0.0
+    range: [0.0, 1.0]
+    description: Room a witness waypoint asks of the cell that holds it, as a share of its own clearance (at most 5 cm), inside the cell's region (docs/method.md "Room in the cells"); where the way is narrow a cell then holds fewer waypoints and its region is wider, and the governor, whose speed grows with the clearance, does not creep. A cell that cannot give it is grown without it. 0 grows every cell as long as it can be (the fewest cells).
   frame_id:
     type: string
     default: map

@@ -160,3 +160,38 @@ def test_a_witness_along_a_shelf_end_is_certified_with_junctions_inside():
     plan = CellPlan(scenario=scenario.name, status=PlanStatus.FOUND, stats=PlanStats(),
                     cells=cells)
     assert plan_violations(scenario, plan) == []
+
+
+def _room_kept(cells, scenario, waypoints):
+    """For each waypoint, the most room (m) a cell holding it leaves it
+    inside its region: the distance from its position to the region's edge."""
+    kept = np.zeros(len(waypoints))
+    for n, x in enumerate(waypoints):
+        c = _config(scenario, x)
+        for cell in cells:
+            if cell.contains(c.x, c.y, c.theta, c.joints):
+                kept[n] = max(kept[n], cell.region.boundary.distance(shapely.Point(c.x, c.y)))
+    return kept
+
+
+def test_cells_keep_the_room_their_waypoints_ask():
+    """With witness_room a cell holds a waypoint only with that share of
+    the waypoint's own clearance (up to 5 cm) inside its region: where the
+    longest cells leave a waypoint less (1.6 cm of the 2.5 asked here),
+    shorter ones leave it the room asked (the governor's speed grows with
+    it), and the cells are still free."""
+    scenario, geo = _geometry('warehouse')
+    search, witness, path = _witness(geo)
+    waypoints = witness.waypoints(path)
+    asked = 0.5 * np.minimum(search.checker.clearances_of(waypoints), 0.05)
+    longest = search.certifier.certify(waypoints)
+    roomy = search.certifier.certify(waypoints, room=asked)
+    assert longest.failed_at is None and roomy.failed_at is None
+    assert len(roomy.cells) > len(longest.cells)
+    before = _room_kept(longest.cells, scenario, waypoints[::5])
+    after = _room_kept(roomy.cells, scenario, waypoints[::5])
+    assert np.all(after >= asked[::5] - 1e-6)
+    assert np.any(before < asked[::5] - 1e-6)   # not kept unasked
+    plan = CellPlan(scenario=scenario.name, status=PlanStatus.FOUND, stats=PlanStats(),
+                    cells=roomy.cells)
+    assert plan_violations(scenario, plan) == []

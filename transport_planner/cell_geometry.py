@@ -307,12 +307,15 @@ class CellGeometry:
             region = region.intersection(self.safe_region(i, lo, hi))
         return region
 
-    def box_may_hold(self, lo: np.ndarray, hi: np.ndarray, points: np.ndarray) -> bool:
+    def box_may_hold(self, lo: np.ndarray, hi: np.ndarray, points: np.ndarray,
+                     room: np.ndarray | None = None) -> bool:
         """Whether every part's over-approximation on the box, placed at each
         of ``points`` (n, 2: object positions, m), lies strictly inside the
         free workspace: exactly whether every point lies in the box's under
         region (Eq. 8), without computing the region (a test, not a cell:
-        whether the points share one component is not known)."""
+        whether the points share one component is not known). With ``room``
+        (n,: m) each point must also lie that far inside the region (as in
+        :meth:`box_keeps_clear`)."""
         # The part that failed last first: boxes tried one after another (a
         # reach searched by doubling) tend to fail on the same part, and a
         # part's over-approximation costs a sampling of it.
@@ -321,7 +324,9 @@ class CellGeometry:
         for i in order:
             verts = np.asarray(self.over(i, lo, hi).exterior.coords)
             placed = shapely.polygons(verts[None, :, :] + points[:, None, :])
-            if not shapely.contains_properly(self.free, placed).all():
+            if not shapely.contains_properly(self.free, placed).all() or (
+                    room is not None and
+                    (shapely.distance(self._free_boundary, placed) < room).any()):
                 self._last_failed = i
                 return False
         return True

@@ -146,7 +146,7 @@ def connect_configs(dec: Decomposition,
     t0 = time.monotonic()
     dec.deadline = t0 + cfg.time_limit if cfg.time_limit > 0 else math.inf
     iteration = 0
-    witness = WitnessSearch(dec.geometry, schedule)
+    witness = WitnessSearch(dec.geometry, schedule, cfg.witness_room)
     attempts = min(schedule.max_attempts, cfg.witness_attempts)
     stuck = ''   # why the decomposition cannot refine further, once it cannot
 

@@ -81,6 +81,8 @@ class Certifier:
         self.tried = 0
         self._last_run = 1      # waypoints the last cell held beyond its first
         self._continued = False  # the first waypoint joins cells certified before
+        self._room: np.ndarray | None = None    # m each waypoint asks inside its cell's region
+        self._asked: np.ndarray | None = None   # the room the cheap test asks now (None: none)
         self._admissible: list = []     # joint boxes seen while one reach is searched
         self._inadmissible: list = []
 
@@ -138,11 +140,17 @@ class Certifier:
                         region=MultiPolygon([region]))
 
     def certify(self, waypoints: np.ndarray, out_of_time: Callable[[], bool] = lambda: False,
-                continued: bool = False) -> CertifiedPath:
+                continued: bool = False, room: np.ndarray | None = None) -> CertifiedPath:
         """Cells covering the waypoints from the first to the last (see the
         module's docstring); stops, failed, when ``out_of_time``.
         ``continued``: the first waypoint is a junction with cells certified
         before, so the first cell must hold it REGION_CLEARANCE inside too.
+        ``room`` (one per waypoint, m): a cell holds a waypoint only that far
+        inside its region, where some cell from its first waypoint can (else
+        that cell is grown without it): a cell that holds more waypoints has
+        a longer box and a narrower region, and where the way is narrow the
+        governor's speed shrinks with the clearance (docs/method.md,
+        "Witness").
 
         From waypoint i: of the widest pads that hold waypoints i and i + 1,
         the one whose cell holds the most waypoints, up to J (doubling and
@@ -155,6 +163,7 @@ class Certifier:
         self.tried = 0
         self._last_run = 1
         self._continued = continued
+        self._room = None if room is None or not np.any(room > 0.0) else np.asarray(room, float)
         w = np.asarray(waypoints, float)
         last = len(w) - 1
         cells: list[PlanCell] = []
@@ -200,7 +209,17 @@ class Certifier:
         tie), then the next PAD_TRIES if no cell can be made with those; the
         reach is found with the cheap test (box_may_hold and self-collision),
         the cell then made at it, or nearer where its region is not one
-        piece."""
+        piece. With a room asked (``certify``), first with it, then without."""
+        for asked in ((self._room, None) if self._room is not None else (None,)):
+            self._asked = asked
+            grown = self._grow_with(w, i, end_clear)
+            if grown is not None:
+                return grown
+        return None
+
+    def _grow_with(self, w: np.ndarray, i: int, end_clear: bool
+                   ) -> tuple[int, int, PlanCell] | None:
+        """:meth:`_grow` for the room the cheap test asks now."""
         pads = list(PAD_LEVELS)
         while pads:
             reach: list[tuple[int, float]] = []
@@ -235,7 +254,8 @@ class Certifier:
         self.tried += 1
         x = w[i:j + 1]
         lo, hi = self.box(x, pad)
-        if not self.geo.box_may_hold(lo, hi, x[:, :2]):
+        room = None if self._asked is None else self._asked[i:j + 1]
+        if not self.geo.box_may_hold(lo, hi, x[:, :2], room):
             return False
         # A junction with the cell before must lie well inside this one too
         # (cell() asks it of the region; a little more here, for round-off).
@@ -314,6 +334,7 @@ class WitnessSchedule:
     max_attempts: int = 8
     clearances: tuple[float, ...] = (0.05, 0.05, 0.015, 0.03, 0.008)   # attempt k: [k % 5]
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle
+    room_cap: float = 0.05  # m: the most room a waypoint asks (PlannerConfig.witness_room)
 
     def budget(self, k: int) -> int:
         """Attempt k's budget of polls."""
@@ -323,9 +344,13 @@ class WitnessSchedule:
 class WitnessSearch:
     """Witness paths (witness.py) certified into plans (Certifier)."""
 
-    def __init__(self, geometry: CellGeometry, schedule: WitnessSchedule = WitnessSchedule()):
+    def __init__(self, geometry: CellGeometry, schedule: WitnessSchedule = WitnessSchedule(),
+                 room: float = 0.0):
+        """``room``: the share of each waypoint's clearance its cell must
+        keep inside its region (PlannerConfig.witness_room)."""
         self.geo = geometry
         self.schedule = schedule
+        self.room = room
         self.certifier = Certifier(geometry)
         s = geometry.scenario
         top = max(schedule.clearances)
@@ -386,7 +411,11 @@ class WitnessSearch:
         path = ([origin] if start is not origin else []) + list(path) + \
             ([goal] if cleared is not goal else [])
         waypoints = witness.waypoints(path)
-        self.last = self.certifier.certify(waypoints, out_of_time, continued)
+        room = None
+        if self.room > 0.0:
+            own = np.maximum(self.checker.clearances_of(waypoints), 0.0)
+            room = self.room * np.minimum(own, sch.room_cap)
+        self.last = self.certifier.certify(waypoints, out_of_time, continued, room)
         cells = prefix + self.last.cells
         if self.last.failed_at is None:
             return cells

@@ -130,7 +130,7 @@ robot:
     description: Margin bound kappa of the reference governor, 1/s, beyond the paper (docs/method.md, Governor margin bound); where the paper's speed bound k_G times the energy margin (Eq. 14b) is lower, the governor may go as fast as keeps that margin from falling faster than at this rate, so it stays non-negative; near a region's edge the paper's bound shrinks with the squared clearance even for motion along the edge, this one does not. 0 is the paper's law.
   governor_middle_cap:
     type: double
-    default: 0.0
+    default: 1.0
     range: [0.0, 10.0]
     description: The middle route's cap, m, beyond the paper (docs/method.md, Middle route); above 0 the governor follows, in each cell, the way to the cell's target of least cost over a grid of the region, a step ds costing ds / min(clearance, this), so the object keeps to the middle of ways up to twice this wide and this far from the edges of wider ones, unless that way is more than twice as long as the fastest (a step costing about the governor's time), then the fastest; 0 is Eq. 13's straight line in the disk (with the route round the holes).
   governor_recovery_rate:

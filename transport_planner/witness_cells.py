@@ -18,7 +18,9 @@ bisection. The next cell starts at a waypoint
 of this one that lies REGION_CLEARANCE inside both cells' regions, so
 consecutive cells share a configuration with a pad around it in every
 interval and a disk of radius REGION_CLEARANCE in their regions: they
-overlap properly, as transitions need.
+overlap properly, as transitions need. With a room asked
+(PlannerConfig.witness_room), a cell holds a waypoint only that far inside
+its region, where some cell can (docs/method.md, "Room in the cells").
 
 On large floors (more than LOCAL_ABOVE_EDGES boundary edges) the regions are
 computed in the free space clipped to a window round the waypoints

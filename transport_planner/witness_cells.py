@@ -152,7 +152,7 @@ class Certifier:
         that cell is grown without it): a cell that holds more waypoints has
         a longer box and a narrower region, and where the way is narrow the
         governor's speed shrinks with the clearance (docs/method.md,
-        "Witness").
+        "Room in the cells").
 
         From waypoint i: of the widest pads that hold waypoints i and i + 1,
         the one whose cell holds the most waypoints, up to J (doubling and

@@ -103,6 +103,32 @@ def test_a_recording_cut_short_is_a_recording_error(first_run, tmp_path):
             read_recording(tmp_path / name, n_robots)
 
 
+def test_the_recording_is_read_as_the_messages_decoded_in_log_order(first_run):
+    # read_recording takes the file's order and reads the effort commands'
+    # header stamps without decoding the rest: the same as decoding every
+    # message in log-time order.
+    from mcap.reader import make_reader
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import JointState
+
+    from transport_common.ros.interfaces import EFFORT_COMMAND, robot_topics
+    out, _ = first_run
+    n_robots = json.loads((out / 'metrics.json').read_text())['robots']
+    rec = read_recording(out / 'run.mcap', n_robots)
+    own = robot_topics(n_robots)
+    commands = {t: [] for t, (_, name) in own.items() if name == EFFORT_COMMAND}
+    with open(out / 'run.mcap', 'rb') as stream:
+        for _, channel, message in make_reader(stream).iter_messages(topics=list(commands)):
+            stamp = deserialize_message(message.data, JointState).header.stamp
+            commands[channel.topic].append((message.log_time * 1e-9,
+                                            (stamp.sec * 1_000_000_000 + stamp.nanosec) * 1e-9))
+    assert sum(len(c) for c in commands.values()) > 0
+    for topic, decoded in commands.items():
+        assert np.array_equal(rec.commands[own[topic][0]], np.array(decoded).reshape(-1, 2))
+    assert list(rec.t) == sorted(rec.t) and [r.stamp for r in rec.ready] == sorted(
+        r.stamp for r in rec.ready)
+
+
 def test_run_repeats_exactly_in_lockstep(first_run, tmp_path):
     out, _ = first_run
     again = _run(tmp_path / 'b', SCENARIO, *TWO_CELLS_FLAGS)

@@ -7,16 +7,19 @@ waiting lock-step simulator re-publishes a state; the first copy counts).
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import WrenchStamped
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 
 from transport_common.ros.interfaces import (
     EFFORT_COMMAND,
@@ -88,15 +91,35 @@ def _odom_row(msg: Odometry) -> tuple[float, ...]:
     return tuple(np.concatenate(odometry_pose_twist(msg)))
 
 
+class _HeaderStamp:
+    """Only the header stamp of a serialised message that begins with a
+    std_msgs/Header (CDR: 4 bytes of encapsulation, then the stamp's int32
+    sec and uint32 nanosec), read without decoding the rest: the effort
+    commands are a third of a recording and only their stamps are kept."""
+
+    def __init__(self, data: bytes):
+        if len(data) < 12 or data[1] != 1:   # not little-endian CDR: decode it all
+            self.header = deserialize_message(data, JointState).header
+            return
+        sec, nanosec = struct.unpack_from('<iI', data, 4)
+        self.header = Header(stamp=Time(sec=sec, nanosec=nanosec))
+
+
 def _messages(path: Path, types: dict):
-    """Every message on ``types``' topics, in order: (topic, MCAP message,
-    ROS message). RecordingError where the file is cut short (removed while
-    written, a full disk) or not MCAP."""
+    """Every message on ``types``' topics, in the file's order (the order
+    written, chunk by chunk: not merged into log-time order, which took
+    half of the reading on a 20 s run's 137 000 messages; the caller orders
+    what needs it): (topic, MCAP message, ROS message). RecordingError
+    where the file is cut short (removed while written, a full disk) or
+    not MCAP."""
     try:
         with open(path, 'rb') as stream:
-            for _, channel, message in make_reader(stream).iter_messages(topics=list(types)):
-                yield channel.topic, message, deserialize_message(message.data,
-                                                                  types[channel.topic])
+            for _, channel, message in make_reader(stream).iter_messages(
+                    topics=list(types), log_time_order=False):
+                kind = types[channel.topic]
+                msg = _HeaderStamp(message.data) if kind is _HeaderStamp else \
+                    deserialize_message(message.data, kind)
+                yield channel.topic, message, msg
     except (McapError, EOFError) as exc:
         raise RecordingError(f'{path}: unreadable recording ({type(exc).__name__}: {exc})'
                              ) from None
@@ -109,7 +132,7 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
         raise RecordingError(f'{path}: no recording (the simulator did not write it)')
     own = robot_topics(n_robots)
     own_types = {JOINT_STATES: JointState, GRASP_WRENCH: WrenchStamped,
-                 EFFORT_COMMAND: JointState}
+                 EFFORT_COMMAND: _HeaderStamp}
     types = {OBJECT_ODOM: Odometry, SAFETY: SafetyStatus, READY: Ready, PLAN: CellPlanMsg,
              **{topic: own_types[name] for topic, (_, name) in own.items()}}
     odom: dict[int, tuple] = {}
@@ -118,7 +141,7 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
     wrench: list[dict[int, tuple]] = [dict() for _ in range(n_robots)]
     ready: list[ReadyRecord] = []
     contacts: list[tuple[float, str, str]] = []
-    plan_msgs = []
+    plan_msgs: list[tuple[int, CellPlanMsg]] = []
     commands: list[list[tuple[float, float]]] = [[] for _ in range(n_robots)]
     for topic, message, msg in _messages(path, types):
         if topic == OBJECT_ODOM:
@@ -132,7 +155,7 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
             ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp),
                                      message.log_time * 1e-9, msg.plan_id))
         elif topic == PLAN:
-            plan_msgs.append(msg)
+            plan_msgs.append((message.log_time, msg))
         else:
             k, name = own[topic]
             ns = stamp_ns(msg.header.stamp)
@@ -154,5 +177,7 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
         wrench=[np.array([w[s] for s in stamps]) for w in wrench],
         collisions=np.array([safety[s][0] for s in stamps]),
         grasp_violation=np.array([safety[s][1] for s in stamps]),
-        contacts=contacts, ready=sorted(ready, key=lambda r: (r.stamp, r.robot_id)),
-        plan_msgs=plan_msgs, commands=[np.array(c, float).reshape(-1, 2) for c in commands])
+        contacts=sorted(contacts),
+        ready=sorted(ready, key=lambda r: (r.stamp, r.robot_id, r.received)),
+        plan_msgs=[m for _, m in sorted(plan_msgs, key=lambda p: p[0])],
+        commands=[np.array(sorted(c), float).reshape(-1, 2) for c in commands])

@@ -10,6 +10,7 @@ from shapely.geometry import MultiPolygon, Point, box
 
 from transport_common.plan import (
     TRANSITION_CLEARANCE,
+    TRANSITION_PASSING_CLEARANCE,
     PlanCell,
     cell_overlap,
     transition_points,
@@ -118,3 +119,27 @@ def test_the_geodesic_pull_takes_the_quicker_way_not_the_shorter():
     right_aisle = box(9.0, 1.5, 10.0, 4.5)
     point = _the_point_across(room, (2.0, 0.75), (2.0, 5.25))
     assert right_aisle.distance(Point(point)) < 0.5
+
+
+def test_the_way_may_pass_to_the_next_cell_where_their_overlap_is_narrow():
+    # A lower and an upper hall joined by an aisle by the right wall. The
+    # first cell holds the lower hall and the aisle 12 cm wide, up to 0.3 m
+    # into the upper hall; the second holds both halls but only a 3 cm
+    # strip of the aisle (a wider orientation interval). Their overlap is
+    # the lower hall, the strip and the aisle's top: eroded by its
+    # transition clearance (0.25 m) only the lower hall is left, and the
+    # object would be sent up the strip in the second cell, 1.5 cm from its
+    # edges (the governor at 5.8 d, 9 cm/s, for 2 m). The geodesic way goes
+    # up the aisle in the first cell and passes to the second at its top,
+    # 6 cm from the overlap's edge.
+    lower, upper = box(0.0, 0.0, 4.0, 1.0), box(0.0, 3.0, 4.0, 4.0)
+    first = lower.union(box(3.88, 0.9, 4.0, 3.3))
+    second = lower.union(box(3.97, 0.9, 4.0, 3.1)).union(upper)
+    cells = [_cell(first), _cell(second)]
+    (point,) = transition_points(cells, (0.5, 0.5, 0.0), (0.5, 3.5, 0.0))
+    overlap = cell_overlap(*cells)
+    assert overlap.buffer(-TRANSITION_CLEARANCE).is_empty or \
+        overlap.buffer(-TRANSITION_CLEARANCE).distance(Point(point)) > 1.0
+    assert point[1] > 2.9                                   # at the aisle's top
+    assert overlap.exterior.distance(Point(point)) >= TRANSITION_PASSING_CLEARANCE - 1e-6
+    assert overlap.covers(Point(point))

@@ -217,6 +217,12 @@ GEODESIC_MIN_SPACING = 0.02  # m: its finest spacing
 # bound": s <= 5.8 d along an edge); up to the transition sets' erosion, so
 # that the way runs through the sets wherever it can.
 GEODESIC_FREE_CLEARANCE = TRANSITION_CLEARANCE
+# m: where the geodesic way may also pass from one cell to the next, at
+# least this far from their overlap's edge, though its set (eroded by up to
+# TRANSITION_CLEARANCE) is further in: the object then passes at the ready
+# speed (0.3 m/s) without slowing for the next cell's energy margin
+# (s <= 5.8 d, docs/method.md "Governor margin bound": d >= 5.2 cm).
+TRANSITION_PASSING_CLEARANCE = 0.05
 PULL_HALVINGS = 4            # a pull that would bend a straight leg is tried this often shorter
 
 
@@ -249,19 +255,25 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
     region, the straight line has cut across an obstacle (a rack's end) and
     sent the object the long way round it; then the points are the
     geodesic ones instead (``_geodesic_points``), each pulled further only
-    where both its legs stay straight in their regions. Deterministic:
-    every robot computes the same."""
+    where both its legs stay straight in their regions. The geodesic way
+    may pass from one cell to the next in the overlap eroded by only
+    TRANSITION_PASSING_CLEARANCE where the set has no way through (a narrow
+    aisle both cells hold, beside a wide overlap far from it).
+    Deterministic: every robot computes the same."""
     if len(cells) < 2:
         return []
-    sets, centres = [], []
+    sets, passing, centres = [], [], []
     for a, b in zip(cells, cells[1:]):
         overlap = cell_overlap(a, b)
         circle = shapely.maximum_inscribed_circle(overlap)
         centre = shapely.Point(circle.coords[0])
         # Every piece the erosion leaves (it keeps the centre: d < r): an
         # overlap that erodes into two lets the point sit in the piece on the way.
-        eroded = overlap.buffer(-min(TRANSITION_CLEARANCE, 0.5 * circle.length))
+        clearance = min(TRANSITION_CLEARANCE, 0.5 * circle.length)
+        eroded = overlap.buffer(-clearance)
         sets.append(eroded if not eroded.is_empty else centre)
+        wider = overlap.buffer(-min(clearance, TRANSITION_PASSING_CLEARANCE))
+        passing.append(wider if not wider.is_empty else sets[-1])
         centres.append(np.array(centre.coords[0]))
     ends = np.array(start[:2], float), np.array(goal[:2], float)
     regions = [largest_polygon(c.region) for c in cells]
@@ -269,9 +281,13 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
         shapely.prepare(region)
     points = _pulled(sets, centres, ends)
     if not all(_straight(regions, points, ends, k) for k in range(len(regions))):
-        geodesic = _geodesic_points(regions, sets, ends)
+        geodesic = _geodesic_points(regions, sets, passing, ends)
         if geodesic is not None:
-            points = _pulled(sets, geodesic, ends, regions)
+            # Pulled within the set where the geodesic point lies in it, else
+            # within the passing set it was found in.
+            within = [s if s.covers(shapely.Point(p)) else w
+                      for s, w, p in zip(sets, passing, geodesic)]
+            points = _pulled(within, geodesic, ends, regions)
     return [(float(x), float(y)) for x, y in points]
 
 
@@ -338,17 +354,21 @@ class _Layer:
         return out
 
 
-def _geodesic_points(regions: list[Polygon], sets, ends) -> list[np.ndarray] | None:
-    """The transition points of a shortest way from the start to the goal
+def _geodesic_points(regions: list[Polygon], sets, passing,
+                     ends) -> list[np.ndarray] | None:
+    """The transition points of a quickest way from the start to the goal
     that runs through each cell's region in turn and passes from one to the
-    next in their set: one Dijkstra over a grid of the chain (a layer of
-    nodes per cell, the nodes of a region and the eight-neighbour steps
-    between them; a step of no length from a node of a set to the same node
-    of the next layer). The grid's spacing bounds the work: about
-    GEODESIC_NODES nodes, and GEODESIC_LOOKED_AT times as many points tested
-    (each region's bounding box) at most. The points are
-    grid nodes, so in their sets; None where the grid has no such way (a
-    passage narrower than its spacing, or a set with no node)."""
+    next in their passing set (``passing``, each holding its ``sets``
+    member): one Dijkstra over a grid of the chain (a layer of nodes per
+    cell, the nodes of a region and the eight-neighbour steps between them,
+    each costing its length times ``_time_per_metre``; a step of no length
+    from a node of a passing set to the same node of the next layer). Each
+    point is a node of the way, in its set where the way has one there
+    between its neighbours, else in its passing set (``_spread_along``).
+    The grid's spacing bounds the work: about GEODESIC_NODES nodes, and
+    GEODESIC_LOOKED_AT times as many points tested (each region's bounding
+    box) at most. None where the grid has no such way (a passage narrower
+    than its spacing, or a passing set with no node)."""
     bounds = np.array([r.bounds for r in regions])
     area = sum(r.area for r in regions)
     boxes = float(np.sum((bounds[:, 2] - bounds[:, 0]) * (bounds[:, 3] - bounds[:, 1])))
@@ -388,10 +408,10 @@ def _geodesic_points(regions: list[Polygon], sets, ends) -> list[np.ndarray] | N
             rows, cols = layer.node_of.shape
             window = (layer.r0, layer.r0 + rows, layer.c0, layer.c0 + cols)
             here, there = layer.node_of, layers[k + 1].window(*window)
-            passing = (here >= 0) & (there >= 0) & shapely.contains_xy(sets[k], *centres(*window))
-            us.append(here[passing])
-            vs.append(there[passing])
-            ws.append(np.full(int(passing.sum()), 1e-9))   # no length would vanish from the matrix
+            across = (here >= 0) & (there >= 0) & shapely.contains_xy(passing[k], *centres(*window))
+            us.append(here[across])
+            vs.append(there[across])
+            ws.append(np.full(int(across.sum()), 1e-9))   # no length would vanish from the matrix
     graph = scipy.sparse.csr_matrix(
         (np.concatenate(ws), (np.concatenate(us), np.concatenate(vs))), shape=(count, count))
     position = np.concatenate(positions)
@@ -415,7 +435,7 @@ def _geodesic_points(regions: list[Polygon], sets, ends) -> list[np.ndarray] | N
     keep[np.array(crossings, int) + 1] = False
     # each crossing drops one later node: crossing k's node sits at crossings[k] - k
     return _spread_along(position[np.array(chain)[keep]],
-                         [i - k for k, i in enumerate(crossings)], regions, sets)
+                         [i - k for k, i in enumerate(crossings)], regions, sets, passing)
 
 
 def _time_per_metre(mask: np.ndarray, spacing: float) -> np.ndarray:
@@ -428,17 +448,19 @@ def _time_per_metre(mask: np.ndarray, spacing: float) -> np.ndarray:
 
 
 def _spread_along(path: np.ndarray, at: list[int], regions: list[Polygon],
-                  sets) -> list[np.ndarray]:
+                  sets, passing) -> list[np.ndarray]:
     """The transition points moved along a path through the cells (``path``,
     (m, 2) m; ``at``, the index of each transition's node on it) so that
     the legs' lengths along it are even (TRANSITION_SWEEPS passes of block
     coordinate descent on the sum of their squares): the shortest way
     passes from one cell to the next wherever its nodes lie in both, and
     Dijkstra's choice of where is arbitrary. A transition's node stays in
-    its set, and every node of a leg in its cell's region."""
+    its set (in its passing set where the way has no node of the set between
+    its neighbours), and every node of a leg in its cell's region."""
     along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
     in_region = np.array([shapely.contains_xy(r, path[:, 0], path[:, 1]) for r in regions])
     in_set = np.array([shapely.contains_xy(s, path[:, 0], path[:, 1]) for s in sets])
+    in_passing = np.array([shapely.contains_xy(s, path[:, 0], path[:, 1]) for s in passing])
     at, last = list(at), len(path) - 1
     for _ in range(TRANSITION_SWEEPS):
         for k in range(len(at)):
@@ -450,6 +472,8 @@ def _spread_along(path: np.ndarray, at: list[int], regions: list[Polygon],
             outside_next = np.flatnonzero(~in_region[k + 1, lo:hi + 1])
             earliest = lo + (int(outside_next[-1]) + 1 if len(outside_next) else 0)
             candidates = earliest + np.flatnonzero(in_set[k, earliest:latest + 1])
+            if not len(candidates):
+                candidates = earliest + np.flatnonzero(in_passing[k, earliest:latest + 1])
             if len(candidates):
                 middle = 0.5 * (along[lo] + along[hi])
                 at[k] = int(candidates[np.argmin(np.abs(along[candidates] - middle))])

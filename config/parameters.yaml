@@ -242,6 +242,11 @@ robot:
     default: 0.3
     range: [0.0, 10.0]
     description: A robot announces ready only below this object speed, m/s and rad/s, and only where the next cell's energy margin at that velocity is positive, so transitions happen in motion (0.05, transitions near rest, takes the warehouse a quarter longer; docs/method.md, "Speed").
+  ready_room:
+    type: double
+    default: 0.5
+    range: [0.0, 0.9]
+    description: A robot announces ready only where the object has room in the next cell, its clearance in the next cell's region at least this share of the transition point's clearance there (counted up to 0.17 m, where the governor reaches its speed cap), so the next cell's governor does not start beside an edge it would crawl along; 0 announces anywhere in the goal set (docs/method.md, "Room to switch").
   rest_speed:
     type: double
     default: 0.05

@@ -7,7 +7,7 @@ from scipy.integrate import quad
 from shapely.geometry import Point, Polygon
 
 from transport_common.scenario import Body
-from transport_robot.controller import ControlGains, final_theta_goal, ready_interval
+from transport_robot.controller import ControlGains, _roomy_part, final_theta_goal, ready_interval
 from transport_robot.governor import PositionLaw
 from transport_robot.harmonic_map import HarmonicMap, _elements, kernel
 from transport_robot.ppc import (
@@ -385,6 +385,30 @@ def test_ready_interval_keeps_half_a_narrow_overlap():
     assert ready_interval((0.2, 0.2), 0.01) == (0.2, 0.2)
     lo, hi = ready_interval((0.3, 0.1), 0.01)       # no overlap: nothing to be ready in
     assert lo == hi
+
+
+def test_a_robot_is_ready_only_where_the_next_cell_has_room():
+    # The next cell: two rooms joined by a door 4 cm wide (held-out
+    # teams_10_three: its 1.4 cm door in the next cell, where the current
+    # cell's was wider). The transition point is in the right room, 0.5 m
+    # from every wall. Ready where the object has at least half of the
+    # point's room there (counted up to the governor's free clearance,
+    # 0.17 m): in the left room's middle, not in the door nor beside it.
+    rooms = Polygon([(0, 0), (2, 0), (2, 0.98), (2.5, 0.98), (2.5, 0), (4.5, 0), (4.5, 2),
+                     (2.5, 2), (2.5, 1.02), (2, 1.02), (2, 2), (0, 2)])
+    gains = ControlGains()
+    assert gains.ready_room == 0.5
+    assert gains.governor.free_clearance == pytest.approx(0.17, abs=0.01)
+    target = np.array([3.5, 1.0])
+    roomy = _roomy_part(rooms, target, gains)
+    assert roomy.contains(Point(*target))
+    assert roomy.contains(Point(1.0, 1.0))
+    assert not roomy.intersects(Point(2.25, 1.0).buffer(0.02))         # the door
+    assert not roomy.contains(Point(1.95, 1.0))                           # at its mouth
+    clearance = rooms.boundary.distance(roomy.boundary)
+    assert clearance == pytest.approx(0.5 * gains.governor.free_clearance, abs=1e-3)
+    near = _roomy_part(rooms, np.array([3.5, 0.04]), gains)               # a point by a wall
+    assert rooms.boundary.distance(near.boundary) == pytest.approx(0.02, abs=1e-3)
 
 
 def test_the_final_orientation_goal_is_centred_on_the_goal():

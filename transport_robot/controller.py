@@ -107,6 +107,7 @@ class ControlGains:
     ready_margin_theta: float = _DEFAULTS['ready_margin_theta']    # rad
     ready_margin_q: float = _DEFAULTS['ready_margin_q']            # rad or m
     ready_speed: float = _DEFAULTS['ready_speed']                  # m/s, rad/s
+    ready_room: float = _DEFAULTS['ready_room']    # share ("Room to switch")
     rest_speed: float = _DEFAULTS['rest_speed']                    # m/s, rad/s
     final_theta_half_width: float = _DEFAULTS['final_theta_half_width']  # rad (§8.5)
     # s: an announcement stamped s takes effect at the first state at or after
@@ -139,6 +140,7 @@ class ControlGains:
                    ready_margin_p=p['ready_margin_p'],
                    ready_margin_theta=p['ready_margin_theta'],
                    ready_margin_q=p['ready_margin_q'], ready_speed=p['ready_speed'],
+                   ready_room=p['ready_room'],
                    rest_speed=p['rest_speed'],
                    final_theta_half_width=p['final_theta_half_width'],
                    ready_delay=p['ready_delay'])
@@ -188,6 +190,16 @@ def final_theta_goal(goal: float, cell: tuple[float, float], half_width: float
     return _overlap((goal - half_width, goal + half_width), cell)
 
 
+def _roomy_part(region: Polygon, target: np.ndarray, gains: ControlGains) -> Polygon:
+    """Where the object has room in the next cell (docs/method.md, "Room to
+    switch"): ``region`` (the next cell's, world frame, m) eroded by
+    ready_room times the clearance of ``target`` (the transition point) in
+    it, that clearance counted up to the governor's free clearance. It holds
+    the target, so a robot that waits for it is still ready there."""
+    clearance = min(region.boundary.distance(Point(*target)), gains.governor.free_clearance)
+    return region.buffer(-gains.ready_room * clearance)
+
+
 def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
                 gains: ControlGains) -> list[CellTask]:
     """Prepare every cell once (harmonic maps included), when the plan arrives."""
@@ -222,6 +234,9 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
             clearance = min([clearance] + [h.distance(Point(*positions[i].target))
                                            for h in overlap.interiors])
             ready_region = overlap.buffer(-min(gains.ready_margin_p, 0.5 * clearance))
+            if gains.ready_room > 0.0:
+                ready_region = ready_region.intersection(
+                    _roomy_part(regions[i + 1], positions[i].target, gains))
             shapely.prepare(ready_region)
         tasks.append(CellTask(i, positions[i], cell.theta, theta_goal, own, joint_goals,
                               ready_region, None if last else positions[i + 1]))

@@ -144,6 +144,17 @@ def stiffness_weight(funnel: Funnel, start: float, bandwidth: float,
     return min(1.0, (bandwidth / nominal_stiffness(funnel, start, start_rate)) ** 2)
 
 
+def _distances(x: float, rl: float, ru: float, drl: float,
+               dru: float) -> tuple[float, float, float, float]:
+    """x's distances to the performance functions, el = x - ρ_l and
+    eu = ρ_u - x, and Eq. 20's a = 1/el + 1/eu and b = ρ̇_l/el + ρ̇_u/eu
+    (ż1 = a ẋ - b). OutsideFunnel if x is not strictly inside."""
+    el, eu = x - rl, ru - x
+    if el <= 0.0 or eu <= 0.0:
+        raise OutsideFunnel(f'state {x:.6g} outside the funnel [{rl:.6g}, {ru:.6g}]')
+    return el, eu, 1.0 / el + 1.0 / eu, drl / el + dru / eu
+
+
 def funnel_rate(x: float, dx: float, funnel: Funnel, t: float, start: float,
                 peak: float = PEAK_Z1) -> float:
     """ż1 = a ẋ - b (Eq. 20; 1/s) of a state x moving at ẋ in the funnel at
@@ -153,10 +164,8 @@ def funnel_rate(x: float, dx: float, funnel: Funnel, t: float, start: float,
     max(|start|, ``peak``): towards a performance function, the law has to
     brake what is left. OutsideFunnel if x is not inside."""
     rl, ru, drl, dru, *_ = funnel.at(t)
-    el, eu = x - rl, ru - x
-    if el <= 0.0 or eu <= 0.0:
-        raise OutsideFunnel(f'state {x:.6g} outside the funnel [{rl:.6g}, {ru:.6g}]')
-    rate = (1.0 / el + 1.0 / eu) * dx - (drl / el + dru / eu)
+    _, _, a, b = _distances(x, rl, ru, drl, dru)
+    rate = a * dx - b
     bound = max(abs(start), peak)
     if reference_peak(start, rate, funnel.rate) <= bound:
         return rate
@@ -218,14 +227,10 @@ def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
     V̇ = -c K1 e1² - K2 z2², so the same holds for any c > 0; c = 1 is the
     paper's law."""
     rl, ru, drl, dru, ddrl, ddru = funnel.at(t)
-    el, eu = x - rl, ru - x
-    if el <= 0.0 or eu <= 0.0:
-        raise OutsideFunnel(f'state {x:.6g} outside the funnel [{rl:.6g}, {ru:.6g}]')
+    el, eu, a, b = _distances(x, rl, ru, drl, dru)
     r, dr, ddr = tracked_reference(start, start_rate, funnel.rate, t)
     z1 = math.log(el / eu)                                   # Eq. 40
     e1 = z1 - r
-    a = 1.0 / el + 1.0 / eu                                  # Eq. 20
-    b = drl / el + dru / eu
     v = (b + dr - k1 * e1) / a                               # Eq. 19, tracking r
     # Time derivatives (docs/method.md), for v̇.
     de1 = a * dx - b - dr

@@ -246,7 +246,7 @@ robot:
     type: double
     default: 0.5
     range: [0.0, 0.9]
-    description: A robot announces ready only where the object has room in the next cell, its clearance in the next cell's region at least this share of the transition point's clearance there (counted up to 0.17 m, where the governor reaches its speed cap), so the next cell's governor does not start beside an edge it would crawl along; 0 announces anywhere in the goal set (docs/method.md, "Room to switch").
+    description: A robot announces ready only where the object has room in the next cell, its clearance in the next cell's region, all the way to the transition point, at least this share of the point's clearance there (counted up to 0.17 m, where the governor reaches its speed cap), so the next cell's governor does not start beside an edge it would crawl along; 0 announces anywhere in the goal set (docs/method.md, "Room to switch").
   rest_speed:
     type: double
     default: 0.05

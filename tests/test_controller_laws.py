@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 from scipy.integrate import quad
-from shapely.geometry import Point, Polygon
+from shapely.geometry import LineString, Point, Polygon
 
 from transport_common.scenario import Body
 from transport_robot.controller import ControlGains, _roomy_part, final_theta_goal, ready_interval
@@ -393,7 +393,7 @@ def test_a_robot_is_ready_only_where_the_next_cell_has_room():
     # cell's was wider). The transition point is in the right room, 0.5 m
     # from every wall. Ready where the object has at least half of the
     # point's room there (counted up to the governor's free clearance,
-    # 0.17 m): in the left room's middle, not in the door nor beside it.
+    # 0.17 m) all the way to the point: not in the door nor at its mouth.
     rooms = Polygon([(0, 0), (2, 0), (2, 0.98), (2.5, 0.98), (2.5, 0), (4.5, 0), (4.5, 2),
                      (2.5, 2), (2.5, 1.02), (2, 1.02), (2, 2), (0, 2)])
     gains = ControlGains()
@@ -405,6 +405,10 @@ def test_a_robot_is_ready_only_where_the_next_cell_has_room():
     assert roomy.contains(Point(1.0, 1.0))
     assert not roomy.intersects(Point(2.25, 1.0).buffer(0.02))         # the door
     assert not roomy.contains(Point(1.95, 1.0))                           # at its mouth
+    # A robot asks for room on the way to the point: from the left room's
+    # middle that way runs through the door, so it is ready only past it.
+    assert not roomy.covers(LineString([(1.0, 1.0), tuple(target)]))
+    assert roomy.covers(LineString([(2.9, 1.0), tuple(target)]))
     clearance = rooms.boundary.distance(roomy.boundary)
     assert clearance == pytest.approx(0.5 * gains.governor.free_clearance, abs=1e-3)
     near = _roomy_part(rooms, np.array([3.5, 0.04]), gains)               # a point by a wall

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 import shapely
-from shapely.geometry import Point, Polygon
+from shapely.geometry import LineString, Point, Polygon
 
 from transport_common.dynamics import robot_dynamics
 from transport_common.kinematics import rotation
@@ -159,6 +159,8 @@ class CellTask:
     joint_goals: tuple[tuple[float, float], ...]
     ready_region: Polygon | None      # goal set G_p eroded (None in the last cell)
     next_position: PositionLaw | None
+    # Where the object has room in the next cell ("Room to switch"; None: anywhere).
+    next_room: Polygon | None = None
 
 
 def _overlap(a, b) -> tuple[float, float]:
@@ -194,8 +196,10 @@ def _roomy_part(region: Polygon, target: np.ndarray, gains: ControlGains) -> Pol
     """Where the object has room in the next cell (docs/method.md, "Room to
     switch"): ``region`` (the next cell's, world frame, m) eroded by
     ready_room times the clearance of ``target`` (the transition point) in
-    it, that clearance counted up to the governor's free clearance. It holds
-    the target, so a robot that waits for it is still ready there."""
+    it, that clearance counted up to the governor's free clearance. A robot
+    announces only where the segment from the object to the target lies in
+    it; it holds the target, so a robot that waits for it is still ready
+    there."""
     clearance = min(region.boundary.distance(Point(*target)), gains.governor.free_clearance)
     return region.buffer(-gains.ready_room * clearance)
 
@@ -217,6 +221,7 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
     for i, cell in enumerate(plan.cells):
         last = i == len(plan.cells) - 1
         own = plan.cells[i].joints[robot_id]
+        next_room = None
         if last:
             tg = lift_angle(scenario.goal_object[2], cell.theta)
             theta_goal = final_theta_goal(tg, cell.theta, gains.final_theta_half_width)
@@ -234,12 +239,12 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
             clearance = min([clearance] + [h.distance(Point(*positions[i].target))
                                            for h in overlap.interiors])
             ready_region = overlap.buffer(-min(gains.ready_margin_p, 0.5 * clearance))
-            if gains.ready_room > 0.0:
-                ready_region = ready_region.intersection(
-                    _roomy_part(regions[i + 1], positions[i].target, gains))
             shapely.prepare(ready_region)
+            if gains.ready_room > 0.0:
+                next_room = _roomy_part(regions[i + 1], positions[i].target, gains)
+                shapely.prepare(next_room)
         tasks.append(CellTask(i, positions[i], cell.theta, theta_goal, own, joint_goals,
-                              ready_region, None if last else positions[i + 1]))
+                              ready_region, None if last else positions[i + 1], next_room))
     return tasks
 
 
@@ -506,6 +511,9 @@ class RobotController:
             jlo, jhi = ready_interval(goal, g.ready_margin_q)
             ok = ok and jlo <= q[j] <= jhi
         ok = ok and float(np.linalg.norm(v)) < g.ready_speed and abs(omega) < g.ready_speed
+        # Room in the next cell on the way to the transition point, not only here.
+        ok = ok and (task.next_room is None or task.next_room.covers(
+            LineString([(p[0], p[1]), tuple(task.position.target)])))
         # The next cell's energy margin at p_G = p_L must be positive (docs/method.md).
         ok = ok and task.next_position is not None and \
             task.next_position.energy_margin(p, p, v) > 0.0

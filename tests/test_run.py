@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -306,7 +307,10 @@ def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
     metrics = json.loads((out / 'metrics.json').read_text())
     assert metrics['outcome'] == 'stalled' and not metrics['reached_goal']
     assert 'no progress for 5.0 s of simulated time in cell ' in metrics['outcome_detail']
-    assert 'from the goal' in metrics['outcome_detail']
+    # Where: the distance to the cell's target, the goal or the next transition
+    # point (the team may wait in an early cell for room to switch).
+    assert re.search(r'[0-9.]+ m from (the goal|the transition point to cell [0-9]+)',
+                     metrics['outcome_detail'])
     assert metrics['sim_time'] < 30.0          # well before the 120 s limit
     assert metrics['collisions'] == 0 and metrics['invariance_violations'] == 0
     assert 'stalled: no progress' in proc.stderr

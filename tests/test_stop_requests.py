@@ -72,3 +72,34 @@ def test_rclpy_still_shuts_down_and_chains_to_the_noting_handler():
     assert proc.returncode == 0, proc.stderr
     assert 'ended SIGINT False' in proc.stdout, proc.stdout + proc.stderr
     assert 'Traceback' not in proc.stderr and 'KeyboardInterrupt' not in proc.stderr
+
+
+# The stop noted while the executor waits and nothing wakes it: what one SIGINT
+# can leave when rclpy's handler wakes the wait before it shuts the context
+# down (transport_common/ros/runner.py, STOP_POLL_PERIOD). The runner's loop
+# must still end, and soon.
+LOST_WAKE = """
+import signal, threading, time
+import rclpy
+from transport_common.interrupts import StopRequests
+from transport_common.ros import runner
+rclpy.init()
+node = rclpy.create_node('lost_wake_probe')
+stops = StopRequests()
+def note_without_waking():
+    time.sleep(0.3)
+    stops._note(signal.SIGINT, None)   # noted; no guard condition, no shutdown
+threading.Thread(target=note_without_waking, daemon=True).start()
+t0 = time.monotonic()
+runner._spin(node, stops)
+print(f'ended after {time.monotonic() - t0:.2f} s, context up: {rclpy.ok()}', flush=True)
+"""
+
+
+def test_a_stop_noted_while_nothing_wakes_the_wait_still_ends_the_spin():
+    proc = subprocess.run([sys.executable, '-c', LOST_WAKE], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert 'context up: True' in proc.stdout, proc.stdout + proc.stderr
+    seconds = float(proc.stdout.split('ended after ')[1].split(' s')[0])
+    assert seconds < 0.3 + 5.0, proc.stdout

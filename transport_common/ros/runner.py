@@ -30,6 +30,15 @@ from transport_common.scenario import ScenarioError
 
 TAKE_FAILED = 'Unable to convert call argument'
 
+# s: the longest one wait of the spin loop. One SIGINT can leave rclpy's
+# executor waiting on a live context with nothing to wake it (a lone idle node
+# in 2 of 30 runs here; a second SIGINT then ends it): its handler triggers the
+# wait's guard condition and shuts the context down from its own thread, so a
+# wait that begins in between sleeps on. Waking this often bounds how late a
+# noted stop is acted on (tests/test_stop_requests.py), at a few microseconds
+# a wait.
+STOP_POLL_PERIOD = 0.25
+
 
 def spin_once(executor: Executor, node: Node, timeout_sec: float | None = None) -> None:
     """One spin of ``executor``. A message the middleware fails to hand over
@@ -48,14 +57,14 @@ def spin_once(executor: Executor, node: Node, timeout_sec: float | None = None) 
 
 
 def _spin(node: Node, stops: StopRequests) -> None:
-    """Spin until shutdown or a stop signal."""
+    """Spin until shutdown or a stop signal (noticed within STOP_POLL_PERIOD)."""
     if stops or not rclpy.ok():
         return
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     while rclpy.ok() and not stops:
         try:
-            spin_once(executor, node)
+            spin_once(executor, node, STOP_POLL_PERIOD)
         except RuntimeError:
             if rclpy.ok():
                 raise

@@ -65,6 +65,18 @@ class LeafStatus(enum.StrEnum):
 ADMISSIBLE, OBSCURE, EXCLUDED = LeafStatus
 
 
+def region_width(region: Polygon) -> float:
+    """A cheap width of a region: 2 area / perimeter (the width of a long strip), m."""
+    return 2.0 * region.area / max(region.length, 1e-12)
+
+
+def plan_region(region: Polygon) -> Polygon:
+    """A cell's region as a plan stores it: normalised, without the repeated
+    vertices the Minkowski sums leave, which would make zero-length boundary
+    elements for the robots' harmonic maps."""
+    return shapely.remove_repeated_points(shapely.normalize(region), 1e-9)
+
+
 class CellGeometry:
     """Under and over regions and self-collision of boxes for one scenario,
     with a safety ``margin`` (m, > 0: touching is a collision)."""

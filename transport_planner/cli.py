@@ -30,7 +30,8 @@ FLAGS = {'time_limit': '--time-limit', 'max_iterations': '--max-iterations',
          'max_slices': '--max-slices',
          'safety_margin': '--safety-margin', 'slice_overlap': '--slice-overlap',
          'min_slice_fraction': '--min-slice-fraction', 'min_region_width': '--min-region-width',
-         'witness_attempts': '--witness-attempts', 'witness_room': '--witness-room'}
+         'witness_attempts': '--witness-attempts', 'witness_room': '--witness-room',
+         'orientation_splits': '--orientation-splits'}
 
 
 def planner_config(values: dict) -> PlannerConfig:

@@ -30,14 +30,15 @@ from typing import Callable
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon, Point, Polygon
+from shapely.geometry import MultiPolygon, Point
 
 from transport_common.plan import TWO_PI, CellPlan, PlanCell, PlanStats, PlanStatus
 from transport_common.scenario import Scenario
-from transport_planner.cell_geometry import EXCLUDED
+from transport_planner.cell_geometry import EXCLUDED, plan_region, region_width
 from transport_planner.cell_graph import OVER, UNDER, CellGraph, CellId, CellKind
 from transport_planner.config import PlannerConfig
 from transport_planner.cover import Leaf, LimitReached, MinimumSlice
+from transport_planner.orientation_split import SplitConfig, split_orientations
 from transport_planner.witness_cells import WitnessSchedule, WitnessSearch
 
 __all__ = ['CellId', 'CellKind', 'Decomposition', 'LimitReached', 'MinimumSlice',
@@ -239,11 +240,6 @@ def connect_configs(dec: Decomposition,
 # From cells to the plan
 
 
-def region_width(region: Polygon) -> float:
-    """A cheap width of a region: 2 area / perimeter (the width of a long strip)."""
-    return 2.0 * region.area / max(region.length, 1e-12)
-
-
 def narrow_cells(dec: Decomposition, path: list[CellId]) -> list[CellId]:
     """The cells of the path narrower than ``min_region_width`` whose slice can
     still be split, narrowest first. Narrow regions make the controller's
@@ -282,10 +278,8 @@ def plan_cells(dec: Decomposition, path: list[CellId]) -> tuple[PlanCell, ...]:
             joints.append(tuple((float(leaf.alo[k0 + j]), float(leaf.ahi[k0 + j]))
                                 for j in range(robot.n_joints)))
             k0 += robot.n_joints
-        # Repeated vertices (the Minkowski sums have some) would make
-        # zero-length boundary elements for the robots' harmonic maps.
-        region = shapely.remove_repeated_points(shapely.normalize(dec.region(cell)), 1e-9)
-        cells.append(PlanCell(theta=theta, joints=tuple(joints), region=MultiPolygon([region])))
+        cells.append(PlanCell(theta=theta, joints=tuple(joints),
+                              region=MultiPolygon([plan_region(dec.region(cell))])))
     return tuple(cells)
 
 
@@ -341,7 +335,9 @@ def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
     reason, blocked = res.reason, None
     cells: tuple[PlanCell, ...] = ()
     if res.status == PlanStatus.FOUND and res.cells is not None:
-        cells = res.cells
+        cells = split_orientations(dec.geometry, scenario, res.cells, SplitConfig(
+            config.orientation_splits, config.slice_overlap, config.min_region_overlap))
+        seconds = time.monotonic() - t0
     elif res.status == PlanStatus.INFEASIBLE and res.reachable:
         reason, blocked = explain_infeasible(dec, res.reachable)
     elif res.status == PlanStatus.LIMIT and res.reachable:

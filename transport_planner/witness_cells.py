@@ -39,7 +39,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from transport_common.plan import PlanCell
-from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry
+from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry, plan_region
 from transport_planner.freespace import polygons_of
 from transport_planner.witness import CollisionChecker, Witness, WitnessConfig
 
@@ -135,11 +135,8 @@ class Certifier:
         for n in self.joint_counts:
             joints.append(tuple((float(lo[k + j]), float(hi[k + j])) for j in range(n)))
             k += n
-        # Repeated vertices (the Minkowski sums have some) would make
-        # zero-length boundary elements for the robots' harmonic maps.
-        region = shapely.remove_repeated_points(shapely.normalize(region), 1e-9)
         return PlanCell(theta=(float(lo[0]), float(hi[0])), joints=tuple(joints),
-                        region=MultiPolygon([region]))
+                        region=MultiPolygon([plan_region(region)]))
 
     def certify(self, waypoints: np.ndarray, out_of_time: Callable[[], bool] = lambda: False,
                 continued: bool = False, room: np.ndarray | None = None) -> CertifiedPath:

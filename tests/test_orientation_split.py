@@ -1,0 +1,53 @@
+"""A found plan's cells split in orientation where that widens their regions
+(transport_planner/orientation_split.py; docs/method.md, "Orientation splits")."""
+import pytest
+
+from scenario_fixtures import SCENARIOS
+from transport_common.plan import PlanStatus, largest_polygon
+from transport_common.scenario import load_scenario
+from transport_planner.cell_geometry import region_width
+from transport_planner.decomposition import PlannerConfig, plan_scenario
+from transport_planner.orientation_split import WIDENING
+from transport_planner.validation import plan_violations
+
+
+@pytest.fixture(scope='module')
+def warehouse():
+    scenario = load_scenario(SCENARIOS / 'warehouse.yaml')
+    return scenario, plan_scenario(scenario, PlannerConfig()).plan
+
+
+def _parent(cell, cells):
+    """The found cell ``cell`` was split from: the same joint boxes, an
+    orientation interval holding ``cell``'s."""
+    return next(c for c in cells if c.joints == cell.joints
+                and c.theta[0] <= cell.theta[0] and cell.theta[1] <= c.theta[1])
+
+
+def test_split_cells_are_free_connected_and_wider(warehouse):
+    scenario, found = warehouse
+    split = plan_scenario(scenario, PlannerConfig(orientation_splits=8)).plan
+    assert split.status == PlanStatus.FOUND
+    assert len(found.cells) < len(split.cells) <= len(found.cells) + 8
+    # Sampled configurations free, consecutive cells overlapping, the start
+    # in the first cell and the goal in the last.
+    assert plan_violations(scenario, split, n_random=30) == []
+    widened = 0
+    for cell in split.cells:
+        parent = _parent(cell, found.cells)
+        region, before = largest_polygon(cell.region), largest_polygon(parent.region)
+        # A smaller box's under region holds the positions the larger one's
+        # does, up to the over-approximations' sampling (2 mm seen at an edge).
+        assert before.difference(region.buffer(5e-3)).area < 1e-9
+        assert region.area >= 0.99 * before.area
+        widened += region_width(region) >= WIDENING * region_width(before)
+    assert widened >= 1
+
+
+def test_the_number_of_splits_is_bounded_and_zero_keeps_the_plan(warehouse):
+    scenario, found = warehouse
+    one = plan_scenario(scenario, PlannerConfig(orientation_splits=1)).plan
+    assert [c.theta for c in one.cells] != [c.theta for c in found.cells]   # one split made
+    assert len(one.cells) <= len(found.cells) + 1
+    assert plan_violations(scenario, one, n_random=30) == []
+    assert PlannerConfig().orientation_splits == 0

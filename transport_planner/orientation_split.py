@@ -1,0 +1,145 @@
+"""A found plan's cells split in orientation where that widens their regions
+(beyond the paper; docs/method.md, "Orientation splits").
+
+A cell's region is where the object may be for *every* configuration of the
+cell, so a wide orientation interval sweeps a long object's footprint over
+all of it and narrows the region everywhere: a held-out MovingAI warehouse's
+last cell, θ in [-0.108, 0.486] rad, left the 1.2 m object 6.6 cm (median)
+on its 87 m way along the aisles, where the governor's ΔE >= 0 holds it to
+about 5.8 d, 0.3 m/s. The same cell with half the interval has a region as
+large or larger (an under-approximation over a smaller box holds the
+positions the larger box's holds, up to the over-approximations' sampling,
+a few millimetres at an edge), and the object can cross the aisles in the
+half that holds its heading.
+
+Each half is certified as every cell is, by its own under region
+(CellGeometry.under_region, Eq. 8) and self-collision status, so every
+configuration of the plan stays free; the halves overlap by the planner's
+slice overlap in orientation, and a split is kept only where every link of
+the chain still overlaps in orientation and in region and the start and the
+goal still lie in the first and the last cell (checked, not assumed). The work is
+bounded by the number of splits made (``PlannerConfig.orientation_splits``),
+not by time: the same plan everywhere."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from shapely.geometry import MultiPolygon, Point
+
+from transport_common.plan import PlanCell, largest_polygon, lift_angle
+from transport_common.scenario import Scenario
+from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry, plan_region, region_width
+from transport_planner.freespace import polygons_of
+
+# A split is kept only where a half's region is this much wider (2 area /
+# perimeter, cell_geometry.region_width) than the cell's: each cell added is
+# one more transition for the team, about a second of settling.
+WIDENING = 1.25
+
+
+@dataclass(frozen=True)
+class SplitConfig:
+    """``splits``: how many splits at most (0: none); ``overlap``: how far
+    the two halves overlap in orientation (rad); ``min_region_overlap``: the
+    area (m²) consecutive cells' regions must share."""
+
+    splits: int
+    overlap: float
+    min_region_overlap: float
+
+
+def _box(cell: PlanCell) -> tuple[np.ndarray, np.ndarray]:
+    """The cell's box as the planner's parameter vectors (θ, then every joint)."""
+    lo = [cell.theta[0]] + [a for box in cell.joints for a, _ in box]
+    hi = [cell.theta[1]] + [b for box in cell.joints for _, b in box]
+    return np.array(lo, float), np.array(hi, float)
+
+
+def _half(geo: CellGeometry, cell: PlanCell, theta: tuple[float, float]) -> PlanCell | None:
+    """``cell`` over the orientations ``theta`` only, with the component of
+    its under region that holds most of the cell's region; None if it has
+    none or the box is not self-collision admissible."""
+    lo, hi = _box(cell)
+    lo[0], hi[0] = theta
+    if geo.self_collision_status(lo, hi, lo, hi) != ADMISSIBLE:
+        return None
+    old = largest_polygon(cell.region)
+    shared = [(p.intersection(old).area, p) for p in polygons_of(geo.under_region(lo, hi))]
+    shared = [(a, p) for a, p in shared if a > 0.0]
+    if not shared:
+        return None
+    region = plan_region(max(shared, key=lambda ap: ap[0])[1])
+    return PlanCell(theta=theta, joints=cell.joints, region=MultiPolygon([region]))
+
+
+def _holds(cell: PlanCell, pose) -> bool:
+    """Whether the object pose (x, y, θ) lies in the cell (θ lifted to it)."""
+    lo, hi = cell.theta
+    theta = lift_angle(pose[2], cell.theta)
+    return lo <= theta <= hi and largest_polygon(cell.region).covers(Point(pose[0], pose[1]))
+
+
+def _joined(a: PlanCell, b: PlanCell, min_area: float) -> bool:
+    """Whether consecutive cells overlap in orientation and in region."""
+    if min(a.theta[1], b.theta[1]) <= max(a.theta[0], b.theta[0]):
+        return False
+    return largest_polygon(a.region).intersection(largest_polygon(b.region)).area >= min_area
+
+
+def _chain_holds(seq: list[PlanCell], before: PlanCell | None, after: PlanCell | None,
+                 start, goal, min_area: float) -> bool:
+    """Whether ``seq`` can replace a cell between ``before`` and ``after``
+    (None: ``seq`` begins at the start pose, or ends at the goal pose)."""
+    if before is None and not _holds(seq[0], start):
+        return False
+    if after is None and not _holds(seq[-1], goal):
+        return False
+    links = list(zip(seq, seq[1:]))
+    if before is not None:
+        links.append((before, seq[0]))
+    if after is not None:
+        links.append((seq[-1], after))
+    return all(_joined(a, b, min_area) for a, b in links)
+
+
+def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
+            config: SplitConfig) -> list[PlanCell] | None:
+    """What replaces cell ``k``: one half of its orientation interval, or
+    both in the order the chain needs, where a half's region is WIDENING
+    times wider than the cell's; None where no split helps or holds."""
+    cell = cells[k]
+    lo, hi = cell.theta
+    if hi - lo <= 2.0 * config.overlap:
+        return None
+    mid = 0.5 * (lo + hi)
+    lower = _half(geo, cell, (lo, mid + 0.5 * config.overlap))
+    upper = _half(geo, cell, (mid - 0.5 * config.overlap, hi))
+    if lower is None or upper is None:
+        return None
+    halves = (lower, upper)
+    width = region_width(largest_polygon(cell.region))
+    if max(region_width(largest_polygon(h.region)) for h in halves) < WIDENING * width:
+        return None
+    before = cells[k - 1] if k > 0 else None
+    after = cells[k + 1] if k + 1 < len(cells) else None
+    for seq in ([lower], [upper], [lower, upper], [upper, lower]):
+        if _chain_holds(seq, before, after, start, goal, config.min_region_overlap):
+            return seq
+    return None
+
+
+def split_orientations(geo: CellGeometry, scenario: Scenario, cells: tuple[PlanCell, ...],
+                       config: SplitConfig) -> tuple[PlanCell, ...]:
+    """``cells`` (a found plan's, from the start pose to the goal pose) with
+    up to ``config.splits`` cells split in orientation, in order along the
+    chain; a half may be split again."""
+    out, k, made = list(cells), 0, 0
+    while k < len(out) and made < config.splits:
+        seq = widened(geo, out, k, scenario.start_object, scenario.goal_object, config)
+        if seq is None:
+            k += 1
+            continue
+        out[k:k + 1] = seq
+        made += 1
+    return tuple(out)

@@ -104,6 +104,22 @@ def test_a_recording_cut_short_is_a_recording_error(first_run, tmp_path):
             read_recording(tmp_path / name, n_robots)
 
 
+def test_a_topic_of_another_type_is_a_recording_error(tmp_path):
+    # The effort commands' stamps are read from their bytes as a JointState
+    # header's: a recording whose command topic holds another type is refused
+    # by name, never read as stamps.
+    from nav_msgs.msg import Odometry
+
+    from transport_common.ros.recorder import McapRecorder
+    path = tmp_path / 'foreign.mcap'
+    recorder = McapRecorder(path)
+    recorder.write('/robot_0/effort_command', Odometry(), 1_000_000)
+    recorder.close()
+    with pytest.raises(RecordingError, match='topic /robot_0/effort_command holds '
+                       'nav_msgs/msg/Odometry, not sensor_msgs/msg/JointState'):
+        read_recording(path, 1)
+
+
 def test_the_recording_is_read_as_the_messages_decoded_in_log_order(first_run):
     # read_recording takes the file's order and reads the effort commands'
     # header stamps without decoding the rest: the same as decoding every

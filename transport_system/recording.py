@@ -34,6 +34,7 @@ from transport_common.ros.interfaces import (
     stamp_ns,
     stamp_seconds,
 )
+from transport_common.ros.recorder import datatype
 from transport_msgs.msg import CellPlan as CellPlanMsg
 from transport_msgs.msg import Ready, SafetyStatus
 
@@ -95,7 +96,10 @@ class _HeaderStamp:
     """Only the header stamp of a serialised message that begins with a
     std_msgs/Header (CDR: 4 bytes of encapsulation, then the stamp's int32
     sec and uint32 nanosec), read without decoding the rest: the effort
-    commands are a third of a recording and only their stamps are kept."""
+    commands are a third of a recording and only their stamps are kept.
+    Read only from a channel whose schema is ``DATATYPE`` (``_messages``)."""
+
+    DATATYPE = datatype(JointState)
 
     def __init__(self, data: bytes):
         if len(data) < 12 or data[1] != 1:   # not little-endian CDR: decode it all
@@ -111,12 +115,16 @@ def _messages(path: Path, types: dict):
     half of the reading on a 20 s run's 137 000 messages; the caller orders
     what needs it): (topic, MCAP message, ROS message). RecordingError
     where the file is cut short (removed while written, a full disk) or
-    not MCAP."""
+    not MCAP, or where a topic's schema is not the type it is read as."""
     try:
         with open(path, 'rb') as stream:
-            for _, channel, message in make_reader(stream).iter_messages(
+            for schema, channel, message in make_reader(stream).iter_messages(
                     topics=list(types), log_time_order=False):
                 kind = types[channel.topic]
+                expected = kind.DATATYPE if kind is _HeaderStamp else datatype(kind)
+                if schema is not None and schema.name != expected:
+                    raise RecordingError(f'{path}: topic {channel.topic} holds {schema.name}, '
+                                         f'not {expected}')
                 msg = _HeaderStamp(message.data) if kind is _HeaderStamp else \
                     deserialize_message(message.data, kind)
                 yield channel.topic, message, msg

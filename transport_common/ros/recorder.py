@@ -27,6 +27,13 @@ def _type_name(msg_class) -> tuple[str, str]:
     return msg_class.__module__.split('.')[0], msg_class.__name__
 
 
+def datatype(msg_class) -> str:
+    """'nav_msgs/msg/Odometry' for nav_msgs.msg.Odometry: the schema name a
+    recording gives the topics of that type."""
+    package, name = _type_name(msg_class)
+    return f'{package}/msg/{name}'
+
+
 def _msg_text(package: str, name: str) -> str:
     path = Path(get_package_share_directory(package)) / 'msg' / f'{name}.msg'
     return path.read_text(encoding='utf-8')
@@ -83,13 +90,12 @@ class McapRecorder:
     def _channel(self, topic: str, msg) -> int:
         channel = self._channels.get(topic)
         if channel is None:
-            package, name = _type_name(type(msg))
-            datatype = f'{package}/msg/{name}'
-            schema = self._schemas.get(datatype)
+            name = datatype(type(msg))
+            schema = self._schemas.get(name)
             if schema is None:
                 schema = self._writer.register_schema(
-                    datatype, 'ros2msg', message_definition(type(msg)).encode('utf-8'))
-                self._schemas[datatype] = schema
+                    name, 'ros2msg', message_definition(type(msg)).encode('utf-8'))
+                self._schemas[name] = schema
             channel = self._writer.register_channel(topic, 'cdr', schema)
             self._channels[topic] = channel
         return channel

@@ -36,10 +36,9 @@ def test_split_cells_are_free_connected_and_wider(warehouse):
     for cell in split.cells:
         parent = _parent(cell, found.cells)
         region, before = largest_polygon(cell.region), largest_polygon(parent.region)
-        # A smaller box's under region holds the positions the larger one's
-        # does, up to the over-approximations' sampling (2 mm seen at an edge).
-        assert before.difference(region.buffer(5e-3)).area < 1e-9
-        assert region.area >= 0.99 * before.area
+        # A half keeps its cell's region (safe for it: the half's
+        # configurations are the cell's), so no overlap of the chain shrinks.
+        assert before.difference(region).area < 1e-9
         widened += region_width(region) >= WIDENING * region_width(before)
     assert widened >= 1
 

@@ -88,7 +88,7 @@ def test_planner_config_defaults_are_the_node_parameters_defaults():
     from transport_common.parameters import node_defaults
     defaults = node_defaults('planner')
     ours = {f.name: f.default for f in fields(PlannerConfig) if f.name in defaults}
-    assert len(ours) == 9
+    assert len(ours) == 10
     assert ours == {k: defaults[k] for k in ours}
 
 

@@ -233,6 +233,11 @@ def cell_overlap(a: PlanCell, b: PlanCell) -> Polygon:
 
 
 def transition_points(cells, start, goal) -> list[tuple[float, float]]:
+    """The transition points of ``transition_way``."""
+    return transition_way(cells, start, goal)[0]
+
+
+def transition_way(cells, start, goal) -> tuple[list[tuple[float, float]], bool]:
     """Where the object is sent to pass from each cell to the next (world
     frame, m; one point fewer than cells), from the object's ``start`` and
     ``goal`` positions (x, y, ...) (docs/method.md, "Transition points").
@@ -259,9 +264,13 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
     may pass from one cell to the next in the overlap eroded by only
     TRANSITION_PASSING_CLEARANCE where the set has no way through (a narrow
     aisle both cells hold, beside a wide overlap far from it).
-    Deterministic: every robot computes the same."""
+    Deterministic: every robot computes the same.
+
+    Also returned: whether every leg keeps to its cell's region (straight,
+    or along the geodesic way); False where the grid has no geodesic way
+    either and the pulled points are kept with a leg across an obstacle."""
     if len(cells) < 2:
-        return []
+        return [], True
     sets, passing, centres = [], [], []
     for a, b in zip(cells, cells[1:]):
         overlap = cell_overlap(a, b)
@@ -280,7 +289,8 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
     for region in regions:
         shapely.prepare(region)
     points = _pulled(sets, centres, ends)
-    if not all(_straight(regions, points, ends, k) for k in range(len(regions))):
+    kept = all(_straight(regions, points, ends, k) for k in range(len(regions)))
+    if not kept:
         geodesic = _geodesic_points(regions, sets, passing, ends)
         if geodesic is not None:
             # Pulled within the set where the geodesic point lies in it, else
@@ -288,7 +298,8 @@ def transition_points(cells, start, goal) -> list[tuple[float, float]]:
             within = [s if s.covers(shapely.Point(p)) else w
                       for s, w, p in zip(sets, passing, geodesic)]
             points = _pulled(within, geodesic, ends, regions)
-    return [(float(x), float(y)) for x, y in points]
+            kept = True
+    return [(float(x), float(y)) for x, y in points], kept
 
 
 def _leg(points: list[np.ndarray], ends, k: int) -> tuple[np.ndarray, np.ndarray]:

@@ -8,9 +8,8 @@ last cell, θ in [-0.108, 0.486] rad, left the 1.2 m object 6.6 cm (median)
 on its 87 m way along the aisles, where the governor's ΔE >= 0 holds it to
 about 5.8 d, 0.3 m/s. The same cell with half the interval has a region as
 large or larger (an under-approximation over a smaller box holds the
-positions the larger box's holds, up to the over-approximations' sampling,
-a few millimetres at an edge), and the object can cross the aisles in the
-half that holds its heading.
+positions the larger box's holds; the cell's own region is kept in it), and
+the object can cross the aisles in the half that holds its heading.
 
 Each half is certified as every cell is, by its own under region
 (CellGeometry.under_region, Eq. 8) and self-collision status, so every
@@ -25,9 +24,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 from shapely.geometry import MultiPolygon, Point
 
-from transport_common.plan import PlanCell, largest_polygon, lift_angle
+from transport_common.plan import PlanCell, largest_polygon, lift_angle, transition_way
 from transport_common.scenario import Scenario
 from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry, plan_region, region_width
 from transport_planner.freespace import polygons_of
@@ -57,9 +57,17 @@ def _box(cell: PlanCell) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _half(geo: CellGeometry, cell: PlanCell, theta: tuple[float, float]) -> PlanCell | None:
-    """``cell`` over the orientations ``theta`` only, with the component of
-    its under region that holds most of the cell's region; None if it has
-    none or the box is not self-collision admissible."""
+    """``cell`` over the orientations ``theta`` only. Its region is the
+    component of its own under region that holds most of the cell's region,
+    within the cell's region's bounding box (a witness cell's region is
+    computed in a window round its waypoints: the half's must not be wider
+    only for being computed over the whole floor), united with the cell's
+    region: every configuration of the half is one of
+    the cell's, so the cell's region is safe for it too, and the union keeps
+    every overlap of the chain at least as large as it was (the half's own
+    under region alone may fall a few millimetres short of the cell's at an
+    edge, where the over-approximations are sampled differently). None if
+    it has no such component or the box is not self-collision admissible."""
     lo, hi = _box(cell)
     lo[0], hi[0] = theta
     if geo.self_collision_status(lo, hi, lo, hi) != ADMISSIBLE:
@@ -69,8 +77,9 @@ def _half(geo: CellGeometry, cell: PlanCell, theta: tuple[float, float]) -> Plan
     shared = [(a, p) for a, p in shared if a > 0.0]
     if not shared:
         return None
-    region = plan_region(max(shared, key=lambda ap: ap[0])[1])
-    return PlanCell(theta=theta, joints=cell.joints, region=MultiPolygon([region]))
+    own = max(shared, key=lambda ap: ap[0])[1].intersection(shapely.box(*old.bounds))
+    region = largest_polygon(own.union(old))
+    return PlanCell(theta=theta, joints=cell.joints, region=MultiPolygon([plan_region(region)]))
 
 
 def _holds(cell: PlanCell, pose) -> bool:
@@ -135,11 +144,19 @@ def split_orientations(geo: CellGeometry, scenario: Scenario, cells: tuple[PlanC
     up to ``config.splits`` cells split in orientation, in order along the
     chain; a half may be split again."""
     out, k, made = list(cells), 0, 0
+    if config.splits <= 0:
+        return cells
+    start, goal = scenario.start_object, scenario.goal_object
+    way_kept = transition_way(out, start, goal)[1]
     while k < len(out) and made < config.splits:
-        seq = widened(geo, out, k, scenario.start_object, scenario.goal_object, config)
-        if seq is None:
+        seq = widened(geo, out, k, start, goal, config)
+        trial = out[:k] + seq + out[k + 1:] if seq is not None else None
+        # The robots' way through the chain must still keep to the regions if
+        # it did: larger regions change the geodesic grid's spacing, and a
+        # passage as narrow as it can lose its nodes (docs/method.md).
+        if trial is None or (way_kept and not transition_way(trial, start, goal)[1]):
             k += 1
             continue
-        out[k:k + 1] = seq
+        out = trial
         made += 1
     return tuple(out)

@@ -244,9 +244,9 @@ robot:
     description: Likewise for each joint's goal interval, rad or m.
   ready_speed:
     type: double
-    default: 0.3
+    default: 0.6
     range: [0.0, 10.0]
-    description: A robot announces ready only below this object speed, m/s and rad/s, and only where the next cell's energy margin at that velocity is positive, so transitions happen in motion (0.05, transitions near rest, takes the warehouse a quarter longer; docs/method.md, "Speed").
+    description: A robot announces ready only below this object speed, m/s and rad/s, and only where the next cell's energy margin at that velocity is positive, so transitions happen in motion (0.6 since 2026-12-21, 0.3 before; 0.05, transitions near rest, takes the warehouse a quarter longer; docs/method.md, "Speed").
   ready_room:
     type: double
     default: 0.5

@@ -12,13 +12,16 @@ positions the larger box's holds; the cell's own region is kept in it), and
 the object can cross the aisles in the half that holds its heading.
 
 Each half is certified as every cell is, by its own under region
-(CellGeometry.under_region, Eq. 8) and self-collision status, so every
+(CellGeometry.under_region, Eq. 8) and self-collision status, and keeps its
+cell's region (safe for it: its configurations are the cell's), so every
 configuration of the plan stays free; the halves overlap by the planner's
 slice overlap in orientation, and a split is kept only where every link of
 the chain still overlaps in orientation and in region and the start and the
-goal still lie in the first and the last cell (checked, not assumed). The work is
-bounded by the number of splits made (``PlannerConfig.orientation_splits``),
-not by time: the same plan everywhere."""
+goal still lie in the first and the last cell (checked, not assumed), and
+where the robots' way through the chain still keeps to the regions. The
+work is bounded by the number of splits made
+(``PlannerConfig.orientation_splits``), not by time: the same plan
+everywhere."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -62,8 +65,8 @@ def _half(geo: CellGeometry, cell: PlanCell, theta: tuple[float, float]) -> Plan
     within the cell's region's bounding box (a witness cell's region is
     computed in a window round its waypoints: the half's must not be wider
     only for being computed over the whole floor), united with the cell's
-    region: every configuration of the half is one of
-    the cell's, so the cell's region is safe for it too, and the union keeps
+    region: every configuration of the half is one of the cell's, so the
+    cell's region is safe for it too, and the union keeps
     every overlap of the chain at least as large as it was (the half's own
     under region alone may fall a few millimetres short of the cell's at an
     edge, where the over-approximations are sampled differently). None if
@@ -126,14 +129,12 @@ def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
     upper = _half(geo, cell, (mid - 0.5 * config.overlap, hi))
     if lower is None or upper is None:
         return None
-    halves = (lower, upper)
-    width = region_width(largest_polygon(cell.region))
-    if max(region_width(largest_polygon(h.region)) for h in halves) < WIDENING * width:
-        return None
+    wide = WIDENING * region_width(largest_polygon(cell.region))
     before = cells[k - 1] if k > 0 else None
     after = cells[k + 1] if k + 1 < len(cells) else None
     for seq in ([lower], [upper], [lower, upper], [upper, lower]):
-        if _chain_holds(seq, before, after, start, goal, config.min_region_overlap):
+        if max(region_width(largest_polygon(h.region)) for h in seq) >= wide and \
+                _chain_holds(seq, before, after, start, goal, config.min_region_overlap):
             return seq
     return None
 
@@ -143,9 +144,9 @@ def split_orientations(geo: CellGeometry, scenario: Scenario, cells: tuple[PlanC
     """``cells`` (a found plan's, from the start pose to the goal pose) with
     up to ``config.splits`` cells split in orientation, in order along the
     chain; a half may be split again."""
-    out, k, made = list(cells), 0, 0
     if config.splits <= 0:
         return cells
+    out, k, made = list(cells), 0, 0
     start, goal = scenario.start_object, scenario.goal_object
     way_kept = transition_way(out, start, goal)[1]
     while k < len(out) and made < config.splits:

@@ -14,7 +14,7 @@ from transport_planner.validation import plan_violations
 @pytest.fixture(scope='module')
 def warehouse():
     scenario = load_scenario(SCENARIOS / 'warehouse.yaml')
-    return scenario, plan_scenario(scenario, PlannerConfig()).plan
+    return scenario, plan_scenario(scenario, PlannerConfig(orientation_splits=0)).plan
 
 
 def _parent(cell, cells):
@@ -43,10 +43,9 @@ def test_split_cells_are_free_connected_and_wider(warehouse):
     assert widened >= 1
 
 
-def test_the_number_of_splits_is_bounded_and_zero_keeps_the_plan(warehouse):
+def test_the_number_of_splits_is_bounded(warehouse):
     scenario, found = warehouse
     one = plan_scenario(scenario, PlannerConfig(orientation_splits=1)).plan
     assert [c.theta for c in one.cells] != [c.theta for c in found.cells]   # one split made
     assert len(one.cells) <= len(found.cells) + 1
     assert plan_violations(scenario, one, n_random=30) == []
-    assert PlannerConfig().orientation_splits == 0

@@ -14,14 +14,14 @@ the object can cross the aisles in the half that holds its heading.
 Each half is certified as every cell is, by its own under region
 (CellGeometry.under_region, Eq. 8) and self-collision status, and keeps its
 cell's region (safe for it: its configurations are the cell's), so every
-configuration of the plan stays free; the halves overlap by the planner's
-slice overlap in orientation, and a split is kept only where every link of
-the chain still overlaps in orientation and in region and the start and the
-goal still lie in the first and the last cell (checked, not assumed), and
-where the robots' way through the chain still keeps to the regions. The
-work is bounded by the number of splits made
-(``PlannerConfig.orientation_splits``), not by time: the same plan
-everywhere."""
+configuration of the plan stays free; the halves overlap by a quarter of
+the interval in orientation (at least the planner's slice overlap), and a
+split is kept only where every link of the chain still overlaps in
+orientation and in region, the start and the goal still lie in the first
+and the last cell (checked, not assumed), and the robots' way through the
+chain still keeps to the regions. The work is bounded by the number of
+splits made (``PlannerConfig.orientation_splits``), not by time: the same
+plan everywhere."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -39,12 +39,14 @@ from transport_planner.freespace import polygons_of
 # perimeter, cell_geometry.region_width) than the cell's: each cell added is
 # one more transition for the team, about a second of settling.
 WIDENING = 1.25
+HALF_OVERLAP = 0.25   # of a cell's orientation interval, the two halves' overlap
 
 
 @dataclass(frozen=True)
 class SplitConfig:
     """``splits``: how many splits at most (0: none); ``overlap``: how far
-    the two halves overlap in orientation (rad); ``min_region_overlap``: the
+    the two halves overlap in orientation at least (rad; HALF_OVERLAP of the
+    interval where that is more); ``min_region_overlap``: the
     area (m²) consecutive cells' regions must share."""
 
     splits: int
@@ -125,8 +127,12 @@ def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
     if hi - lo <= 2.0 * config.overlap:
         return None
     mid = 0.5 * (lo + hi)
-    lower = _half(geo, cell, (lo, mid + 0.5 * config.overlap))
-    upper = _half(geo, cell, (mid - 0.5 * config.overlap, hi))
+    # The halves overlap by a quarter of the interval: the team settles its
+    # orientation into the overlap before it switches, and the slice overlap
+    # alone (50 mrad) cost the MovingAI map's first cell 1.3 s.
+    overlap = max(config.overlap, HALF_OVERLAP * (hi - lo))
+    lower = _half(geo, cell, (lo, mid + 0.5 * overlap))
+    upper = _half(geo, cell, (mid - 0.5 * overlap, hi))
     if lower is None or upper is None:
         return None
     wide = WIDENING * region_width(largest_polygon(cell.region))

@@ -35,8 +35,8 @@ from transport_common.scenario import Scenario
 from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry, plan_region, region_width
 from transport_planner.freespace import polygons_of
 
-# A split is kept only where a half's region is this much wider (2 area /
-# perimeter, cell_geometry.region_width) than the cell's: each cell added is
+# A split is kept only where a half kept has a region this much wider (2 area
+# / perimeter, cell_geometry.region_width) than the cell's: each cell added is
 # one more transition for the team, about a second of settling.
 WIDENING = 1.25
 HALF_OVERLAP = 0.25   # of a cell's orientation interval, the two halves' overlap
@@ -120,8 +120,8 @@ def _chain_holds(seq: list[PlanCell], before: PlanCell | None, after: PlanCell |
 def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
             config: SplitConfig) -> list[PlanCell] | None:
     """What replaces cell ``k``: one half of its orientation interval, or
-    both in the order the chain needs, where a half's region is WIDENING
-    times wider than the cell's; None where no split helps or holds."""
+    both in the order the chain needs, where a half kept has a region
+    WIDENING times wider than the cell's; None where no split helps or holds."""
     cell = cells[k]
     lo, hi = cell.theta
     if hi - lo <= 2.0 * config.overlap:

@@ -28,9 +28,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon, Point
+from shapely.geometry import MultiPolygon
 
-from transport_common.plan import PlanCell, largest_polygon, lift_angle, transition_way
+from transport_common.plan import (
+    PlanCell,
+    cell_overlap,
+    interval_overlap,
+    largest_polygon,
+    transition_way,
+)
 from transport_common.scenario import Scenario
 from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry, plan_region, region_width
 from transport_planner.freespace import polygons_of
@@ -88,17 +94,15 @@ def _half(geo: CellGeometry, cell: PlanCell, theta: tuple[float, float]) -> Plan
 
 
 def _holds(cell: PlanCell, pose) -> bool:
-    """Whether the object pose (x, y, θ) lies in the cell (θ lifted to it)."""
-    lo, hi = cell.theta
-    theta = lift_angle(pose[2], cell.theta)
-    return lo <= theta <= hi and largest_polygon(cell.region).covers(Point(pose[0], pose[1]))
+    """Whether the object pose (x, y, θ) lies in the cell (the project's one
+    membership rule, PlanCell.contains_states; the joints are the cell's own)."""
+    return bool(cell.contains_states([pose[:3]], {})[0])
 
 
 def _joined(a: PlanCell, b: PlanCell, min_area: float) -> bool:
     """Whether consecutive cells overlap in orientation and in region."""
-    if min(a.theta[1], b.theta[1]) <= max(a.theta[0], b.theta[0]):
-        return False
-    return largest_polygon(a.region).intersection(largest_polygon(b.region)).area >= min_area
+    return interval_overlap(a.theta, b.theta, periodic=True) > 0.0 and \
+        cell_overlap(a, b).area >= min_area
 
 
 def _chain_holds(seq: list[PlanCell], before: PlanCell | None, after: PlanCell | None,

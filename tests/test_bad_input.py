@@ -3,6 +3,8 @@
 exit code 2, no traceback, nothing written."""
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from ros_harness import executable
@@ -10,12 +12,24 @@ from scenario_fixtures import BAD_CASES, variant, write
 from transport_planner import cli as plan_cli
 from transport_system import run as run_cli
 
+# Fast DDS's own log, e.g. "[RTPS_TRANSPORT_SHM Error] Failed init_port ...:
+# open_and_lock_file failed" when participants started at the same instant
+# race for a shared-memory port (eProsima/Fast-DDS#6117; it then takes the
+# next port). It is the middleware's line, not the node's: the node's refusal
+# must still be the one line left.
+_MIDDLEWARE_LOG = re.compile(r'\[RTPS_[A-Z_]+ (Error|Warning|Info)\]')
+
 
 def _one_line(text: str) -> str:
-    lines = [ln for ln in text.strip().splitlines() if ln.strip()]
+    lines = [ln for ln in text.strip().splitlines()
+             if ln.strip() and not _MIDDLEWARE_LOG.search(_strip_colour(ln))]
     assert len(lines) == 1, text
     assert 'Traceback' not in text
     return lines[0]
+
+
+def _strip_colour(line: str) -> str:
+    return re.sub(r'\x1b\[[0-9;]*m', '', line)
 
 
 @pytest.mark.parametrize('case,mutate,field,words', BAD_CASES, ids=[c[0] for c in BAD_CASES])

@@ -202,6 +202,11 @@ robot:
     type: bool
     default: true
     description: Start each cell's PPC funnels from the state's rate as well as its place, beyond the paper (docs/method.md, Smooth funnels); the reference z1 tracks then begins at the measured rate of z1, so a cell begun in motion (ready_speed) commands no step of angular or joint acceleration; its rate is shrunk where the reference would otherwise go further towards a performance function than z1 = 2. false starts the reference at rest, and the law brakes the state's rate at the cell's first step.
+  funnel_lead:
+    type: double
+    default: 0.4
+    range: [0.0, 0.45]
+    description: How far a cell's orientation and joint funnels lead the state past the middle of their ready interval (the overlap with the next cell less the ready margin) towards the next cell's goal interval, as a share of the ready interval's width (below 0.5, so the state still reaches it), beyond the paper (docs/method.md, Funnels that lead); the state reaches the interval sooner and enters the next cell deeper inside, so a chain of cells that reconfigures the team in place is passed without stopping at each. The last cell's funnels end at the goal's middle. 0 is the paper's end at the middle.
   brake_rate:
     type: double
     default: 10.0
@@ -252,6 +257,11 @@ robot:
     default: 0.5
     range: [0.0, 0.9]
     description: A robot announces ready only where the object has room in the next cell, its clearance in the next cell's region, all the way to the transition point, at least this share of the point's clearance there (counted up to 0.17 m, where the governor reaches its speed cap), so the next cell's governor does not start beside an edge it would crawl along; 0 announces anywhere in the goal set (docs/method.md, "Room to switch").
+  ready_entry_accel:
+    type: double
+    default: 3.0
+    range: [0.0, 1000.0]
+    description: A robot announces ready only where the next cell's funnels, started in motion, ask the orientation and each joint for at most this acceleration at once, rad/s^2 or m/s^2 (about x'^2 / e, e the state's distance to the next box's nearer edge), beyond the paper (docs/method.md, Funnels that lead); 0 leaves the switch to ready_speed alone.
   rest_speed:
     type: double
     default: 0.05

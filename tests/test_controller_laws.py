@@ -7,7 +7,13 @@ from scipy.integrate import quad
 from shapely.geometry import LineString, Point, Polygon
 
 from transport_common.scenario import Body
-from transport_robot.controller import ControlGains, _roomy_part, final_theta_goal, ready_interval
+from transport_robot.controller import (
+    ControlGains,
+    _roomy_part,
+    entry_is_gentle,
+    final_theta_goal,
+    ready_interval,
+)
 from transport_robot.governor import PositionLaw
 from transport_robot.harmonic_map import HarmonicMap, _elements, kernel
 from transport_robot.ppc import (
@@ -16,6 +22,8 @@ from transport_robot.ppc import (
     cell_rate,
     funnel_coordinate,
     funnel_rate,
+    goal_coordinate,
+    lead_point,
     nominal_stiffness,
     ppc_acceleration,
     reference_peak,
@@ -103,11 +111,13 @@ def test_ppc_keeps_the_state_inside_and_converges_to_the_goal_middle():
     assert x == pytest.approx(0.5 * (1.667 + 1.867), abs=1e-3)
 
 
-def _sampled_ppc(funnel, x, dx, bandwidth, period=0.01, duration=6.0, moving_start=False):
+def _sampled_ppc(funnel, x, dx, bandwidth, period=0.01, duration=6.0, moving_start=False,
+                 reached=None):
     """The PPC law held over each control period (zero-order hold, as the
     simulator applies a command): the smallest distance to a performance
     function and the final state, or None where the state left the funnel.
-    ``moving_start``: the tracked reference starts at the state's rate."""
+    ``moving_start``: the tracked reference starts at the state's rate.
+    ``reached`` (a list): gets the first time the state is in that interval."""
     start = funnel_coordinate(x, funnel, 0.0)
     rate = funnel_rate(x, dx, funnel, 0.0, start) if moving_start else 0.0
     weight = stiffness_weight(funnel, start, bandwidth, rate)
@@ -118,6 +128,8 @@ def _sampled_ppc(funnel, x, dx, bandwidth, period=0.01, duration=6.0, moving_sta
         if not rl < x < ru:
             return None
         margin = min(margin, x - rl, ru - x)
+        if reached is not None and len(reached) == 2 and reached[0] <= x <= reached[1]:
+            reached.append(t)
         a = ppc_acceleration(x, dx, funnel, t, 1.0, 1.0, 0.7, start, weight, rate)
         x, dx = x + dx * period + 0.5 * a * period ** 2, dx + a * period
     return margin, x
@@ -182,6 +194,54 @@ def test_a_start_moving_towards_an_edge_is_braked_to_the_peak_and_stays_inside()
     assert result is not None
     margin, x_end = result
     assert margin > 0.0 and x_end == pytest.approx(0.07, abs=1e-3)
+
+
+@pytest.mark.parametrize('start,rate,aim', [(0.0, 5.0, 1.0), (-2.0, 3.0, 1.1), (1.0, -6.0, -0.5),
+                                             (-2.5, -1.0, 0.8), (0.5, 4.0, 1.0)])
+def test_the_peak_of_a_led_reference_is_the_sampled_peak(start, rate, aim):
+    course = [tracked_reference(start, rate, 3.0, t, aim)[0] for t in np.linspace(0.0, 8.0, 80001)]
+    assert course[-1] == pytest.approx(aim, abs=1e-6)
+    assert reference_peak(start, rate, 3.0, aim) == pytest.approx(max(map(abs, course)), rel=1e-6)
+
+
+@pytest.mark.parametrize('goal,toward,lead', [((0.1, 0.2), 0.5, 0.4), ((0.1, 0.2), -3.0, 0.25),
+                                              ((0.1, 0.104), 0.5, 0.45), ((0.1, 0.2), 0.13, 0.4)])
+def test_the_lead_point_is_inside_the_ready_interval_towards_the_next_goal(goal, toward, lead):
+    ready = ready_interval(goal, 0.01)
+    point = lead_point(ready, toward, lead)
+    assert ready[0] < point < ready[1]
+    middle = 0.5 * (ready[0] + ready[1])
+    assert (point - middle) * (toward - middle) >= 0.0           # towards the next goal
+    assert abs(point - middle) <= lead * (ready[1] - ready[0]) + 1e-12
+    assert lead_point(ready, toward, 0.0) == middle               # the paper's end
+    assert goal[0] < point < goal[1] and math.isfinite(goal_coordinate(goal, point))
+
+
+# An arm's joint in one of tight_hall's cells that reconfigure the team in
+# place: the state enters near the box's lower edge, the overlap with the next
+# cell is the box's top 75 mrad, and the next cell's goal lies further up.
+REACH_BOX, REACH_GOAL, REACH_START = (-1.289, -0.997), (-1.072, -0.997), -1.253
+
+
+def test_a_led_funnel_is_ready_sooner_stays_inside_and_ends_at_its_lead_point():
+    ready = ready_interval(REACH_GOAL, 0.01)
+    end = lead_point(ready, -0.93, 0.4)
+    results = {}
+    for aim in (0.0, goal_coordinate(REACH_GOAL, end)):
+        reached = list(ready)
+        rate = cell_rate(REACH_START, REACH_BOX, REACH_GOAL, 2.0, 3.0, 6.0,
+                         None if aim == 0.0 else end)
+        funnel = Funnel.between(REACH_BOX, REACH_GOAL, rate, aim)
+        result = _sampled_ppc(funnel, REACH_START, 0.0, bandwidth=40.0, moving_start=True,
+                              reached=reached)
+        assert result is not None                           # never outside the funnel
+        margin, x_end = result
+        assert margin > 0.0 and len(reached) == 3           # and ready in the end
+        results[aim] = (reached[2], x_end)
+    (t_middle, x_middle), (t_led, x_led) = results[0.0], results[max(results)]
+    assert x_middle == pytest.approx(0.5 * sum(REACH_GOAL), abs=1e-3)
+    assert x_led == pytest.approx(end, abs=1e-3) and end > x_middle
+    assert t_led < 0.8 * t_middle
 
 
 def test_the_stiffness_weight_bounds_the_nominal_natural_frequency():
@@ -434,3 +494,18 @@ def test_every_governor_gain_takes_its_own_parameter():
     for gains in (ControlGains().governor, ControlGains.from_parameters().governor):
         for f in fields(gains):
             assert getattr(gains, f.name) == ROBOT_PARAMETERS[f'governor_{f.name}'], f.name
+
+
+def test_a_switch_in_motion_waits_until_the_next_funnels_start_gently():
+    # three_robots' first switch with led funnels: the orientation 22 mrad
+    # inside the next cell's box at 0.5 rad/s asked for 12 rad/s² (23 N of
+    # internal force); ẋ²/e must stay within ready_entry_accel (3 rad/s²).
+    box = (0.8603, 1.8111)
+    gains = ControlGains()
+    assert gains.ready_entry_accel == 3.0
+    assert not entry_is_gentle([box], [0.8824], [0.5], gains.ready_entry_accel)
+    assert entry_is_gentle([box], [0.8824], [0.2], gains.ready_entry_accel)    # slower
+    assert entry_is_gentle([box], [0.95], [0.5], gains.ready_entry_accel)      # deeper
+    assert not entry_is_gentle([box, (0.0, 0.1)], [0.95, 0.099], [0.5, -0.1], 3.0)  # a joint
+    assert entry_is_gentle([box], [0.8824], [0.5], 0.0)                        # off
+    assert entry_is_gentle([box], [0.86031], [0.0], 3.0)                       # at rest anywhere

@@ -28,6 +28,7 @@ joints) or N (prismatic joints).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -55,6 +56,8 @@ from transport_robot.ppc import (
     cell_rate,
     funnel_coordinate,
     funnel_rate,
+    goal_coordinate,
+    lead_point,
     ppc_acceleration,
     stiffness_weight,
 )
@@ -98,6 +101,9 @@ class ControlGains:
     # The funnels' tracked reference starts at the state's rate, not at rest
     # (docs/method.md, "Smooth funnels"): no step of acceleration at a switch in motion.
     funnel_moving_start: bool = _DEFAULTS['funnel_moving_start']
+    # Share of a goal interval's width by which the funnels lead the state past
+    # its middle towards the next cell's (docs/method.md, "Funnels that lead").
+    funnel_lead: float = _DEFAULTS['funnel_lead']
     brake_rate: float = _DEFAULTS['brake_rate']    # 1/s (docs/method.md, "Safe stop")
     filter_position_time: float = _DEFAULTS['filter_position_time']   # s (docs/method.md, "Noise")
     filter_velocity_time: float = _DEFAULTS['filter_velocity_time']   # s
@@ -108,6 +114,7 @@ class ControlGains:
     ready_margin_q: float = _DEFAULTS['ready_margin_q']            # rad or m
     ready_speed: float = _DEFAULTS['ready_speed']                  # m/s, rad/s
     ready_room: float = _DEFAULTS['ready_room']    # share ("Room to switch")
+    ready_entry_accel: float = _DEFAULTS['ready_entry_accel']   # rad/s², m/s² ("Funnels that lead")
     rest_speed: float = _DEFAULTS['rest_speed']                    # m/s, rad/s
     final_theta_half_width: float = _DEFAULTS['final_theta_half_width']  # rad (§8.5)
     # s: an announcement stamped s takes effect at the first state at or after
@@ -133,14 +140,15 @@ class ControlGains:
                    lambda_q=p['lambda_q'], k_q=(p['k1_q'], p['k2_q']), damping=p['damping'],
                    funnel_accel=p['funnel_accel'], max_funnel_rate=p['max_funnel_rate'],
                    ppc_bandwidth=p['ppc_bandwidth'],
-                   funnel_moving_start=p['funnel_moving_start'], brake_rate=p['brake_rate'],
+                   funnel_moving_start=p['funnel_moving_start'],
+                   funnel_lead=p['funnel_lead'], brake_rate=p['brake_rate'],
                    filter_position_time=p['filter_position_time'],
                    filter_velocity_time=p['filter_velocity_time'],
                    mismatch_accel=p['mismatch_accel'], mismatch_time=p['mismatch_time'],
                    ready_margin_p=p['ready_margin_p'],
                    ready_margin_theta=p['ready_margin_theta'],
                    ready_margin_q=p['ready_margin_q'], ready_speed=p['ready_speed'],
-                   ready_room=p['ready_room'],
+                   ready_room=p['ready_room'], ready_entry_accel=p['ready_entry_accel'],
                    rest_speed=p['rest_speed'],
                    final_theta_half_width=p['final_theta_half_width'],
                    ready_delay=p['ready_delay'])
@@ -161,6 +169,16 @@ class CellTask:
     next_position: PositionLaw | None
     # Where the object has room in the next cell ("Room to switch"; None: anywhere).
     next_room: Polygon | None = None
+    # Where the funnels lead the orientation (rad) and the joints (rad or m) in
+    # their goal intervals ("Funnels that lead"; None: the middles, the paper's).
+    theta_end: float | None = None
+    joint_ends: tuple[float, ...] | None = None
+
+    def ends(self) -> list[float]:
+        """The orientation's and the joints' funnel ends, in that order."""
+        if self.theta_end is not None and self.joint_ends is not None:
+            return [self.theta_end, *self.joint_ends]
+        return [0.5 * (g[0] + g[1]) for g in (self.theta_goal, *self.joint_goals)]
 
 
 def _overlap(a, b) -> tuple[float, float]:
@@ -204,6 +222,20 @@ def _roomy_part(region: Polygon, target: np.ndarray, gains: ControlGains) -> Pol
     return region.buffer(-gains.ready_room * clearance)
 
 
+def entry_is_gentle(boxes, xs, rates, limit: float) -> bool:
+    """Whether the next cell's funnels, started in motion at states ``xs``
+    moving at ``rates`` in its ``boxes`` (the orientation's and the joints',
+    rad or m), ask each for at most ``limit`` (rad/s², m/s²) of acceleration
+    at once (docs/method.md, "Funnels that lead"): a state moving at ẋ a
+    distance e inside its box starts its funnel coordinate at ż1 ≈ ẋ/e,
+    which the reference keeps while e grows, about ẋ²/e of acceleration; so
+    ẋ² <= limit · e, e the distance to the box's nearer edge. limit 0: any."""
+    if limit <= 0.0:
+        return True
+    return all(dx * dx <= limit * max(min(x - box[0], box[1] - x), 0.0)
+               for x, dx, box in zip(xs, rates, boxes))
+
+
 def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
                 gains: ControlGains) -> list[CellTask]:
     """Prepare every cell once (harmonic maps included), when the plan arrives."""
@@ -245,7 +277,32 @@ def build_tasks(scenario: Scenario, plan: CellPlan, robot_id: int,
                 shapely.prepare(next_room)
         tasks.append(CellTask(i, positions[i], cell.theta, theta_goal, own, joint_goals,
                               ready_region, None if last else positions[i + 1], next_room))
-    return tasks
+    return _led_on(tasks, gains)
+
+
+def _led_on(tasks: list[CellTask], gains: ControlGains) -> list[CellTask]:
+    """Each cell's funnel ends led from its goal intervals' middles towards
+    the next cell's, within the ready intervals (``ppc.lead_point``;
+    docs/method.md, "Funnels that lead"); the last cell's stay at the goal's
+    middle. The next cell's goal orientation is taken within a turn of this
+    one's, as its interval is."""
+    lead = gains.funnel_lead
+    if lead <= 0.0:
+        return tasks
+    led = []
+    for task, nxt in zip(tasks, tasks[1:] + [None]):
+        if nxt is None:
+            led.append(task)
+            continue
+        middle = 0.5 * (nxt.theta_goal[0] + nxt.theta_goal[1])
+        toward = lift_angle(middle, task.theta_goal)
+        theta_end = lead_point(ready_interval(task.theta_goal, gains.ready_margin_theta),
+                               toward, lead)
+        joint_ends = tuple(lead_point(ready_interval(goal, gains.ready_margin_q),
+                                      0.5 * (ng[0] + ng[1]), lead)
+                           for goal, ng in zip(task.joint_goals, nxt.joint_goals))
+        led.append(dataclasses.replace(task, theta_end=theta_end, joint_ends=joint_ends))
+    return led
 
 
 @dataclass
@@ -442,14 +499,14 @@ class RobotController:
             # fast it moves then ("Smooth funnels"), and each loop's stiffness
             # weight ("Bandwidth"), all from the cell's first state, the same on
             # every robot.
-            rates = [cell_rate(theta, task.theta, task.theta_goal, g.lambda_theta,
-                               g.funnel_accel, g.max_funnel_rate)] + \
-                [cell_rate(q[j], box, goal, g.lambda_q, g.funnel_accel, g.max_funnel_rate)
-                 for j, (box, goal) in enumerate(zip(task.joints, task.joint_goals))]
-            funnels = [Funnel.between(task.theta, task.theta_goal, rates[0])] + \
-                [Funnel.between(box, goal, r)
-                 for box, goal, r in zip(task.joints, task.joint_goals, rates[1:])]
             xs, dxs = [theta, *q], [omega, *dq]
+            boxes, goals = [task.theta, *task.joints], [task.theta_goal, *task.joint_goals]
+            lambdas = [g.lambda_theta] + [g.lambda_q] * len(task.joints)
+            ends = task.ends()
+            funnels = [Funnel.between(box, goal, cell_rate(x, box, goal, lam, g.funnel_accel,
+                                                           g.max_funnel_rate, end),
+                                      goal_coordinate(goal, end))
+                       for x, box, goal, lam, end in zip(xs, boxes, goals, lambdas, ends)]
             starts = [funnel_coordinate(x, f, tau) for x, f in zip(xs, funnels)]
             start_rates = [funnel_rate(x, dx, f, tau, z) if g.funnel_moving_start else 0.0
                            for x, dx, f, z in zip(xs, dxs, funnels, starts)]
@@ -511,6 +568,10 @@ class RobotController:
             jlo, jhi = ready_interval(goal, g.ready_margin_q)
             ok = ok and jlo <= q[j] <= jhi
         ok = ok and float(np.linalg.norm(v)) < g.ready_speed and abs(omega) < g.ready_speed
+        after = self.tasks[nxt]
+        ok = ok and entry_is_gentle([after.theta, *after.joints],
+                                    [lift_angle(theta, after.theta), *q], [omega, *dq],
+                                    g.ready_entry_accel)
         # Room in the next cell on the way to the transition point, not only here.
         ok = ok and (task.next_room is None or task.next_room.covers(
             LineString([(p[0], p[1]), tuple(task.position.target)])))

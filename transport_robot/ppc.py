@@ -39,13 +39,16 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class Funnel:
     """Performance functions from [lo, hi] at t = 0 to [goal_lo, goal_hi];
-    rate ``rate`` (1/s). Units of the state (rad or m)."""
+    rate ``rate`` (1/s). Units of the state (rad or m). ``aim`` is the funnel
+    coordinate z1 the state is led to (0: the goal interval's middle, the
+    paper's; docs/method.md, "Funnels that lead")."""
 
     lo: float
     hi: float
     goal_lo: float
     goal_hi: float
     rate: float
+    aim: float = 0.0
 
     def at(self, t: float) -> tuple[float, float, float, float, float, float]:
         """(ρ_l, ρ_u, ρ̇_l, ρ̇_u, ρ̈_l, ρ̈_u) at time t >= 0.
@@ -66,13 +69,39 @@ class Funnel:
 
     @classmethod
     def between(cls, interval: tuple[float, float], goal: tuple[float, float],
-                rate: float) -> 'Funnel':
-        """The funnel from ``interval`` to ``goal`` at ``rate`` (1/s)."""
-        return cls(interval[0], interval[1], goal[0], goal[1], rate)
+                rate: float, aim: float = 0.0) -> 'Funnel':
+        """The funnel from ``interval`` to ``goal`` at ``rate`` (1/s), leading
+        the state to z1 = ``aim``."""
+        return cls(interval[0], interval[1], goal[0], goal[1], rate, aim)
 
     def contains(self, x: float, t: float) -> bool:
         rl, ru, *_ = self.at(t)
         return rl < x < ru
+
+
+def lead_point(interval: tuple[float, float], toward: float, lead: float) -> float:
+    """The point of ``interval`` nearest to ``toward`` within ``lead`` times
+    the interval's width of its middle (units of the state; docs/method.md,
+    "Funnels that lead"). Given a cell's ready interval (its goal interval
+    less the ready margin), the point its funnels lead the state to: past the
+    middle towards the next cell's goal, so that the state is ready sooner and
+    enters the next cell deeper inside, yet strictly inside the ready interval
+    for lead < 0.5, so that it is still reached. lead 0 is the middle, the
+    paper's end."""
+    mid, half = 0.5 * (interval[0] + interval[1]), lead * max(interval[1] - interval[0], 0.0)
+    return min(max(toward, mid - half), mid + half)
+
+
+def goal_coordinate(goal: tuple[float, float], point: float) -> float:
+    """z1 = ln((x - l_G)/(u_G - x)) of ``point`` once the funnel has
+    contracted to ``goal`` (Eq. 40 at t → ∞): the aim that leads there. The
+    point must be strictly inside; a goal of no width has only its middle, 0."""
+    lo, hi = goal
+    if hi <= lo:
+        return 0.0
+    if not lo < point < hi:
+        raise ValueError(f'point {point:.6g} not inside the goal interval [{lo:.6g}, {hi:.6g}]')
+    return math.log((point - lo) / (hi - point))
 
 
 # |z1| the tracked reference may reach from a start moving towards a
@@ -82,17 +111,19 @@ PEAK_Z1 = 2.0
 NOMINAL_SPAN = 10.0      # λt over which the nominal course is sampled (s(10) = 5e-4)
 
 
-def tracked_reference(start: float, start_rate: float, rate: float, t: float
-                      ) -> tuple[float, float, float]:
+def tracked_reference(start: float, start_rate: float, rate: float, t: float,
+                      aim: float = 0.0) -> tuple[float, float, float]:
     """r(t), ṙ(t), r̈(t) of the reference z1 tracks in a cell (docs/method.md,
-    "Smooth funnels"): r = (z0 + (λ z0 + ż0) t) e^{-λt} from z1 = z0 =
-    ``start`` moving at ż0 = ``start_rate`` (1/s) at t = 0, down to 0 at rate
-    λ = ``rate``; ż0 = 0 is the start at rest, r = z0 (1 + λt) e^{-λt}."""
+    "Smooth funnels"): r = z* + (y0 + (λ y0 + ż0) t) e^{-λt}, y0 = z0 - z*,
+    from z1 = z0 = ``start`` moving at ż0 = ``start_rate`` (1/s) at t = 0,
+    to z* = ``aim`` at rate λ = ``rate``; ż0 = 0 is the start at rest,
+    z* = 0 the paper's end at the goal interval's middle."""
     t = max(t, 0.0)
     e = math.exp(-rate * t)
-    slope = rate * start + start_rate
-    return ((start + slope * t) * e, (start_rate - rate * slope * t) * e,
-            rate * (rate * slope * t - rate * start - 2.0 * start_rate) * e)
+    y0 = start - aim
+    slope = rate * y0 + start_rate
+    return (aim + (y0 + slope * t) * e, (start_rate - rate * slope * t) * e,
+            rate * (rate * slope * t - rate * y0 - 2.0 * start_rate) * e)
 
 
 def reference_extremum(start: float, start_rate: float, rate: float) -> float | None:
@@ -103,13 +134,15 @@ def reference_extremum(start: float, start_rate: float, rate: float) -> float | 
     return beta / top if top != 0.0 and beta / top > 0.0 else None
 
 
-def reference_peak(start: float, start_rate: float, rate: float) -> float:
-    """The largest |r(t)| over t >= 0: at t = 0 or at the extremum, where
-    |r| = |z0 + β| e^{-u*} (closed form, ``reference_extremum``)."""
-    u = reference_extremum(start, start_rate, rate)
+def reference_peak(start: float, start_rate: float, rate: float, aim: float = 0.0) -> float:
+    """The largest |r(t)| over t >= 0: at t = 0, at the extremum, where
+    r = z* + (y0 + β) e^{-u*} (closed form, ``reference_extremum`` of
+    y0 = z0 - z*), or at the end, z*."""
+    y0 = start - aim
+    u = reference_extremum(y0, start_rate, rate)
     if u is None:
-        return abs(start)
-    return max(abs(start), abs(start + start_rate / rate) * math.exp(-u))
+        return max(abs(start), abs(aim))
+    return max(abs(start), abs(aim), abs(aim + (y0 + start_rate / rate) * math.exp(-u)))
 
 
 def nominal_stiffness(funnel: Funnel, start: float, start_rate: float = 0.0,
@@ -121,17 +154,17 @@ def nominal_stiffness(funnel: Funnel, start: float, start_rate: float = 0.0,
     a = (2 + 2 cosh z1) / width; sampled over λt in [0, NOMINAL_SPAN], at
     r's extremum and at the end (s = 0, r = 0)."""
     w0, wg = funnel.hi - funnel.lo, funnel.goal_hi - funnel.goal_lo
-    lam = funnel.rate
+    lam, aim = funnel.rate, funnel.aim
     u = [NOMINAL_SPAN * k / (samples - 1) for k in range(samples)]
-    extremum = reference_extremum(start, start_rate, lam)
+    extremum = reference_extremum(start - aim, start_rate, lam)
     if extremum is not None:
         u.append(extremum)
 
     def stiffness(z1: float, shape: float) -> float:
         return (2.0 + 2.0 * math.cosh(z1)) / max(wg + (w0 - wg) * shape, 1e-12)
 
-    return max([stiffness(tracked_reference(start, start_rate, lam, ui / lam)[0],
-                          (1.0 + ui) * math.exp(-ui)) for ui in u] + [stiffness(0.0, 0.0)])
+    return max([stiffness(tracked_reference(start, start_rate, lam, ui / lam, aim)[0],
+                          (1.0 + ui) * math.exp(-ui)) for ui in u] + [stiffness(aim, 0.0)])
 
 
 def stiffness_weight(funnel: Funnel, start: float, bandwidth: float,
@@ -166,30 +199,31 @@ def funnel_rate(x: float, dx: float, funnel: Funnel, t: float, start: float,
     rl, ru, drl, dru, *_ = funnel.at(t)
     _, _, a, b = _distances(x, rl, ru, drl, dru)
     rate = a * dx - b
-    bound = max(abs(start), peak)
-    if reference_peak(start, rate, funnel.rate) <= bound:
+    bound = max(abs(start), abs(funnel.aim), peak)
+    if reference_peak(start, rate, funnel.rate, funnel.aim) <= bound:
         return rate
     lo, hi = 0.0, 1.0
     for _ in range(40):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if reference_peak(start, mid * rate, funnel.rate) <= bound else \
-            (lo, mid)
+        lo, hi = (mid, hi) if reference_peak(start, mid * rate, funnel.rate, funnel.aim) \
+            <= bound else (lo, mid)
     return lo * rate
 
 
 def cell_rate(x0: float, interval: tuple[float, float], goal: tuple[float, float],
-              rate: float, accel: float, max_rate: float) -> float:
+              rate: float, accel: float, max_rate: float, end: float | None = None) -> float:
     """The contraction rate λ (1/s) of a cell's funnel from ``interval`` to
-    ``goal`` for a state starting at ``x0``: ``rate``, raised for a short
-    move so that the nominal course's peak acceleration, about travel · λ²
-    (the smooth funnel's shape has |s̈| <= λ²), reaches ``accel``, but at most
-    ``max_rate``. The travel is the furthest the state or an edge has to go.
-    A constant λ > 0 per cell is all the proof asks (docs/method.md, "Rate
-    per cell"); accel 0 keeps ``rate``."""
+    ``goal`` for a state starting at ``x0`` and led to ``end`` (default the
+    goal's middle): ``rate``, raised for a short move so that the nominal
+    course's peak acceleration, about travel · λ² (the smooth funnel's shape
+    has |s̈| <= λ²), reaches ``accel``, but at most ``max_rate``. The travel
+    is the furthest the state or an edge has to go. A constant λ > 0 per cell
+    is all the proof asks (docs/method.md, "Rate per cell"); accel 0 keeps
+    ``rate``."""
     if accel <= 0.0:
         return rate
-    travel = max(abs(x0 - 0.5 * (goal[0] + goal[1])), abs(interval[0] - goal[0]),
-                 abs(interval[1] - goal[1]))
+    end = 0.5 * (goal[0] + goal[1]) if end is None else end
+    travel = max(abs(x0 - end), abs(interval[0] - goal[0]), abs(interval[1] - goal[1]))
     if travel <= 0.0:
         return max(rate, max_rate)
     return max(rate, min(max_rate, math.sqrt(accel / travel)))
@@ -219,8 +253,9 @@ def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
     (``tracked_reference``) down to 0 instead of being pulled to 0 at once
     (docs/method.md, "Smooth funnels"). With e1 = z1 - r the proof is Eq.
     44's with e1 for z1 (V̇ = -K1 e1² - K2 z2²): e1 and z2 stay bounded, so
-    z1 does, so x stays strictly inside; and r → 0, so x still converges to
-    the goal interval's middle. start = start_rate = 0 is the paper's law.
+    z1 does, so x stays strictly inside; and r → z* (``funnel.aim``), so x
+    converges to the goal interval's point at z1 = z*, its middle for z* = 0.
+    start = start_rate = z* = 0 is the paper's law.
 
     ``weight`` c (constant over the cell, from ``stiffness_weight``) scales
     the stiffness term and the damping with it: V = ½ c e1² + ½ z2² gives
@@ -228,7 +263,7 @@ def ppc_acceleration(x: float, dx: float, funnel: Funnel, t: float,
     paper's law."""
     rl, ru, drl, dru, ddrl, ddru = funnel.at(t)
     el, eu, a, b = _distances(x, rl, ru, drl, dru)
-    r, dr, ddr = tracked_reference(start, start_rate, funnel.rate, t)
+    r, dr, ddr = tracked_reference(start, start_rate, funnel.rate, t, funnel.aim)
     z1 = math.log(el / eu)                                   # Eq. 40
     e1 = z1 - r
     v = (b + dr - k1 * e1) / a                               # Eq. 19, tracking r

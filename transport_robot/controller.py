@@ -101,8 +101,8 @@ class ControlGains:
     # The funnels' tracked reference starts at the state's rate, not at rest
     # (docs/method.md, "Smooth funnels"): no step of acceleration at a switch in motion.
     funnel_moving_start: bool = _DEFAULTS['funnel_moving_start']
-    # Share of a goal interval's width by which the funnels lead the state past
-    # its middle towards the next cell's (docs/method.md, "Funnels that lead").
+    # Share of a ready interval's width by which the funnels lead the state past
+    # its middle towards the next cell's goal (docs/method.md, "Funnels that lead").
     funnel_lead: float = _DEFAULTS['funnel_lead']
     brake_rate: float = _DEFAULTS['brake_rate']    # 1/s (docs/method.md, "Safe stop")
     filter_position_time: float = _DEFAULTS['filter_position_time']   # s (docs/method.md, "Noise")
@@ -170,7 +170,7 @@ class CellTask:
     # Where the object has room in the next cell ("Room to switch"; None: anywhere).
     next_room: Polygon | None = None
     # Where the funnels lead the orientation (rad) and the joints (rad or m) in
-    # their goal intervals ("Funnels that lead"; None: the middles, the paper's).
+    # their ready intervals ("Funnels that lead"; None: the goals' middles, the paper's).
     theta_end: float | None = None
     joint_ends: tuple[float, ...] | None = None
 

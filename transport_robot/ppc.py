@@ -152,7 +152,7 @@ def nominal_stiffness(funnel: Funnel, start: float, start_rate: float = 0.0,
     z1 = r(t) (``tracked_reference``) in a funnel of width
     w_G + (w_0 - w_G) s(t), s(t) = (1 + λt) e^{-λt}, where
     a = (2 + 2 cosh z1) / width; sampled over λt in [0, NOMINAL_SPAN], at
-    r's extremum and at the end (s = 0, r = 0)."""
+    r's extremum and at the end (s = 0, r = z*, the funnel's aim)."""
     w0, wg = funnel.hi - funnel.lo, funnel.goal_hi - funnel.goal_lo
     lam, aim = funnel.rate, funnel.aim
     u = [NOMINAL_SPAN * k / (samples - 1) for k in range(samples)]

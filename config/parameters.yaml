@@ -204,7 +204,7 @@ robot:
     description: Start each cell's PPC funnels from the state's rate as well as its place, beyond the paper (docs/method.md, Smooth funnels); the reference z1 tracks then begins at the measured rate of z1, so a cell begun in motion (ready_speed) commands no step of angular or joint acceleration; its rate is shrunk where the reference would otherwise go further towards a performance function than z1 = 2. false starts the reference at rest, and the law brakes the state's rate at the cell's first step.
   funnel_lead:
     type: double
-    default: 0.4
+    default: 0.25
     range: [0.0, 0.45]
     description: How far a cell's orientation and joint funnels lead the state past the middle of their ready interval (the overlap with the next cell less the ready margin) towards the next cell's goal interval, as a share of the ready interval's width (below 0.5, so the state still reaches it), beyond the paper (docs/method.md, Funnels that lead); the state reaches the interval sooner and enters the next cell deeper inside, so a chain of cells that reconfigures the team in place is passed without stopping at each. The last cell's funnels end at the goal's middle. 0 is the paper's end at the middle.
   brake_rate:

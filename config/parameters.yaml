@@ -204,9 +204,9 @@ robot:
     description: Start each cell's PPC funnels from the state's rate as well as its place, beyond the paper (docs/method.md, Smooth funnels); the reference z1 tracks then begins at the measured rate of z1, so a cell begun in motion (ready_speed) commands no step of angular or joint acceleration; its rate is shrunk where the reference would otherwise go further towards a performance function than z1 = 2. false starts the reference at rest, and the law brakes the state's rate at the cell's first step.
   funnel_lead:
     type: double
-    default: 0.25
+    default: 0.0
     range: [0.0, 0.45]
-    description: How far a cell's orientation and joint funnels lead the state past the middle of their ready interval (the overlap with the next cell less the ready margin) towards the next cell's goal interval, as a share of the ready interval's width (below 0.5, so the state still reaches it), beyond the paper (docs/method.md, Funnels that lead); the state reaches the interval sooner and enters the next cell deeper inside, so a chain of cells that reconfigures the team in place is passed without stopping at each. The last cell's funnels end at the goal's middle. 0 is the paper's end at the middle.
+    description: How far a cell's orientation and joint funnels lead the state past the middle of their ready interval (the overlap with the next cell less the ready margin) towards the next cell's goal interval, as a share of the ready interval's width (below 0.5, so the state still reaches it), beyond the paper (docs/method.md, Funnels that lead); the state reaches the interval sooner and enters the next cell deeper inside, so a chain of cells that reconfigures the team in place is passed without stopping at each. The last cell's funnels end at the goal's middle. 0 (the default) is the paper's end at the middle; 0.25 takes the warehouse 18.86 -> 17.47 s and tight_hall 26.56 -> 23.17 s but raises the force under measurement loss, and from 0.3 a robot killed and restarted in the first cell brakes its arm out of the cell (docs/benchmarks.md, Funnels that lead); use it with ready_entry_accel.
   brake_rate:
     type: double
     default: 10.0
@@ -259,9 +259,9 @@ robot:
     description: A robot announces ready only where the object has room in the next cell, its clearance in the next cell's region, all the way to the transition point, at least this share of the point's clearance there (counted up to 0.17 m, where the governor reaches its speed cap), so the next cell's governor does not start beside an edge it would crawl along; 0 announces anywhere in the goal set (docs/method.md, "Room to switch").
   ready_entry_accel:
     type: double
-    default: 3.0
+    default: 0.0
     range: [0.0, 1000.0]
-    description: A robot announces ready only where the next cell's funnels, started in motion, ask the orientation and each joint for at most this acceleration at once, rad/s^2 or m/s^2 (about x'^2 / e, e the state's distance to the next box's nearer edge), beyond the paper (docs/method.md, Funnels that lead); 0 leaves the switch to ready_speed alone.
+    description: A robot announces ready only where the next cell's funnels, started in motion, ask the orientation and each joint for at most this acceleration at once, rad/s^2 or m/s^2 (about x'^2 / e, e the state's distance to the next box's nearer edge), beyond the paper (docs/method.md, Funnels that lead); 0 (the default) leaves the switch to ready_speed alone; 3 with funnel_lead > 0, which otherwise brings the states to a switch fast near the next box's edge (23 N of internal force on three_robots).
   rest_speed:
     type: double
     default: 0.05

@@ -499,13 +499,13 @@ def test_every_governor_gain_takes_its_own_parameter():
 def test_a_switch_in_motion_waits_until_the_next_funnels_start_gently():
     # three_robots' first switch with led funnels: the orientation 22 mrad
     # inside the next cell's box at 0.5 rad/s asked for 12 rad/s² (23 N of
-    # internal force); ẋ²/e must stay within ready_entry_accel (3 rad/s²).
+    # internal force); ẋ²/e must stay within ready_entry_accel (3 rad/s²;
+    # off by default, as is the lead).
     box = (0.8603, 1.8111)
-    gains = ControlGains()
-    assert gains.ready_entry_accel == 3.0
-    assert not entry_is_gentle([box], [0.8824], [0.5], gains.ready_entry_accel)
-    assert entry_is_gentle([box], [0.8824], [0.2], gains.ready_entry_accel)    # slower
-    assert entry_is_gentle([box], [0.95], [0.5], gains.ready_entry_accel)      # deeper
+    assert ControlGains().ready_entry_accel == 0.0 and ControlGains().funnel_lead == 0.0
+    assert not entry_is_gentle([box], [0.8824], [0.5], 3.0)
+    assert entry_is_gentle([box], [0.8824], [0.2], 3.0)                        # slower
+    assert entry_is_gentle([box], [0.95], [0.5], 3.0)                          # deeper
     assert not entry_is_gentle([box, (0.0, 0.1)], [0.95, 0.099], [0.5, -0.1], 3.0)  # a joint
     assert entry_is_gentle([box], [0.8824], [0.5], 0.0)                        # off
     assert entry_is_gentle([box], [0.86031], [0.0], 3.0)                       # at rest anywhere

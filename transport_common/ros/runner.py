@@ -56,11 +56,12 @@ def spin_once(executor: Executor, node: Node, timeout_sec: float | None = None) 
                                 throttle_duration_sec=1.0)
 
 
-def _spin(node: Node, stops: StopRequests) -> None:
-    """Spin until shutdown or a stop signal (noticed within STOP_POLL_PERIOD)."""
+def _spin(node: Node, stops: StopRequests, executor: Executor | None = None) -> None:
+    """Spin ``executor`` (a new one if None) until shutdown or a stop signal
+    (noticed within STOP_POLL_PERIOD)."""
     if stops or not rclpy.ok():
         return
-    executor = SingleThreadedExecutor()
+    executor = SingleThreadedExecutor() if executor is None else executor
     executor.add_node(node)
     while rclpy.ok() and not stops:
         try:
@@ -77,11 +78,16 @@ def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
     stops = StopRequests().install((signal.SIGINT, signal.SIGTERM))
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=args)
+    # The executor before the node: built once the node has said it is up, it
+    # raced a SIGINT sent on that line (rclpy's handler shuts the context down
+    # from its own thread), and its half-built guard conditions printed
+    # tracebacks at exit (tests/test_node_signals.py failed so once here).
+    executor = SingleThreadedExecutor()
     node = None
     code = EXIT_OK
     try:
         node = make_node()
-        _spin(node, stops)
+        _spin(node, stops, executor)
     except ExternalShutdownException:
         pass
     except RCLError:

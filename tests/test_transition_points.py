@@ -14,6 +14,7 @@ from transport_common.plan import (
     PlanCell,
     cell_overlap,
     transition_points,
+    transition_way,
 )
 
 ROOM = box(0.0, 0.0, 9.0, 5.0).difference(box(4.0, 2.0, 5.0, 3.0))   # a pillar in the middle
@@ -143,3 +144,20 @@ def test_the_way_may_pass_to_the_next_cell_where_their_overlap_is_narrow():
     assert point[1] > 2.9                                   # at the aisle's top
     assert overlap.exterior.distance(Point(point)) >= TRANSITION_PASSING_CLEARANCE - 1e-6
     assert overlap.covers(Point(point))
+
+
+def test_a_leg_across_an_obstacle_with_no_geodesic_way_is_reported():
+    # Both cells hold a room cut in two by a rack but for a 7 mm slot at its
+    # left end, narrower than the geodesic grid's spacing (2 cm: no node in
+    # it). The pulled point's leg from the start crosses the rack and the
+    # grid has no way round: the pulled point is kept, in its set, and the
+    # way says it does not keep to the regions.
+    room = box(0.0, 0.0, 10.0, 6.0).difference(box(0.019, 2.5, 10.0, 3.5)).difference(
+        box(0.0, 2.5, 0.012, 3.5))
+    start, goal = (5.0, 1.0, 0.0), (5.0, 5.0, 0.0)
+    (point,), kept = transition_way([_cell(room)] * 2, start, goal)
+    assert not kept
+    overlap = cell_overlap(_cell(room), _cell(room))
+    assert overlap.buffer(-TRANSITION_CLEARANCE).covers(Point(point))
+    assert not room.covers(shapely.LineString([start[:2], point])) or \
+        not room.covers(shapely.LineString([point, goal[:2]]))

@@ -12,7 +12,8 @@ generated families (bench/families.py; ``--held-out`` its held-out seeds,
 which nothing was tuned on). Its recording is measured up to the goal: the
 simulated time to the goal, the object's path length and mean speed, the
 time it spends below 5 cm/s, and the longest such stretch outside the final
-approach (the last cell). ``--robot-param NAME=VALUE`` (repeatable) also
+approach (the last cell), with how far from its goal position the object
+is during that stretch. ``--robot-param NAME=VALUE`` (repeatable) also
 runs every scenario with those robot gains, side by side with the defaults,
 e.g. ``--robot-param ready_speed=0.3`` (docs/method.md, "Speed"), or with
 ``--no-defaults`` only with them; ``--run-args`` adds other flags of
@@ -58,8 +59,9 @@ def generated(families: list[str], held_out: bool, per_family: int, directory: P
     return [path for f in families for path in chosen[f]]
 
 
-def measure(out: Path, n_robots: int) -> dict:
-    """The figures of the run recorded in ``out``, up to its first state at the goal."""
+def measure(out: Path, n_robots: int, goal: tuple[float, float]) -> dict:
+    """The figures of the run recorded in ``out``, up to its first state at the
+    goal; ``goal``: the object's goal position (world frame, m)."""
     from transport_common.announcements import counted, executing_cell
     from transport_robot.controller import ControlGains
     from transport_system.recording import read_recording
@@ -73,17 +75,25 @@ def measure(out: Path, n_robots: int) -> dict:
     dt = np.diff(t, append=t[-1])
     slow = v < SLOW
     longest, run, since = 0.0, 0.0, 0.0
+    first, span = 0, (0, 0)   # the current stretch's first sample; the longest's samples
     for i in range(len(t)):   # stretches below SLOW, outside the last cell
         if slow[i] and cell[i] < n_cells - 1:
+            first = i if run == 0.0 else first
             run += float(dt[i])
             if run > longest:
-                longest, since = run, float(t[i]) - run
+                longest, since, span = run, float(t[i]) - run, (first, i + 1)
         else:
             run = 0.0
+    # How far the object is from its goal position during that stretch: a
+    # team still far from the goal creeps; one at it may be turning its
+    # arms into the goal pose's free joints (bench/maps/README.md, tight_hall).
+    xy = rec.pose[span[0]:span[1], :2]
+    far = float(np.max(np.hypot(xy[:, 0] - goal[0], xy[:, 1] - goal[1]))) if len(xy) else 0.0
     path = float(np.sum(v * dt))
     return {'reached': metrics['reached_goal'], 'sim_time': metrics['sim_time'],
             'cells': n_cells, 'path': path, 'mean_speed': path / max(metrics['sim_time'], 1e-9),
             'slow_time': float(dt[slow].sum()), 'longest_slow': longest, 'at': since,
+            'from_goal': far,
             'collisions': metrics['collisions'],
             'violations': metrics['invariance_violations'],
             'internal_force': metrics['max_internal_force']}
@@ -103,7 +113,7 @@ def run(name: str, extra: list[str]) -> dict:
         if metrics['plan_status'] != 'found':
             return {'error': f'plan {metrics["plan_status"]} after '
                              f'{metrics["planner_seconds"]:.1f} s'}
-        return measure(out, scenario.n_robots)
+        return measure(out, scenario.n_robots, scenario.goal_object[:2])
 
 
 def main() -> int:
@@ -132,8 +142,9 @@ def main() -> int:
         [(label, other)] if other else [])
     print('| scenario | gains | at the goal | sim time [s] | cells | path [m] | mean speed '
           '[m/s] | below 5 cm/s [s] | longest below 5 cm/s outside the last cell [s] | '
-          'collisions | violations | internal force [N] |')
-    print('|---|---|---|---|---|---|---|---|---|---|---|---|')
+          'farthest from the goal during it [m] | collisions | violations | '
+          'internal force [N] |')
+    print('|---|---|---|---|---|---|---|---|---|---|---|---|---|')
     means: dict[str, list[float]] = {c: [] for c, _ in configs}
     layouts_dir = tempfile.TemporaryDirectory(prefix='speed-layouts-')
     names = generated(args.families, args.held_out, args.per_family,
@@ -149,7 +160,8 @@ def main() -> int:
             print(f'| {shown} | {label} | {"yes" if r["reached"] else "no"} | '
                   f'{r["sim_time"]:.2f} | {r["cells"]} | {r["path"]:.2f} | '
                   f'{r["mean_speed"]:.3f} | {r["slow_time"]:.2f} | {r["longest_slow"]:.2f} '
-                  f'(t = {r["at"]:.2f}) | {r["collisions"]} | {r["violations"]} | '
+                  f'(t = {r["at"]:.2f}) | {r["from_goal"]:.2f} | {r["collisions"]} | '
+                  f'{r["violations"]} | '
                   f'{r["internal_force"]:.2f} |', flush=True)
     for label, values in means.items():
         if values:

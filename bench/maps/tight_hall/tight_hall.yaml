@@ -1,6 +1,6 @@
 # The warehouse team of config/scenarios/warehouse.yaml in a small hall
 # (hall_map.yaml beside this file), from one side of the box to the other:
-# a layout the system does not finish (bench/maps/README.md).
+# a hard case: its arms turn in place at the goal for 8.7 s (bench/maps/README.md).
 # Units: m, rad, kg (REP 103).
 name: tight_hall
 workspace:

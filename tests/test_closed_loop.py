@@ -6,10 +6,11 @@ import math
 
 import numpy as np
 import pytest
-from shapely.geometry import Point
+from shapely.geometry import MultiPolygon, Point, box
 
 from scenario_fixtures import SCENARIOS
 from transport_common.footprint import is_free
+from transport_common.plan import PlanCell
 from transport_common.scenario import Configuration, load_scenario
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 from transport_robot.controller import RobotController
@@ -17,7 +18,12 @@ from transport_system import closed_loop
 from transport_system.closed_loop import MeasurementFaults
 
 DURATION = 20.0      # s of simulated time at most: the runs end at the goal
-PERIOD = 0.001       # s, control period (1 kHz)
+# s: the nodes' control period (100 Hz, config/parameters.yaml's
+# control_period in both modes); the physics steps at 1 ms and the closed
+# loop checks every one against the cell, as the simulator node does.
+PERIOD = 0.01
+PAPER_PERIOD = 0.001  # s: the paper's 1 kHz
+SAMPLE_EVERY = 0.2   # s between the states checked against the obstacles themselves
 POSITION_TOL = 0.01  # m
 ANGLE_TOL = 0.01     # rad
 
@@ -51,7 +57,8 @@ def test_invariance_transitions_and_convergence(pillar, nominal):
     pos_err, ang_err = _final_errors(scenario, trace)
     assert pos_err < POSITION_TOL and ang_err < ANGLE_TOL
     # Ground truth too: every sampled configuration was free.
-    for pose, joints in zip(trace.pose[::200], trace.joints[::200]):
+    every = round(SAMPLE_EVERY / PERIOD)
+    for pose, joints in zip(trace.pose[::every], trace.joints[::every]):
         assert is_free(scenario, Configuration(*pose, joints=joints))
 
 
@@ -83,7 +90,9 @@ def test_a_restarted_controller_works_out_the_current_cell(pillar, nominal, when
     scenario, plan = pillar
     trace, agents, _ = nominal
     last = max(t for t, k, cell in trace.announcements if cell == 1)
-    at = {'waiting': last + 0.5 * agents[0].gains.ready_delay, 'executing': last + 0.5}[when]
+    # 'waiting': the first control step after the announcement, before the
+    # switch it causes ready_delay after it.
+    at = {'waiting': last + 0.25 * agents[0].gains.ready_delay, 'executing': last + 0.5}[when]
     restarted, _, _ = closed_loop.run(scenario, plan, DURATION, PERIOD, restart=(at, 1),
                                       stop_at_goal=True)
     assert restarted.goal_time is not None and restarted.violations == []
@@ -111,7 +120,7 @@ def test_resume_cell_from_the_others_announcements(pillar):
 
 
 @pytest.mark.parametrize('period, faults', [
-    (PERIOD, MeasurementFaults(drop=0.2, seed=3)),
+    (PAPER_PERIOD, MeasurementFaults(drop=0.2, seed=3)),
     (0.01, MeasurementFaults(delay=0.01, noise=0.002, seed=1)),
     # Noise at 200 Hz, which once made one robot's team brake fire at the start
     # (a too-short window) and the team diverge: no brake at all now.
@@ -153,7 +162,7 @@ def test_warehouse_transport_completes(planned):
     turning by about pi, every transition completed inside its cells."""
     scenario, plan = planned('warehouse')
     assert plan.status == 'found'
-    # About 50 s of simulated time on today's plan; ends at the goal (at rest
+    # About 19 s of simulated time on today's plan; ends at the goal (at rest
     # within the tolerances the errors below are held to).
     trace, _, _ = closed_loop.run(scenario, plan, 180.0, PERIOD, stop_at_goal=True)
     assert trace.goal_time is not None and trace.violations == []
@@ -196,3 +205,16 @@ def test_a_stopped_teammate_makes_the_others_brake(pillar, team_brake, middle_ca
         assert trace.brakes > 0 and noticed.max() < 25.0
     else:
         assert trace.brakes == 0 and noticed.max() > 40.0
+
+
+def test_states_between_control_steps_are_checked_against_the_cell():
+    # With a control period of several physics steps the closed loop checks
+    # the steps between two control steps too: one that leaves the cell's
+    # region (x = 1.2 m, the region ends at 1 m) is recorded with its time.
+    cell = PlanCell((-0.1, 0.1), (((-0.5, 0.5),),), MultiPolygon([box(0.0, 0.0, 1.0, 1.0)]))
+    states = [closed_loop._Measurement(0.001 * i, np.array([x, 0.5, 0.0]), np.zeros(3),
+                                       [np.array([x, 0.5, 0.0, 0.1])], [np.zeros(4)])
+              for i, x in enumerate([0.5, 0.9, 1.2, 0.8])]
+    trace = closed_loop.Trace()
+    closed_loop._check_between(cell, 3, states, 1, trace)
+    assert [(t, k) for t, k, _, _ in trace.violations] == [(0.002, 3)]

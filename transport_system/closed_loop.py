@@ -51,8 +51,9 @@ class MeasurementFaults:
 @dataclass
 class Trace:
     """What happened: per control step the time, the object pose, every
-    robot's cell and joints; the steps where the true state left the cell all
-    robots executed; the announcements (t, robot, cell); the team brakes'
+    robot's cell and joints; the physics steps (every one, as the simulator
+    node checks them) where the true state left the cell all robots
+    executed, as (t, cell, pose, joints); the announcements (t, robot, cell); the team brakes'
     starts (t, robot: the first of a run of brakes for the object's mismatch,
     docs/method.md "Team brake"); the largest weld violation (m) and internal
     force (N); the first time at the goal (s)."""
@@ -82,6 +83,23 @@ class _Measurement:
     twist: np.ndarray
     z: list
     dz: list
+
+
+def _check_between(cell, index: int, states: list[_Measurement], n: int,
+                   trace: Trace) -> None:
+    """Record the states (physics steps between two control steps) that lie
+    outside ``cell`` (plan cell ``index``, the one every robot executes): the
+    control steps' own states are checked as they are taken, so with a
+    control period of several physics steps every step is still checked, as
+    the simulator node does."""
+    if not states:
+        return
+    poses = np.array([m.pose for m in states])
+    joints = {k: np.array([m.z[k][3:] for m in states]) for k in range(n)}
+    for m, inside in zip(states, cell.contains_states(poses, joints)):
+        if not inside:
+            trace.violations.append((m.t, index, tuple(m.pose),
+                                     tuple(tuple(m.z[k][3:]) for k in range(n))))
 
 
 def _measure(sim: Simulation, n: int) -> _Measurement:
@@ -223,7 +241,8 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
             trace.goal_time = t
             if stop_at_goal:
                 break
-        for _ in range(steps):
+        between: list[_Measurement] = []        # this period's states before the next step's
+        for i in range(steps):
             efforts = [drives.effort(k, sim.time) for k in range(n)]
             sim.step([sim.drive_brake(k, DRIVE_BRAKE_RATE) if e is None else e
                       for k, e in enumerate(efforts)], 1)
@@ -232,6 +251,10 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
             trace.max_internal_force = max(trace.max_internal_force, internal)
             monitor.update(sim.contacts())
             history.append(_measure(sim, n))    # every physics step: delays in ms
+            if i < steps - 1:
+                between.append(history[-1])
+        if len(set(cells)) == 1:
+            _check_between(plan.cells[cells[0]], cells[0], between, n, trace)
         del history[:-(lag + 1)]
         trace.internal.append(internal)
         trace.collisions = monitor.count

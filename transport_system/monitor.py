@@ -3,12 +3,18 @@ ready announcements and the object's state, and translates them to plain
 data for progress and for deciding when the run is over. It publishes
 nothing, so it changes nothing in the run it watches.
 
-The object's state is taken best-effort with depth 1: the observer must never
-slow the simulator down (a reliable reader that falls behind would).
+The object's state is taken best effort: the observer must never slow the
+simulator down (a reliable reader that falls behind would). Every state it
+receives is kept until it is taken (``take_states``), so that the goal is
+judged on each of them, not on the one that happens to be the latest when
+the run looks: in real time the object rings about the 1 cm/s of "at rest"
+as it arrives, and a run that looked only at the latest state missed the
+goal and ended stalled.
 """
 from __future__ import annotations
 
 import time
+from collections import deque
 from typing import Callable
 
 import numpy as np
@@ -23,7 +29,7 @@ from transport_common.ros import interfaces as topics
 from transport_common.ros.draining import create_ready_subscription
 from transport_common.ros.interfaces import odometry_pose_twist, stamp_seconds
 from transport_common.ros.plan_msgs import plan_from_msg
-from transport_common.ros.qos import OBSERVER_STATE_QOS, PLAN_QOS
+from transport_common.ros.qos import OBSERVER_EVERY_STATE_QOS, PLAN_QOS
 from transport_common.ros.runner import spin_once
 from transport_msgs.msg import CellPlan as CellPlanMsg
 from transport_msgs.msg import Ready
@@ -34,7 +40,10 @@ class RunMonitor(Node):
     """``plan`` (CellPlan or None), ``plan_error`` (str), ``ready`` (every
     announcement seen, with the state time it arrived at), ``t``/``pose``/
     ``twist`` (the latest object state: s, [x, y, yaw] m/rad, [vx, vy,
-    omega] world frame)."""
+    omega] world frame); ``take_states`` every state received since the
+    last take (at most KEPT_STATES)."""
+
+    KEPT_STATES = 1000     # 10 s at 100 Hz: the oldest are dropped beyond it
 
     def __init__(self, context: Context, n_robots: int, ready_delay: float = 0.0,
                  follow_plans: bool = False):
@@ -50,10 +59,11 @@ class RunMonitor(Node):
         self.t: float | None = None
         self.pose = np.zeros(3)
         self.twist = np.zeros(3)
+        self._states: deque[tuple[float, np.ndarray, np.ndarray]] = deque(maxlen=self.KEPT_STATES)
         self.create_subscription(CellPlanMsg, topics.PLAN, self._on_plan, PLAN_QOS)
         create_ready_subscription(self, self._on_ready, n_robots)
         self.create_subscription(Odometry, topics.OBJECT_ODOM, self._on_odom,
-                                 OBSERVER_STATE_QOS)
+                                 OBSERVER_EVERY_STATE_QOS)
         self.executor_ = SingleThreadedExecutor(context=context)
         self.executor_.add_node(self)
 
@@ -108,6 +118,13 @@ class RunMonitor(Node):
         self._offered = len(self.ready)
         return self._counted
 
+    def take_states(self) -> list[tuple[float, np.ndarray, np.ndarray]]:
+        """The object states (t, pose, twist) received since the last take, oldest first."""
+        states = list(self._states)
+        self._states.clear()
+        return states
+
     def _on_odom(self, msg: Odometry) -> None:
         self.t = stamp_seconds(msg.header.stamp)
         self.pose, self.twist = odometry_pose_twist(msg)
+        self._states.append((self.t, self.pose, self.twist))

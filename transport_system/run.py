@@ -280,9 +280,13 @@ def watch(monitor, procs, scenario: Scenario, args, progress: Progress,
                                plan.reason)
             continue
         n = len(plan.cells)
-        cell = monitor.counted().executing(monitor.t)
-        if cell == n - 1 and at_goal(monitor.pose, monitor.twist, scenario.goal_object)[0]:
-            return Outcome(OutcomeKind.GOAL)
+        counted = monitor.counted()
+        # Every state received, not only the latest: the goal as metrics.json
+        # counts it (the first state at it), up to the states never published.
+        for t, pose, twist in monitor.take_states():
+            if counted.executing(t) == n - 1 and at_goal(pose, twist, scenario.goal_object)[0]:
+                return Outcome(OutcomeKind.GOAL)
+        cell = counted.executing(monitor.t)
         if watcher is None:
             watcher = ProgressWatch(plan, scenario.start_object, scenario.goal_object,
                                     args.no_progress_time)
@@ -662,10 +666,21 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
     return EXIT_REACHED if ok and outcome.kind == OutcomeKind.GOAL else EXIT_FAILED
 
 
+def _reached_text(m, outcome: Outcome) -> str:
+    """Whether the run reached the goal, in words; a recording at the goal
+    (metrics.json's reached_goal, from every 1 ms state) in a run that ended
+    otherwise says both, since the exit status follows the outcome."""
+    if not m.reached_goal:
+        return f'did not reach the goal ({outcome.kind}: {outcome.detail})'
+    if outcome.kind != OutcomeKind.GOAL:
+        return f'at the goal once in the recording, but the run ended {outcome.kind}: ' \
+               f'{outcome.detail}'
+    return 'reached the goal'
+
+
 def summary(m, outcome: Outcome, out: Path) -> str:
     lines = [f'{m.scenario}: plan {m.plan_status} ({m.cells} cells, {m.planner_seconds:.1f} s); '
-             + ('reached the goal' if m.reached_goal else f'did not reach the goal '
-                                                         f'({outcome.kind}: {outcome.detail})'),
+             + _reached_text(m, outcome),
              f'  sim time {m.sim_time:.2f} s, wall time {m.wall_time:.1f} s, position error '
              f'{m.position_error:.4f} m, orientation error {m.orientation_error:.4f} rad',
              f'  collisions {m.collisions}, invariance violations {m.invariance_violations}, '

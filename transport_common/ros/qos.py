@@ -33,8 +33,14 @@ STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 
-# An observer of the states (the run's monitor, the planner serving goals):
+# An observer of the states (the planner serving goals):
 # best effort, depth 1, so that it never slows the simulator down (a reliable
 # reader that falls behind would).
 OBSERVER_STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                                 reliability=ReliabilityPolicy.BEST_EFFORT)
+
+# The run's monitor, which looks at every object state for the goal: best
+# effort too (a best-effort reader never slows the writer, whatever its
+# depth), with room for a second of states at 100 Hz between two takes.
+OBSERVER_EVERY_STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                                      reliability=ReliabilityPolicy.BEST_EFFORT)

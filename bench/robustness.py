@@ -11,7 +11,7 @@ over a grid of control period (the physics stays at 1 ms; each command is
 held until the next control step), measurement delay, noise and loss. A run
 succeeds when the object reaches the goal (0.01 m, 0.01 rad, at rest) within
 the time limit, with no collision and no state outside its cell. Prints a
-markdown table: success rate, invariance violations (control steps, mean),
+markdown table: success rate, invariance violations (physics steps, mean),
 brakes (commands that were not the law's, mean), time to goal (mean over
 successes) and peak internal force (median and max). ``--robot-param``
 (repeatable, as ``./transport run`` takes it) sets a robot gain for every run.

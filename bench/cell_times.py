@@ -25,39 +25,11 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
+from speed import longest_slow, scenario_path
 
-REPO = Path(__file__).resolve().parent.parent
-SLOW = 0.05        # m/s, as bench/speed.py
 PERIOD = 0.01      # s: the robots' control period
-
-
-def _scenario_path(name: str) -> Path:
-    if name.endswith('.yaml'):
-        return Path(name)
-    if name.startswith('maps/'):
-        return REPO / 'config' / f'{name}.yaml'
-    return REPO / 'config' / 'scenarios' / f'{name}.yaml'
-
-
-def _longest_slow(t: np.ndarray, speed: np.ndarray, cell: np.ndarray, n_cells: int,
-                  xy: np.ndarray, goal) -> tuple[float, float, float]:
-    """The longest stretch below SLOW outside the last cell: (length s, start
-    s, farthest distance from the goal position during it, m)."""
-    best, since, span, run, first = 0.0, 0.0, (0, 0), 0.0, 0
-    for i in range(len(t)):
-        if speed[i] < SLOW and cell[i] < n_cells - 1:
-            first = i if run == 0.0 else first
-            run += PERIOD
-            if run > best:
-                best, since, span = run, float(t[first]), (first, i + 1)
-        else:
-            run = 0.0
-    part = xy[span[0]:span[1]]
-    far = float(np.max(np.hypot(part[:, 0] - goal[0], part[:, 1] - goal[1]))) if len(part) else 0.0
-    return best, since, far
 
 
 def _narrowest_overlap(a, b) -> float:
@@ -84,7 +56,7 @@ def main(argv=None) -> int:
     from transport_robot.controller import ControlGains
     from transport_system.closed_loop import run
     from transport_system.run import robot_parameters
-    scenario = load_scenario(_scenario_path(args.scenario))
+    scenario = load_scenario(scenario_path(args.scenario))
     plan = read_plan(args.plan) if args.plan else plan_scenario(scenario, PlannerConfig()).plan
     if plan.status != 'found':
         print(f'{args.scenario}: plan {plan.status}: nothing to run', file=sys.stderr)
@@ -97,8 +69,8 @@ def main(argv=None) -> int:
     cell = np.array([min(c) for c in trace.cells])   # the team is in a cell once all are
     n_cells = len(plan.cells)
     speed = np.hypot(twist[:, 0], twist[:, 1])
-    longest, since, far = _longest_slow(t, speed, cell, n_cells, pose[:, :2],
-                                        scenario.goal_object)
+    longest, since, far = longest_slow(t, np.full(len(t), PERIOD), speed, cell, n_cells,
+                                       pose[:, :2], scenario.goal_object)
     goal = f'{trace.goal_time:.2f} s' if trace.goal_time is not None else 'not reached'
     shown = ' '.join(args.robot_param) or 'defaults'
     print(f'{scenario.name} ({shown}): goal {goal}, {n_cells} cells, collisions '

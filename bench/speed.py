@@ -38,7 +38,8 @@ SCENARIOS = ['warehouse', 'pillar_room', 'open_room', 'three_robots', 'four_robo
 SLOW = 0.05   # m/s
 
 
-def _path(name: str) -> Path:
+def scenario_path(name: str) -> Path:
+    """A shipped scenario's file (``warehouse``, ``maps/warehouse_map``), or the file named."""
     if name.endswith('.yaml'):
         return Path(name)
     if name.startswith('maps/'):
@@ -59,6 +60,30 @@ def generated(families: list[str], held_out: bool, per_family: int, directory: P
     return [path for f in families for path in chosen[f]]
 
 
+def longest_slow(t: np.ndarray, dt: np.ndarray, speed: np.ndarray, cell: np.ndarray,
+                 n_cells: int, xy: np.ndarray, goal) -> tuple[float, float, float]:
+    """The longest stretch below SLOW outside the last cell (the final
+    approach) of states at times ``t`` (s), each lasting ``dt`` (s), with the
+    object's ``speed`` (m/s), the executing ``cell`` and position ``xy``
+    (world frame, m): its length (s), its start (s) and how far the object
+    is from its ``goal`` position during it (m): a team still far from the
+    goal creeps; one at it may be turning its arms into the goal pose's free
+    joints (bench/maps/README.md, tight_hall)."""
+    longest, run, since = 0.0, 0.0, 0.0
+    first, span = 0, (0, 0)   # the current stretch's first sample; the longest's samples
+    for i in range(len(t)):
+        if speed[i] < SLOW and cell[i] < n_cells - 1:
+            first = i if run == 0.0 else first
+            run += float(dt[i])
+            if run > longest:
+                longest, since, span = run, float(t[first]), (first, i + 1)
+        else:
+            run = 0.0
+    part = xy[span[0]:span[1]]
+    far = float(np.max(np.hypot(part[:, 0] - goal[0], part[:, 1] - goal[1]))) if len(part) else 0.0
+    return longest, since, far
+
+
 def measure(out: Path, n_robots: int, goal: tuple[float, float]) -> dict:
     """The figures of the run recorded in ``out``, up to its first state at the
     goal; ``goal``: the object's goal position (world frame, m)."""
@@ -74,21 +99,7 @@ def measure(out: Path, n_robots: int, goal: tuple[float, float]) -> dict:
     t, v = rec.t[:stop], np.hypot(rec.twist[:stop, 0], rec.twist[:stop, 1])
     dt = np.diff(t, append=t[-1])
     slow = v < SLOW
-    longest, run, since = 0.0, 0.0, 0.0
-    first, span = 0, (0, 0)   # the current stretch's first sample; the longest's samples
-    for i in range(len(t)):   # stretches below SLOW, outside the last cell
-        if slow[i] and cell[i] < n_cells - 1:
-            first = i if run == 0.0 else first
-            run += float(dt[i])
-            if run > longest:
-                longest, since, span = run, float(t[i]) - run, (first, i + 1)
-        else:
-            run = 0.0
-    # How far the object is from its goal position during that stretch: a
-    # team still far from the goal creeps; one at it may be turning its
-    # arms into the goal pose's free joints (bench/maps/README.md, tight_hall).
-    xy = rec.pose[span[0]:span[1], :2]
-    far = float(np.max(np.hypot(xy[:, 0] - goal[0], xy[:, 1] - goal[1]))) if len(xy) else 0.0
+    longest, since, far = longest_slow(t, dt, v, cell, n_cells, rec.pose[:stop, :2], goal)
     path = float(np.sum(v * dt))
     return {'reached': metrics['reached_goal'], 'sim_time': metrics['sim_time'],
             'cells': n_cells, 'path': path, 'mean_speed': path / max(metrics['sim_time'], 1e-9),
@@ -101,11 +112,12 @@ def measure(out: Path, n_robots: int, goal: tuple[float, float]) -> dict:
 
 def run(name: str, extra: list[str]) -> dict:
     from transport_common.scenario import load_scenario
-    scenario = load_scenario(_path(name))
+    scenario = load_scenario(scenario_path(name))
     with tempfile.TemporaryDirectory(prefix='speed-') as tmp:
         out = Path(tmp) / 'run'
-        proc = subprocess.run([sys.executable, '-m', 'transport_system.run', str(_path(name)),
-                               '--out', str(out), '--quiet', '--time-limit', '300', *extra],
+        proc = subprocess.run([sys.executable, '-m', 'transport_system.run',
+                               str(scenario_path(name)), '--out', str(out), '--quiet',
+                               '--time-limit', '300', *extra],
                               capture_output=True, text=True)
         if not (out / 'metrics.json').exists():
             return {'error': proc.stderr.strip().splitlines()[-1:]}

@@ -1,5 +1,5 @@
 """The measurements the benchmark scripts make from a run: what they report
-must be what happened (bench/command_skew.py, bench/cell_times.py)."""
+must be what happened (bench/command_skew.py, bench/cell_times.py, bench/speed.py)."""
 import sys
 from pathlib import Path
 
@@ -9,8 +9,9 @@ from shapely.geometry import MultiPolygon, box
 from transport_common.plan import PlanCell
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'bench'))
-from cell_times import _longest_slow, _narrowest_overlap  # noqa: E402
+from cell_times import _narrowest_overlap  # noqa: E402
 from command_skew import answered_stamps  # noqa: E402
+from speed import longest_slow  # noqa: E402
 
 
 def test_the_command_in_force_is_the_newest_received():
@@ -28,7 +29,7 @@ def test_the_longest_slow_stretch_outside_the_last_cell_and_its_distance_from_th
     speed = np.array([0.1, 0.0, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0])
     cell = np.array([0, 0, 0, 0, 0, 1, 1, 2, 2, 2])          # 3 cells: the last not counted
     xy = np.column_stack([np.arange(10) * 0.1, np.zeros(10)])
-    longest, since, far = _longest_slow(t, speed, cell, 3, xy, (1.0, 0.0))
+    longest, since, far = longest_slow(t, np.full(10, 0.01), speed, cell, 3, xy, (1.0, 0.0))
     assert round(longest, 6) == 0.03 and since == 0.01
     assert round(far, 6) == 0.9                               # at x = 0.1 m, 0.9 m from the goal
 

@@ -61,9 +61,11 @@ def generated(families: list[str], held_out: bool, per_family: int, directory: P
 
 
 def longest_slow(t: np.ndarray, dt: np.ndarray, speed: np.ndarray, cell: np.ndarray,
-                 n_cells: int, xy: np.ndarray, goal) -> tuple[float, float, float]:
-    """The longest stretch below SLOW outside the last cell (the final
-    approach) of states at times ``t`` (s), each lasting ``dt`` (s), with the
+                 n_cells: int, xy: np.ndarray, goal,
+                 approach: float | None = None) -> tuple[float, float, float]:
+    """The longest stretch below SLOW outside the final approach (the last
+    cell, or with ``approach`` the last that many m from the goal position)
+    of states at times ``t`` (s), each lasting ``dt`` (s), with the
     object's ``speed`` (m/s), the executing ``cell`` and position ``xy``
     (world frame, m): its length (s), its start (s) and how far the object
     is from its ``goal`` position during it (m): a team still far from the
@@ -71,8 +73,12 @@ def longest_slow(t: np.ndarray, dt: np.ndarray, speed: np.ndarray, cell: np.ndar
     joints (bench/maps/README.md, tight_hall)."""
     longest, run, since = 0.0, 0.0, 0.0
     first, span = 0, (0, 0)   # the current stretch's first sample; the longest's samples
+    if approach is None:
+        counted = cell < n_cells - 1
+    else:
+        counted = np.hypot(xy[:, 0] - goal[0], xy[:, 1] - goal[1]) > approach
     for i in range(len(t)):
-        if speed[i] < SLOW and cell[i] < n_cells - 1:
+        if speed[i] < SLOW and counted[i]:
             first = i if run == 0.0 else first
             run += float(dt[i])
             if run > longest:
@@ -84,9 +90,11 @@ def longest_slow(t: np.ndarray, dt: np.ndarray, speed: np.ndarray, cell: np.ndar
     return longest, since, far
 
 
-def measure(out: Path, n_robots: int, goal: tuple[float, float]) -> dict:
+def measure(out: Path, n_robots: int, goal: tuple[float, float],
+            approach: float | None = None) -> dict:
     """The figures of the run recorded in ``out``, up to its first state at the
-    goal; ``goal``: the object's goal position (world frame, m)."""
+    goal; ``goal``: the object's goal position (world frame, m); ``approach``:
+    see :func:`longest_slow`."""
     from transport_common.announcements import counted, executing_cell
     from transport_robot.controller import ControlGains
     from transport_system.recording import read_recording
@@ -99,7 +107,8 @@ def measure(out: Path, n_robots: int, goal: tuple[float, float]) -> dict:
     t, v = rec.t[:stop], np.hypot(rec.twist[:stop, 0], rec.twist[:stop, 1])
     dt = np.diff(t, append=t[-1])
     slow = v < SLOW
-    longest, since, far = longest_slow(t, dt, v, cell, n_cells, rec.pose[:stop, :2], goal)
+    longest, since, far = longest_slow(t, dt, v, cell, n_cells, rec.pose[:stop, :2], goal,
+                                        approach)
     path = float(np.sum(v * dt))
     return {'reached': metrics['reached_goal'], 'sim_time': metrics['sim_time'],
             'cells': n_cells, 'path': path, 'mean_speed': path / max(metrics['sim_time'], 1e-9),

@@ -19,6 +19,7 @@ from transport_common.parameters import ParameterError, defaults, node_schema
 from transport_common.plan import CellPlan, PlanStatus
 from transport_common.resources import resolve_scenario
 from transport_common.scenario import ScenarioError, load_scenario
+from transport_common.way_room import way_rooms
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 
 EXIT_CODES = {PlanStatus.FOUND: exit_codes.OK, PlanStatus.INFEASIBLE: exit_codes.INFEASIBLE,
@@ -46,17 +47,27 @@ def limits_text(values: dict) -> str:
             f'wall time {wall}')
 
 
-def plan_summary(plan: CellPlan) -> str:
+def plan_summary(plan: CellPlan, start=None, goal=None) -> str:
+    """The plan in words: its status and figures, then each cell's intervals,
+    its region's area and, with the object's ``start`` and ``goal`` poses,
+    the room along its way (the least distance from the way through the cell
+    to its region's edge, where that is, and the median; way_room.py)."""
     s = plan.stats
     lines = [f'status: {plan.status}',
              f'cells: {len(plan.cells)}  slices: {s.slices}  iterations: {s.iterations}  '
              f'seconds: {s.seconds:.2f}  unclassified volume: {s.unclassified_volume:.4f}']
     if plan.reason:
         lines.append(f'reason: {plan.reason}')
+    rooms = way_rooms(plan.cells, start, goal) if start is not None else []
     for i, c in enumerate(plan.cells):
         joints = '  '.join(f'[{lo:.3f}, {hi:.3f}]' for box in c.joints for lo, hi in box)
-        lines.append(f'  {i + 1:3d}  theta [{c.theta[0]:.3f}, {c.theta[1]:.3f}]  q {joints}  '
-                     f'region {c.region.area:.2f} m^2')
+        line = (f'  {i + 1:3d}  theta [{c.theta[0]:.3f}, {c.theta[1]:.3f}]  q {joints}  '
+                f'region {c.region.area:.2f} m^2')
+        if rooms:
+            r = rooms[i]
+            line += (f'  way {r.length:.1f} m, room {r.least:.3f} m at ({r.at[0]:.2f}, '
+                     f'{r.at[1]:.2f}), median {r.median:.3f} m')
+        lines.append(line)
     return '\n'.join(lines)
 
 
@@ -129,7 +140,7 @@ def main(argv=None) -> int:
         draw_plan(scenario, plan, args.figure, result.blocked)
     print(f'plan: {plan.status} after {time.monotonic() - t0:.1f} s; wrote {args.out}'
           + (f' and {args.figure}' if args.figure else ''), file=sys.stderr)
-    print(plan_summary(plan))
+    print(plan_summary(plan, scenario.start_object, scenario.goal_object))
     return EXIT_CODES[plan.status]
 
 

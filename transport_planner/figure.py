@@ -1,5 +1,7 @@
 """The plan's picture: the workspace, the cells' regions, the start and goal
-footprints, and a table of the cells' intervals (like the paper's Table 1).
+footprints, a table of the cells' intervals (like the paper's Table 1) and,
+below the map, the room the object has along its way through the cells
+(transport_common/way_room.py): where it is thin, the governor slows.
 For an infeasible scenario, the region reachable from the start by over
 cells is drawn, which is where the proof separates start from goal."""
 from __future__ import annotations
@@ -12,6 +14,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 from transport_common.drawing import draw_footprint, draw_workspace, polygon_patch, save_figure  # noqa: E402
 from transport_common.plan import CellPlan, PlanStatus, transition_points  # noqa: E402
 from transport_common.scenario import Configuration, Scenario  # noqa: E402
+from transport_common.way_room import SPACING, leg_room  # noqa: E402
+
+# m: the room past which the governor is not held back by it with the
+# shipped gains (GovernorGains.free_clearance), drawn for reference
+FREE_ROOM = 0.17
 
 
 def _goal_configuration(scenario: Scenario, plan: CellPlan) -> Configuration:
@@ -23,11 +30,40 @@ def _goal_configuration(scenario: Scenario, plan: CellPlan) -> Configuration:
     return Configuration(*scenario.goal_object, joints=joints)
 
 
+def _draw_way_room(ax, plan: CellPlan, way: list) -> None:
+    """The room along the way (m) against the distance travelled (m), cell
+    boundaries dashed."""
+    travelled = 0.0
+    for k, cell in enumerate(plan.cells):
+        room = leg_room(cell.region, way[k], way[k + 1])
+        n = max(2, int(room.length / SPACING) + 1)
+        s = [travelled + room.length * i / (n - 1) for i in range(n)]
+        a, b = way[k], way[k + 1]
+        pts = [(a[0] + (b[0] - a[0]) * i / (n - 1), a[1] + (b[1] - a[1]) * i / (n - 1))
+               for i in range(n)]
+        poly = cell.region
+        ax.plot(s, [poly.boundary.distance(_point(p)) if poly.covers(_point(p)) else 0.0
+                    for p in pts], color='tab:blue', lw=1.0)
+        travelled += room.length
+        ax.axvline(travelled, color='0.6', lw=0.5, ls='--')
+    ax.axhline(FREE_ROOM, color='tab:red', lw=0.8, ls=':', label='the governor slows below')
+    ax.set_xlabel('way through the cells [m]')
+    ax.set_ylabel('room [m]')
+    ax.set_xlim(0.0, max(travelled, 1e-3))
+    ax.set_ylim(bottom=0.0)
+    ax.legend(loc='upper right', fontsize=7)
+
+
+def _point(p):
+    from shapely.geometry import Point
+    return Point(p[0], p[1])
+
+
 def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> None:
     """Write the plan's figure (PNG) to ``path`` atomically."""
     n = len(plan.cells)
     fig = plt.figure(figsize=(13, 8))
-    ax = fig.add_axes((0.05, 0.08, 0.5, 0.84))
+    ax = fig.add_axes((0.05, 0.3, 0.5, 0.62))
     draw_workspace(ax, scenario)
     cmap = plt.get_cmap('viridis')
     for i, cell in enumerate(plan.cells):
@@ -44,6 +80,7 @@ def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> No
         pts.append(scenario.goal_object[:2])
         xs, ys = zip(*pts)
         ax.plot(xs, ys, '-o', color='tab:blue', ms=3, lw=1.2, label='cell transitions')
+        _draw_way_room(fig.add_axes((0.05, 0.06, 0.5, 0.17)), plan, pts)
     if blocked is not None and not blocked.is_empty:
         for poly in getattr(blocked, 'geoms', [blocked]):
             ax.add_patch(polygon_patch(poly, facecolor='tab:red', alpha=0.25,

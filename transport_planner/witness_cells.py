@@ -42,7 +42,6 @@ from transport_common.plan import PlanCell
 from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry, plan_region
 from transport_planner.freespace import polygons_of
 from transport_planner.witness import CollisionChecker, Witness, WitnessConfig
-from transport_planner.witness_lanes import Clearance, into_lanes
 
 # m of footprint motion each interval is padded by around the waypoints, widest first
 PAD_LEVELS = (0.16, 0.08, 0.04, 0.02, 0.01, 0.005, 0.002, 0.0005)
@@ -334,7 +333,7 @@ class WitnessSchedule:
     max_attempts: int = 8
     clearances: tuple[float, ...] = (0.05, 0.05, 0.015, 0.03, 0.008)   # attempt k: [k % 5]
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle
-    room_cap: float = 0.15  # m: the most room a waypoint asks (PlannerConfig.witness_room)
+    room_cap: float = 0.05  # m: the most room a waypoint asks (PlannerConfig.witness_room)
 
     def budget(self, k: int) -> int:
         """Attempt k's budget of polls."""
@@ -410,10 +409,10 @@ class WitnessSearch:
         goal, cleared = next((g, e) for g, e in ends if _same(e, path[-1]))
         path = ([origin] if start is not origin else []) + list(path) + \
             ([goal] if cleared is not goal else [])
-        waypoints = into_lanes(witness.waypoints(path), self.checker, self.weights)
+        waypoints = witness.waypoints(path)
         room = None
         if self.room > 0.0:
-            own = np.maximum(Clearance(self.checker, sch.room_cap)(waypoints), 0.0)
+            own = np.maximum(self.checker.clearances_of(waypoints), 0.0)
             room = self.room * np.minimum(own, sch.room_cap)
         self.last = self.certifier.certify(waypoints, out_of_time, continued, room)
         cells = prefix + self.last.cells

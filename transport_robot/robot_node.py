@@ -54,6 +54,7 @@ from transport_common.ros.qos import PLAN_QOS, READY_PUB_QOS, STATE_QOS
 from transport_common.ros.runner import run_node
 from transport_common.scenario import load_scenario
 from transport_common.sources import SourceWatch, publishers_text
+from transport_common.way_room import thin_way_note, way_rooms
 from transport_msgs.msg import CellPlan as CellPlanMsg
 from transport_msgs.msg import Ready
 from transport_robot.agent import Answer, Command, MeasuredState, PlanVerdict, Reason, RobotAgent
@@ -94,6 +95,7 @@ class RobotNode(Node):
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.last_state_wall: Time | None = None
         self._answering = threading.RLock()
+        self._way_rooms: tuple = (None, [])   # (plan, each cell's WayRoom)
 
         self.create_subscription(CellPlanMsg, topics.PLAN, self._on_plan, PLAN_QOS)
         self.ready_sub = create_ready_subscription(self, self._on_ready, self.scenario.n_robots)
@@ -143,6 +145,9 @@ class RobotNode(Node):
         except Exception as exc:  # a plan the controller cannot use: stay still, say why
             self.get_logger().error(f'cannot prepare the plan: {exc}; not moving')
             return
+        scenario = self.agent.scenario_of(plan)
+        self._way_rooms = (plan, way_rooms(plan.cells, scenario.start_object,
+                                           scenario.goal_object))
         if self.agent.adopt(controller):
             self.get_logger().info(f'controller ready for plan {plan.plan_id}: '
                                    f'{len(plan.cells)} cells')
@@ -302,7 +307,20 @@ class RobotNode(Node):
                 self.get_logger().warning(
                     f'resuming in cell {answer.cell + 1} of {n} (from the others\' '
                     'announcements and this robot\'s state)')
-            self.get_logger().info(f'executing cell {answer.cell + 1} of {n}')
+            note = self._thin_way(answer.cell)
+            self.get_logger().info(f'executing cell {answer.cell + 1} of {n}'
+                                   + (f'; {note}' if note else ''))
+
+    def _thin_way(self, cell: int) -> str | None:
+        """Where the executing cell's region is thin along the object's way
+        (way_room.py, measured while the plan is prepared), for the log;
+        None where it is not."""
+        plan, rooms = self._way_rooms
+        if plan is not self.agent.plan or not 0 <= cell < len(rooms):
+            return None
+        governor = self.agent.gains.governor
+        return thin_way_note(self._way_rooms[1][cell], governor.free_clearance,
+                             governor.max_speed)
 
     def _now(self) -> float | None:
         """The simulator's time, s (None without use_sim_time or before the

@@ -26,6 +26,7 @@ from transport_common.goal import (  # noqa: F401 (goal_errors: part of this API
 )
 from transport_common.plan import CellPlan, write_atomic
 from transport_common.scenario import Scenario
+from transport_common.way_room import way_rooms
 from transport_system.recording import RunRecording
 
 _EPS = 1e-9
@@ -59,6 +60,12 @@ class Metrics:
     outcome_detail: str = ''       # in words: for stalled, the cell, position and target
     control_rate: float = 0.0      # Hz: states answered per robot per simulated second (mean)
     state_age: dict = field(default_factory=dict)   # s: median, p99, max (see command_timing)
+    # the least room along the object's way through the cells (way_room.py):
+    # {cell (0-based), room (m), at [x, y] (m, world frame), way (m)}
+    narrowest_way: dict = field(default_factory=dict)
+    # the cells whose way the region leaves less room than the governor's free
+    # clearance (it slows there), as narrowest_way's entries, along the way
+    thin_ways: list = field(default_factory=list)
 
     def deterministic(self) -> dict:
         """The fields a reproduced lock-step run must repeat exactly."""
@@ -172,9 +179,18 @@ def measured_span(rec: RunRecording, plan: CellPlan, scenario: Scenario,
     return Span(cell, len(rec.t) if end is None else end + 1, end is not None)
 
 
+def way_entries(plan: CellPlan, scenario: Scenario) -> list[dict]:
+    """Every cell's room along the object's way (way_room.py) as metrics entries."""
+    rooms = way_rooms(plan.cells, scenario.start_object, scenario.goal_object)
+    return [{'cell': k, 'room': round(r.least, 4), 'at': [round(r.at[0], 3), round(r.at[1], 3)],
+             'way': round(r.length, 3)} for k, r in enumerate(rooms)]
+
+
 def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span: Span, *,
-                    ready_messages: int, wall_time: float, mode: str = '') -> Metrics:
-    """The metrics of a recorded run over its measured span."""
+                    ready_messages: int, wall_time: float, mode: str = '',
+                    free_room: float = 0.0) -> Metrics:
+    """The metrics of a recorded run over its measured span; ``free_room``
+    (m): the governor's free clearance, below which a way is thin."""
     stop = span.stop
     pos, ori = goal_errors(rec.pose[stop - 1], scenario.goal_object)
     bad = outside_cell(plan, rec, span.cell)[:stop] if plan.cells else np.zeros(stop, bool)
@@ -182,6 +198,7 @@ def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span:
              for i in np.flatnonzero(bad)[:5]]
     internal = internal_forces(rec)[:stop]
     rate, ages = command_timing(rec, float(rec.t[stop - 1]))
+    ways = way_entries(plan, scenario)
     return Metrics(
         reached_goal=span.reached_goal,
         position_error=float(pos[0]), orientation_error=float(ori[0]),
@@ -195,4 +212,6 @@ def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span:
         max_internal_force=float(internal.max()) if internal.size else 0.0,
         scenario=scenario.name, plan_status=plan.status, mode=mode,
         first_violations=first, control_rate=round(rate, 3),
-        state_age={k: round(v, 6) for k, v in ages.items()})
+        state_age={k: round(v, 6) for k, v in ages.items()},
+        narrowest_way=min(ways, key=lambda e: e['room']) if ways else {},
+        thin_ways=[e for e in ways if e['room'] < free_room])

@@ -476,7 +476,10 @@ def main(argv=None) -> int:
         args.planner_parameters = planner_parameters(args, specs)
         args.robot_parameters = robot_parameters(args)
         # Cells start ready_delay after the last announcement: the metrics follow the robots.
-        args.ready_delay = ControlGains.from_parameters(args.robot_parameters).ready_delay
+        gains = ControlGains.from_parameters(args.robot_parameters)
+        args.ready_delay = gains.ready_delay
+        # A way with less room than this slows the governor: the metrics name it.
+        args.free_room = gains.governor.free_clearance
         args.sim_parameters = sim_parameters(args)
         scenario_path = resolve_scenario(args.scenario).resolve()
         scenario = load_scenario(scenario_path)
@@ -606,7 +609,7 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path,
         return exc.code
     wall = time.monotonic() - t0
     return _report(scenario, plan, outcome, ready_messages, wall, args.mode, out,
-                   args.ready_delay)
+                   args.ready_delay, args.free_room)
 
 
 def _write_video(scenario: Scenario, plan: CellPlan, rec, span, out: Path) -> None:
@@ -629,7 +632,7 @@ def salvage_recording(out: Path) -> None:
 
 
 def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_messages: int,
-            wall: float, mode: str, out: Path, ready_delay: float) -> int:
+            wall: float, mode: str, out: Path, ready_delay: float, free_room: float) -> int:
     from transport_system.metrics import compute_metrics, measured_span
     from transport_system.plots import draw_all
     from transport_system.recording import RecordingError, read_recording
@@ -649,7 +652,7 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
         return EXIT_FAILED
     span = measured_span(rec, plan, scenario, ready_delay)
     metrics = compute_metrics(rec, plan, scenario, span, ready_messages=ready_messages,
-                              wall_time=wall, mode=mode)
+                              wall_time=wall, mode=mode, free_room=free_room)
     metrics.outcome, metrics.outcome_detail = outcome.kind, outcome.detail
     metrics.write(out / 'metrics.json')
     _say('drawing the plots and the video')

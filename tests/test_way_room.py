@@ -1,0 +1,51 @@
+"""The room along the object's way through the cells (transport_common.way_room):
+the least distance from the way to the region's edge, where it is, the words
+a robot logs for a thin way, and the metrics' entries."""
+import math
+
+from shapely.geometry import MultiPolygon, Polygon, box
+
+from transport_common.plan import PlanCell
+from transport_common.way_room import leg_room, thin_way_note, way_rooms
+
+JOINTS = (((-1.0, 0.0),), ((-1.0, 0.0),))
+
+
+def _necked(neck: float) -> Polygon:
+    """A 10 x 2 m strip along x whose middle (x in [4.5, 5.5]) is ``neck`` m wide."""
+    h = (2.0 - neck) / 2.0
+    return Polygon([(0, 0), (4.5, 0), (4.5, h), (5.5, h), (5.5, 0), (10, 0), (10, 2),
+                    (5.5, 2), (5.5, 2 - h), (4.5, 2 - h), (4.5, 2), (0, 2)])
+
+
+def test_the_least_room_is_at_the_neck_of_the_region_not_its_average():
+    region = _necked(0.1)
+    room = leg_room(region, (1.0, 1.0), (9.0, 1.0))
+    assert math.isclose(room.least, 0.05, abs_tol=1e-9)
+    assert 4.5 <= room.at[0] <= 5.5 and math.isclose(room.at[1], 1.0)
+    assert math.isclose(room.length, 8.0) and room.median > 0.5
+    # the region's width averaged over it (2 area / perimeter) does not see the neck
+    assert 2 * region.area / region.length > 0.8
+
+
+def test_a_leg_that_leaves_the_region_has_no_room_there():
+    room = leg_room(box(0, 0, 4, 2), (1.0, 1.0), (5.0, 1.0))
+    assert room.least == 0.0 and room.at[0] >= 4.0
+
+
+def test_every_cell_of_a_chain_has_its_leg():
+    a = PlanCell(theta=(-0.5, 0.5), joints=JOINTS, region=MultiPolygon([box(0, 0, 6, 2)]))
+    b = PlanCell(theta=(-0.5, 0.5), joints=JOINTS, region=MultiPolygon([_necked(0.3)]))
+    rooms = way_rooms([a, b], (1.0, 1.0, 0.0), (9.0, 1.0, 0.0))
+    assert len(rooms) == 2
+    assert rooms[0].least > 0.3                      # the wide first cell
+    assert math.isclose(rooms[1].least, 0.15, abs_tol=1e-6)   # the neck of the second
+    assert math.isclose(rooms[0].length + rooms[1].length, 8.0, rel_tol=0.05)
+
+
+def test_a_robot_names_a_thin_way_and_the_speed_it_leaves():
+    room = leg_room(_necked(0.1), (1.0, 1.0), (9.0, 1.0))
+    note = thin_way_note(room, free_room=0.17, max_speed=0.6)
+    assert note is not None and '5.0 cm' in note and '8.0 m way' in note
+    assert f'{0.6 * 0.05 / 0.17:.2f} m/s' in note
+    assert thin_way_note(leg_room(box(0, 0, 10, 2), (1, 1), (9, 1)), 0.17, 0.6) is None

@@ -1,0 +1,75 @@
+"""The room the object has where it must pass: along the way the controller
+sends it through each cell (from the start, or the transition point into the
+cell, to the transition point out of it, or the goal; plan.transition_way),
+how far it stays inside the cell's region.
+
+A region's width averaged over the cell (2 area / perimeter) is large for a
+cell that covers a whole open area even where it leaves a sliver in an
+aisle; the governor's speed is bounded by the clearance where the object is
+(ΔE >= 0 of Eq. 15 keeps |p_L - p_G| <= d(p_G, ∂F)), so what matters is the
+room along the way. The planner's summary and figure, the robot's log and
+the run's metrics all use this one measure. Units: m, world frame.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString
+
+from transport_common.plan import largest_polygon, transition_way
+
+SPACING = 0.05   # m between the points of a leg where the room is measured
+
+
+@dataclass(frozen=True)
+class WayRoom:
+    """One cell's leg: its length (m), the least room along it (m: the
+    distance from the leg's points to the region's boundary) and where that
+    is (x, y), and the median room (m)."""
+
+    length: float
+    least: float
+    at: tuple[float, float]
+    median: float
+
+
+def leg_room(region, a, b) -> WayRoom:
+    """The room along the straight leg from ``a`` to ``b`` (x, y) in
+    ``region`` (its largest polygon; a point outside it has room 0)."""
+    poly = largest_polygon(region) if hasattr(region, 'geoms') else region
+    leg = LineString([tuple(a[:2]), tuple(b[:2])])
+    n = max(2, int(np.ceil(leg.length / SPACING)) + 1)
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    xy = np.asarray(a[:2], float) + t * (np.asarray(b[:2], float) - np.asarray(a[:2], float))
+    points = shapely.points(xy)
+    room = shapely.distance(poly.boundary, points)
+    room[~shapely.covers(poly, points)] = 0.0
+    k = int(np.argmin(room))
+    return WayRoom(float(leg.length), float(room[k]), (float(xy[k, 0]), float(xy[k, 1])),
+                   float(np.median(room)))
+
+
+def way_rooms(cells, start, goal) -> list[WayRoom]:
+    """Every cell's WayRoom along the way through the chain (one per cell),
+    from the object's ``start`` to its ``goal`` position (x, y, ...)."""
+    if not cells:
+        return []
+    points, _ = transition_way(cells, start, goal)
+    way = [tuple(start[:2])] + [tuple(p) for p in points] + [tuple(goal[:2])]
+    return [leg_room(cell.region, way[k], way[k + 1]) for k, cell in enumerate(cells)]
+
+
+def thin_way_note(room: WayRoom, free_room: float, max_speed: float) -> str | None:
+    """What a robot says of a cell whose way is thin (None where the room
+    along it reaches ``free_room``, m: the governor's free clearance, past
+    which the room does not bound its speed): the least room, where, and the
+    speed it allows there, ``max_speed`` (m/s) scaled by room / free_room
+    (the bound ΔE >= 0 sets along an edge grows with the clearance)."""
+    if room.least >= free_room:
+        return None
+    speed = max_speed * room.least / max(free_room, 1e-9)
+    return (f'its region leaves the object {100 * room.least:.1f} cm at '
+            f'({room.at[0]:.2f}, {room.at[1]:.2f}) along its {room.length:.1f} m way: '
+            f'the governor slows there (to about {speed:.2f} m/s)')

@@ -111,5 +111,5 @@ def test_the_run_is_measured_up_to_the_first_state_at_the_goal():
     # the way from the start (1, 1) runs in the 2 m strips, 1 m from their long edges
     assert m.narrowest_way['room'] <= 1.0 and m.thin_ways == []
     thin = compute_metrics(rec, plan, scenario, span, ready_messages=2, wall_time=7.0,
-                           free_room=2.0)
+                           free_room=4.0)
     assert [e['cell'] for e in thin.thin_ways] == [0, 1]

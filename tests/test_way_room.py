@@ -49,3 +49,5 @@ def test_a_robot_names_a_thin_way_and_the_speed_it_leaves():
     assert note is not None and '5.0 cm' in note and '8.0 m way' in note
     assert f'{0.6 * 0.05 / 0.17:.2f} m/s' in note
     assert thin_way_note(leg_room(box(0, 0, 10, 2), (1, 1), (9, 1)), 0.17, 0.6) is None
+    # 10 cm leaves the governor more than half its cap: not thin
+    assert thin_way_note(leg_room(_necked(0.2), (1, 1), (9, 1)), 0.17, 0.6) is None

@@ -21,6 +21,9 @@ from shapely.geometry import LineString
 from transport_common.plan import largest_polygon, transition_way
 
 SPACING = 0.05   # m between the points of a leg where the room is measured
+# A way is thin where its room is below this share of the governor's free
+# clearance: there the room holds the governor below half its speed cap.
+THIN_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -63,13 +66,19 @@ def way_rooms(cells, start, goal) -> list[WayRoom]:
 
 def thin_way_note(room: WayRoom, free_room: float, max_speed: float) -> str | None:
     """What a robot says of a cell whose way is thin (None where the room
-    along it reaches ``free_room``, m: the governor's free clearance, past
-    which the room does not bound its speed): the least room, where, and the
-    speed it allows there, ``max_speed`` (m/s) scaled by room / free_room
-    (the bound ΔE >= 0 sets along an edge grows with the clearance)."""
-    if room.least >= free_room:
+    along it reaches THIN_SHARE of ``free_room``, m: the governor's free
+    clearance, past which the room does not bound its speed): the least
+    room, where, and the speed it allows there, ``max_speed`` (m/s) scaled
+    by room / free_room (the bound ΔE >= 0 sets along an edge grows with the
+    clearance)."""
+    if not is_thin(room.least, free_room):
         return None
     speed = max_speed * room.least / max(free_room, 1e-9)
     return (f'its region leaves the object {100 * room.least:.1f} cm at '
             f'({room.at[0]:.2f}, {room.at[1]:.2f}) along its {room.length:.1f} m way: '
             f'the governor slows there (to about {speed:.2f} m/s)')
+
+
+def is_thin(room: float, free_room: float) -> bool:
+    """Whether ``room`` (m) holds the governor below half its speed cap."""
+    return room < THIN_SHARE * free_room

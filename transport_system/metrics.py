@@ -26,7 +26,7 @@ from transport_common.goal import (  # noqa: F401 (goal_errors: part of this API
 )
 from transport_common.plan import CellPlan, write_atomic
 from transport_common.scenario import Scenario
-from transport_common.way_room import way_rooms
+from transport_common.way_room import is_thin, way_rooms
 from transport_system.recording import RunRecording
 
 _EPS = 1e-9
@@ -63,8 +63,8 @@ class Metrics:
     # the least room along the object's way through the cells (way_room.py):
     # {cell (0-based), room (m), at [x, y] (m, world frame), way (m)}
     narrowest_way: dict = field(default_factory=dict)
-    # the cells whose way the region leaves less room than the governor's free
-    # clearance (it slows there), as narrowest_way's entries, along the way
+    # the cells whose way is thin (way_room.is_thin: the governor held below
+    # half its speed cap), as narrowest_way's entries, along the way
     thin_ways: list = field(default_factory=list)
 
     def deterministic(self) -> dict:
@@ -214,4 +214,4 @@ def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span:
         first_violations=first, control_rate=round(rate, 3),
         state_age={k: round(v, 6) for k, v in ages.items()},
         narrowest_way=min(ways, key=lambda e: e['room']) if ways else {},
-        thin_ways=[e for e in ways if e['room'] < free_room])
+        thin_ways=[e for e in ways if is_thin(e['room'], free_room)])

@@ -26,7 +26,8 @@ METRIC_FIELDS = {'reached_goal': bool, 'position_error': float, 'orientation_err
                  'collisions': int, 'invariance_violations': int, 'ready_messages': int,
                  'robots': int, 'cells': int, 'sim_time': float, 'wall_time': float,
                  'planner_seconds': float, 'max_grasp_violation': float,
-                 'max_internal_force': float, 'control_rate': float, 'state_age': dict}
+                 'max_internal_force': float, 'control_rate': float, 'state_age': dict,
+                 'narrowest_way': dict, 'thin_ways': list}
 PLOTS = ('path.png', 'object.png', 'joints.png', 'forces.png')
 
 

@@ -33,18 +33,16 @@ import math
 import subprocess
 import sys
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import shapely.affinity
-import yaml
 from shapely.geometry import box
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from families import MOVINGAI_MAP, _ring, _scenario, _valid, grid_obstacles, read_movingai  # noqa: E402
-from layouts import _team  # noqa: E402
+from layouts import Layout, _team  # noqa: E402
 
 BAND = 9                  # cells of the open band (the dock) kept beside the shelves
 SHELF_X0, SHELF_PITCH = 26, 11   # the map's first shelf column and the column pitch (cells)
@@ -54,24 +52,6 @@ TURNS_DEG = (0.0, 90.0, 17.0, 41.0, 73.0, 121.0)
 APPROACH = 0.5            # m from the goal where the final approach begins
 SLOW_LIMIT = 2.0          # s: the longest stretch below 5 cm/s allowed before it
 MIN_SPEED = 0.3           # m/s: the least mean speed allowed
-
-
-@dataclass(frozen=True)
-class AisleLayout:
-    index: int
-    kind: str          # 'row' or 'column'
-    scale: float       # m per grid cell (the aisles' width)
-    turn_deg: float    # the whole world turned by this much
-    scenario: dict
-
-    @property
-    def name(self) -> str:
-        return self.scenario['name']
-
-    def write(self, directory: Path) -> Path:
-        path = Path(directory) / f'{self.name}.yaml'
-        path.write_text(yaml.safe_dump(self.scenario, sort_keys=False))
-        return path
 
 
 def _turned(poly, angle: float):
@@ -84,7 +64,7 @@ def _pose_turned(pose, angle: float) -> list[float]:
     return [c * x - s * y, s * x + c * y, math.remainder(th + angle, 2.0 * math.pi)]
 
 
-def aisle_layout(i: int) -> AisleLayout:
+def aisle_layout(i: int) -> Layout:
     """Layout ``i`` (seeded: the same index always gives the same layout):
     scale, turn and kind cycle with i so that every combination appears."""
     rng = np.random.default_rng(7000 + i)
@@ -125,7 +105,7 @@ def aisle_layout(i: int) -> AisleLayout:
         sc = _scenario(name, _ring(boundary), [_ring(o) for o in obstacles], team,
                        _pose_turned(start, angle), _pose_turned(goal, angle))
         if _valid(sc, 0.1):
-            return AisleLayout(i, kind, scale, turn_deg, sc)
+            return Layout(i, kind, 'pair', '', sc)
     raise RuntimeError(f'aisle layout {i}: no valid draw in 200')
 
 
@@ -151,7 +131,7 @@ def run_layout(path: Path, n_robots: int, goal, extra: list[str]) -> dict:
         return row
 
 
-def closed_loop_layout(lay: AisleLayout, planner_args: dict) -> dict:
+def closed_loop_layout(lay: Layout, planner_args: dict) -> dict:
     """The same layout planned and run in this process (the robots' own
     agents on the MuJoCo model, transport_system/closed_loop.py, 10 ms
     control: lock-step ``./transport run`` to within a step, without DDS):

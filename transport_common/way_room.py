@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString
 
 from transport_common.plan import largest_polygon, transition_way
 
@@ -38,19 +37,28 @@ class WayRoom:
     median: float
 
 
-def leg_room(region, a, b) -> WayRoom:
+def leg_profile(region, a, b) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The room along the straight leg from ``a`` to ``b`` (x, y) in
-    ``region`` (its largest polygon; a point outside it has room 0)."""
+    ``region`` (its largest polygon; a point outside it has room 0), every
+    SPACING m: the distance along the leg (m), the points (n, 2) and their room (m)."""
     poly = largest_polygon(region) if hasattr(region, 'geoms') else region
-    leg = LineString([tuple(a[:2]), tuple(b[:2])])
-    n = max(2, int(np.ceil(leg.length / SPACING)) + 1)
-    t = np.linspace(0.0, 1.0, n)[:, None]
-    xy = np.asarray(a[:2], float) + t * (np.asarray(b[:2], float) - np.asarray(a[:2], float))
+    a2, b2 = np.asarray(a[:2], float), np.asarray(b[:2], float)
+    length = float(np.hypot(*(b2 - a2)))
+    n = max(2, int(np.ceil(length / SPACING)) + 1)
+    t = np.linspace(0.0, 1.0, n)
+    xy = a2 + t[:, None] * (b2 - a2)
     points = shapely.points(xy)
     room = shapely.distance(poly.boundary, points)
     room[~shapely.covers(poly, points)] = 0.0
+    return t * length, xy, room
+
+
+def leg_room(region, a, b) -> WayRoom:
+    """The WayRoom of the straight leg from ``a`` to ``b`` in ``region``
+    (:func:`leg_profile`)."""
+    s, xy, room = leg_profile(region, a, b)
     k = int(np.argmin(room))
-    return WayRoom(float(leg.length), float(room[k]), (float(xy[k, 0]), float(xy[k, 1])),
+    return WayRoom(float(s[-1]), float(room[k]), (float(xy[k, 0]), float(xy[k, 1])),
                    float(np.median(room)))
 
 

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from transport_common.drawing import draw_footprint, draw_workspace, polygon_patch, save_figure  # noqa: E402
 from transport_common.plan import CellPlan, PlanStatus, transition_points  # noqa: E402
 from transport_common.scenario import Configuration, Scenario  # noqa: E402
-from transport_common.way_room import SPACING, leg_room  # noqa: E402
+from transport_common.way_room import leg_profile  # noqa: E402
 
 # m: the room past which the governor is not held back by it with the
 # shipped gains (GovernorGains.free_clearance), drawn for reference
@@ -35,16 +35,9 @@ def _draw_way_room(ax, plan: CellPlan, way: list) -> None:
     boundaries dashed."""
     travelled = 0.0
     for k, cell in enumerate(plan.cells):
-        room = leg_room(cell.region, way[k], way[k + 1])
-        n = max(2, int(room.length / SPACING) + 1)
-        s = [travelled + room.length * i / (n - 1) for i in range(n)]
-        a, b = way[k], way[k + 1]
-        pts = [(a[0] + (b[0] - a[0]) * i / (n - 1), a[1] + (b[1] - a[1]) * i / (n - 1))
-               for i in range(n)]
-        poly = cell.region
-        ax.plot(s, [poly.boundary.distance(_point(p)) if poly.covers(_point(p)) else 0.0
-                    for p in pts], color='tab:blue', lw=1.0)
-        travelled += room.length
+        s, _, room = leg_profile(cell.region, way[k], way[k + 1])
+        ax.plot(travelled + s, room, color='tab:blue', lw=1.0)
+        travelled += float(s[-1])
         ax.axvline(travelled, color='0.6', lw=0.5, ls='--')
     ax.axhline(FREE_ROOM, color='tab:red', lw=0.8, ls=':', label='the governor slows below')
     ax.set_xlabel('way through the cells [m]')
@@ -52,11 +45,6 @@ def _draw_way_room(ax, plan: CellPlan, way: list) -> None:
     ax.set_xlim(0.0, max(travelled, 1e-3))
     ax.set_ylim(bottom=0.0)
     ax.legend(loc='upper right', fontsize=7)
-
-
-def _point(p):
-    from shapely.geometry import Point
-    return Point(p[0], p[1])
 
 
 def draw_plan(scenario: Scenario, plan: CellPlan, path: str, blocked=None) -> None:

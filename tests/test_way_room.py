@@ -28,9 +28,12 @@ def test_the_least_room_is_at_the_neck_of_the_region_not_its_average():
     assert 2 * region.area / region.length > 0.8
 
 
-def test_a_leg_that_leaves_the_region_has_no_room_there():
+def test_a_leg_that_leaves_the_region_is_not_straight_and_not_judged_thin():
     room = leg_room(box(0, 0, 4, 2), (1.0, 1.0), (5.0, 1.0))
-    assert room.least == 0.0 and room.at[0] >= 4.0
+    assert room.least == 0.0 and room.at[0] >= 4.0 and not room.straight
+    # the object goes round inside the region there: not judged thin
+    assert thin_way_note(room, free_room=0.17, max_speed=0.6) is None
+    assert leg_room(box(0, 0, 6, 2), (1.0, 1.0), (5.0, 1.0)).straight
 
 
 def test_every_cell_of_a_chain_has_its_leg():

@@ -29,12 +29,16 @@ THIN_SHARE = 0.5
 class WayRoom:
     """One cell's leg: its length (m), the least room along it (m: the
     distance from the leg's points to the region's boundary) and where that
-    is (x, y), and the median room (m)."""
+    is (x, y), and the median room (m). ``straight``: whether the straight
+    leg stays in the region; where it does not (it cuts a corner of a
+    region that bends), the object goes round inside the region, a way this
+    straight measure does not follow, so its room is not judged thin."""
 
     length: float
     least: float
     at: tuple[float, float]
     median: float
+    straight: bool = True
 
 
 def leg_profile(region, a, b) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -59,7 +63,7 @@ def leg_room(region, a, b) -> WayRoom:
     s, xy, room = leg_profile(region, a, b)
     k = int(np.argmin(room))
     return WayRoom(float(s[-1]), float(room[k]), (float(xy[k, 0]), float(xy[k, 1])),
-                   float(np.median(room)))
+                   float(np.median(room)), straight=bool(room[1:-1].min(initial=1.0) > 0.0))
 
 
 def way_rooms(cells, start, goal) -> list[WayRoom]:
@@ -79,7 +83,7 @@ def thin_way_note(room: WayRoom, free_room: float, max_speed: float) -> str | No
     room, where, and the speed it allows there, ``max_speed`` (m/s) scaled
     by room / free_room (the bound ΔE >= 0 sets along an edge grows with the
     clearance)."""
-    if not is_thin(room.least, free_room):
+    if not room.straight or not is_thin(room.least, free_room):
         return None
     speed = max_speed * room.least / max(free_room, 1e-9)
     return (f'its region leaves the object {100 * room.least:.1f} cm at '

@@ -67,7 +67,7 @@ planner:
   map_topic:
     type: string
     default: ''
-    description: A latched nav_msgs/OccupancyGrid topic (e.g. /map, as map_server serves it) whose map replaces the scenario's workspace (conservative polygons, as from a map file; README "Maps"); empty (the default) is the scenario's own workspace. The node waits up to map_timeout for it.
+    description: A latched nav_msgs/OccupancyGrid topic (e.g. /map, as map_server serves it) whose map replaces the scenario's workspace (conservative polygons, as from a map file; docs/scenario-format.md "In short, maps, kinematics and validation"); empty (the default) is the scenario's own workspace. The node waits up to map_timeout for it.
   map_timeout:
     type: double
     default: 60.0
@@ -76,7 +76,7 @@ planner:
   serve:
     type: bool
     default: false
-    description: Serve goals (README, "Goals as actions"); the action server /transport_object (transport_msgs/action/TransportObject) takes goals one after another, each planned from the system's current state and published on /plan with the next plan_id; the scenario's goal is the first. false plans the scenario once (./transport run).
+    description: Serve goals (docs/usage.md, "Goals as actions"); the action server /transport_object (transport_msgs/action/TransportObject) takes goals one after another, each planned from the system's current state and published on /plan with the next plan_id; the scenario's goal is the first. false plans the scenario once (./transport run).
   no_progress_time:
     type: double
     default: 60.0
@@ -332,7 +332,7 @@ sim:
   map_topic:
     type: string
     default: ''
-    description: A latched nav_msgs/OccupancyGrid topic (e.g. /map, as map_server serves it) whose map replaces the scenario's workspace (conservative polygons, as from a map file; README "Maps"); empty (the default) is the scenario's own workspace. The simulator builds its walls from it, waiting up to map_timeout.
+    description: A latched nav_msgs/OccupancyGrid topic (e.g. /map, as map_server serves it) whose map replaces the scenario's workspace (conservative polygons, as from a map file; docs/scenario-format.md "In short, maps, kinematics and validation"); empty (the default) is the scenario's own workspace. The simulator builds its walls from it, waiting up to map_timeout.
   map_timeout:
     type: double
     default: 60.0

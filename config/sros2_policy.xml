@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- SROS2 access-control policy of coop_transport (README, "Security"): each node
-     may publish and subscribe exactly the topics of the README's "Topics" table
+<!-- SROS2 access-control policy of coop_transport (docs/robustness.md, "Security"): each node
+     may publish and subscribe exactly the topics of the docs/ros-interface.md's "Topics" table
      (transport_common/ros/interfaces.py): no other process can publish a plan,
      an announcement, a state or a command, and a robot only its own command.
      Every robot may publish /ready (one topic), so a compromised robot could

@@ -15,7 +15,7 @@ goal, or a plan that is not found) and the launch with it, exit status 0.
 Every parameter is checked before any node starts (a refused one: exit
 status 1, nothing started); a node that exits with an error ends the launch
 with exit status 1. With ``serve:=true`` the planner serves goals on the
-action ``/transport_object`` after the scenario's own (README, "Goals as
+action ``/transport_object`` after the scenario's own (docs/usage.md, "Goals as
 actions"), as ``./transport serve`` does; end_after_result cannot be combined
 with it.
 """

@@ -41,7 +41,7 @@ def test_a_flood_of_implausible_announcements_and_replays_moves_no_cell():
 
 
 def test_a_plausible_forgery_counts_as_it_does_for_the_robots():
-    """The limit of an unauthenticated topic (README, "Security"): an
+    """The limit of an unauthenticated topic (docs/robustness.md, "Security"): an
     announcement a robot could have made counts, for the robots as here."""
     honest = _honest()
     forged = ReadyRecord(1, 2, 4.0, 4.0)   # robot_1 "ready for cell 2" 0.1 s early

@@ -1,4 +1,4 @@
-"""config/foxglove_layout.json (README: opening run.mcap in Foxglove) refers
+"""config/foxglove_layout.json (README and docs/usage.md: opening run.mcap in Foxglove) refers
 only to topics the recording has, with fields their message types have."""
 import json
 import re

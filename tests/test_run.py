@@ -166,7 +166,7 @@ def test_any_start_order_gives_the_same_run(first_run, ros_domain, tmp_path, ord
     system = System(ros_domain, tmp_path, SCENARIO, planner_parameters=TWO_CELLS)
     system.start_in_order(order)
     system.sim_time_at_least(expected['sim_time'] + 0.01)
-    # The graph, while it runs, exactly as the README says (ros2 node info):
+    # The graph, while it runs, exactly as docs/ros-interface.md says (ros2 node info):
     # each robot listens to the plan, the object's state, its own joint states
     # and /ready, and (use_sim_time) /clock; it says only its command and
     # /ready, besides ROS's own /rosout and /parameter_events.

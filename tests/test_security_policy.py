@@ -1,5 +1,5 @@
 """config/sros2_policy.xml grants each node exactly its topics of the
-README's "Topics" table: only the planner publishes /plan, only the
+docs/ros-interface.md's "Topics" table: only the planner publishes /plan, only the
 simulator the states and /clock, robot i only its own command and /ready."""
 import xml.etree.ElementTree as ET
 from pathlib import Path

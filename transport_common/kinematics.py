@@ -1,6 +1,6 @@
 """Planar kinematics of the object and the rigidly grasping mobile manipulators.
 
-Exactly the kinematics of the scenario format (README, "Scenario format"):
+Exactly the kinematics of the scenario format (docs/scenario-format.md, "Scenario format"):
 
 * link ``j+1`` in link ``j``: ``T(length_j, 0, q_j)`` (revolute) or
   ``T(length_j + q_j, 0, 0)`` (prismatic);

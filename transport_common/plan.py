@@ -1,7 +1,7 @@
 """The cell plan: data classes and the JSON format ``cell-plan/1``.
 
-The format is the public contract of ``docs/scenario-format.md`` (README,
-"Plan format"). A plan is a sequence of cells; each cell is the
+The format is the public contract of ``docs/scenario-format.md``. A plan is
+a sequence of cells; each cell is the
 under-approximation of a compound slice: every object position in
 ``region``, with every orientation in ``theta`` and every joint value in
 ``joints``, is a free configuration. Consecutive cells overlap.
@@ -116,7 +116,7 @@ class CellPlan:
     ``reason`` explains an ``infeasible`` or ``limit`` status.
 
     ``plan_id`` numbers the plans of one system (0: the run's one plan; each
-    goal served after it, README "Goals as actions", one more); ``task`` is
+    goal served after it, docs/usage.md "Goals as actions", one more); ``task`` is
     the start and goal the plan answers when they are not the scenario's
     (None: the scenario's). Neither is in the JSON format: a plan file is the
     scenario's plan."""

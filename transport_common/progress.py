@@ -1,5 +1,5 @@
 """Whether a transport still makes progress (``./transport run``'s stalled
-outcome and a served goal's, README "Goals as actions"): a transition, or
+outcome and a served goal's, docs/usage.md "Goals as actions"): a transition, or
 the object coming ``PROGRESS_STEP`` closer to its current target."""
 from __future__ import annotations
 

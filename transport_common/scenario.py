@@ -1,7 +1,7 @@
 """The scenario model: loading and validating the scenario format.
 
 The format is the public contract of ``docs/scenario-format.md`` (see the
-README, "Scenario format"). Everything here is SI: metres, radians, kilograms,
+docs/scenario-format.md, "Scenario format"). Everything here is SI: metres, radians, kilograms,
 world frame z up, yaw counter-clockwise (REP 103).
 
 Invalid input raises :class:`ScenarioError`, whose one-line message names the
@@ -238,7 +238,7 @@ class Scenario:
     def with_task(self, start_object, start_joints, goal_object) -> 'Scenario':
         """This scenario from another start (the object's pose, every robot's
         joints) to another goal pose: a goal served from the system's current
-        state (README, "Goals as actions"). Not validated here: see
+        state (docs/usage.md, "Goals as actions"). Not validated here: see
         configuration_problems and object_pose_problems."""
         return replace(
             self, start_object=_pose3(start_object),

@@ -2,7 +2,7 @@
 the latched ``/plan`` topic, with RViz markers of the cells on
 ``/plan_markers``; then stays alive so that late subscribers still get both.
 
-With ``serve`` it goes on serving goals (README, "Goals as actions"): the
+With ``serve`` it goes on serving goals (docs/usage.md, "Goals as actions"): the
 action server ``/transport_object`` (transport_msgs/action/TransportObject)
 queues goals, plans each from the system's current state (``/object/odom``
 and every robot's ``joint_states``), publishes the plan once on ``/plan`` with

@@ -1,4 +1,4 @@
-"""Goals served one after another (README, "Goals as actions"), without ROS.
+"""Goals served one after another (docs/usage.md, "Goals as actions"), without ROS.
 
 The planner node in serve mode (parameter ``serve``) hosts the
 ``/transport_object`` action; this module decides what happens to each goal,

@@ -210,7 +210,7 @@ class RobotAgent:
 
         The first plan is taken as it comes. After it, only a plan with a
         higher ``plan_id`` replaces the current one (a goal served after it,
-        README "Goals as actions"): one that is not found (a cancel, or no
+        docs/usage.md "Goals as actions"): one that is not found (a cancel, or no
         route) at once, to hold still; a found one only once the current
         transport has ended (this robot rests at its goal in the last cell,
         or holds still) and only when it starts where this robot is (its
@@ -461,7 +461,7 @@ class RobotAgent:
             return self._control(state, age, t)
 
     def _start_with_team(self, state: MeasuredState, age: float, t: float | None) -> Answer:
-        """A later plan starts when the whole team has it (README, "Goals as
+        """A later plan starts when the whole team has it (docs/usage.md, "Goals as
         actions"): this robot announces cell 0 of it once, holds still, and
         starts at the first state ``ready_delay`` after the last robot's
         announcement, as cells switch, so that no robot pulls the object

@@ -17,7 +17,7 @@ time), NaN in them, or (under use_sim_time) a state older than
 ``max_state_age`` on the simulator's clock mean a brake and a throttled
 warning; a malformed plan is rejected with an error and nothing moves. The
 same plan published again (a restarted planner) changes nothing; a later
-plan (a served goal: README, "Goals as actions") replaces it only by the
+plan (a served goal: docs/usage.md, "Goals as actions") replaces it only by the
 agent's rule (higher plan_id, starting where the robot is).
 
 A robot (re)started while the others execute waits for their latest

@@ -34,7 +34,7 @@ _EPS = 1e-9
 
 @dataclass
 class Metrics:
-    """The fields of ``metrics.json`` (README, "metrics.json"). SI units."""
+    """The fields of ``metrics.json`` (docs/usage.md, "metrics.json"). SI units."""
 
     reached_goal: bool
     position_error: float          # m, at the end of the measured run

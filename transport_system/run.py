@@ -66,7 +66,7 @@ def _say(text: str) -> None:
 
 
 class OutcomeKind(enum.StrEnum):
-    """metrics.json's ``outcome`` values (README, "metrics.json")."""
+    """metrics.json's ``outcome`` values (docs/usage.md, "metrics.json")."""
 
     GOAL = 'goal'
     INFEASIBLE = 'infeasible'    # the planner proved there is no route

@@ -1,7 +1,7 @@
 """The system's ROS interface in one place: every topic name, and the
 conversions between messages and arrays that more than one node needs.
 
-Topic names are the public contract of the README's "Topics" table. A
+Topic names are the public contract of the docs/ros-interface.md's "Topics" table. A
 robot's own topics are relative names (``joint_states``) resolved in its
 namespace ``robot_<i>``; the simulator, the observer and the recording use
 the absolute names from the ``robot_*`` functions, which are the same topics.

@@ -1,5 +1,5 @@
 """The QoS profiles of every topic. Publishers and subscribers import these,
-so a mismatch cannot happen silently (see the README's topic table)."""
+so a mismatch cannot happen silently (see the docs/ros-interface.md's topic table)."""
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 #: /plan and /plan_markers: published once, kept for late joiners (latched).

@@ -45,6 +45,8 @@ from families import MOVINGAI_MAP, _ring, _scenario, _valid, grid_obstacles, rea
 from layouts import Layout, _team  # noqa: E402
 
 BAND = 9                  # cells of the open band (the dock) kept beside the shelves
+WIDE_BAND = 25            # the whole band, from layout WIDE_FROM on (a dock of 50-75 m)
+WIDE_FROM = 12
 SHELF_X0, SHELF_PITCH = 26, 11   # the map's first shelf column and the column pitch (cells)
 ROW_PITCH = 3             # a shelf row and its aisle (cells); aisles at rows 1 + 3 k
 SCALES = (2.0, 2.5, 3.0)
@@ -74,10 +76,11 @@ def aisle_layout(i: int) -> Layout:
     angle = math.radians(turn_deg)
     team = _team('pair')
     grid = read_movingai(MOVINGAI_MAP)
+    band = WIDE_BAND if i >= WIDE_FROM else BAND
     for _ in range(200):
         cols, rows = int(rng.integers(3, 7)), int(rng.integers(3, 7))
         r0 = int(rng.integers(0, 20 - rows + 1))
-        x0, x1 = SHELF_X0 - BAND, SHELF_X0 + SHELF_PITCH * cols
+        x0, x1 = SHELF_X0 - band, SHELF_X0 + SHELF_PITCH * cols
         y0, y1 = 1 + ROW_PITCH * r0, 2 + ROW_PITCH * (r0 + rows)
         sub = grid[y0:y1, x0:x1]
         h, w = sub.shape
@@ -88,20 +91,21 @@ def aisle_layout(i: int) -> Layout:
         def y_of(row: float) -> float:   # the centre of crop row ``row`` (0: top), m
             return (h - 0.5 - row) * scale
         aisle_rows = list(range(ROW_PITCH, h - 1, ROW_PITCH))   # inner row aisles
-        start = [float(rng.uniform(1.6, BAND * scale - 1.6)),
+        start = [float(rng.uniform(1.6, band * scale - 1.6)),
                  float(rng.uniform(1.6, h * scale - 1.6)), float(rng.uniform(-math.pi, math.pi))]
         if kind == 'row':
             depth = int(rng.integers(2, min(cols, 5) + 1))    # shelves deep
-            col = BAND + SHELF_PITCH * (depth - 1) + 5
+            col = band + SHELF_PITCH * (depth - 1) + 5
             goal = [x_of(col), y_of(int(rng.choice(aisle_rows))), float(rng.choice([0.0, math.pi]))]
         else:
             k = int(rng.integers(1, cols))                   # after shelf column k
-            col = BAND + SHELF_PITCH * k - 1
+            col = band + SHELF_PITCH * k - 1
             shelf_row = int(rng.choice(aisle_rows)) - 1       # beside the lower shelf's row
             goal = [x_of(col), y_of(shelf_row - 0.5), float(rng.choice([0.5, -0.5])) * math.pi]
         boundary = _turned(box(0.0, 0.0, w * scale, h * scale), angle)
         obstacles = [_turned(o, angle) for o in grid_obstacles(sub, scale)]
-        name = f'aisle_{i:02d}_{kind}_{scale:g}m_{turn_deg:g}deg'
+        dock = 'wide_' if band == WIDE_BAND else ''
+        name = f'aisle_{i:02d}_{dock}{kind}_{scale:g}m_{turn_deg:g}deg'
         sc = _scenario(name, _ring(boundary), [_ring(o) for o in obstacles], team,
                        _pose_turned(start, angle), _pose_turned(goal, angle))
         if _valid(sc, 0.1):
@@ -109,7 +113,7 @@ def aisle_layout(i: int) -> Layout:
     raise RuntimeError(f'aisle layout {i}: no valid draw in 200')
 
 
-COUNT = 12
+COUNT = 18
 
 
 def run_layout(path: Path, n_robots: int, goal, extra: list[str]) -> dict:

@@ -1,14 +1,22 @@
 """A found plan's cells split in orientation where that widens their regions
-(transport_planner/orientation_split.py; docs/method.md, "Orientation splits")."""
+or the room along the object's way (transport_planner/orientation_split.py;
+docs/method.md, "Orientation splits")."""
+import sys
+from pathlib import Path
+
 import pytest
 
 from scenario_fixtures import SCENARIOS
 from transport_common.plan import PlanStatus, largest_polygon
-from transport_common.scenario import load_scenario
+from transport_common.scenario import load_scenario, scenario_from_dict
+from transport_common.way_room import way_rooms
 from transport_planner.cell_geometry import region_width
 from transport_planner.decomposition import PlannerConfig, plan_scenario
 from transport_planner.orientation_split import WIDENING
 from transport_planner.validation import plan_violations
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'bench'))
+from aisles import aisle_layout  # noqa: E402
 
 
 @pytest.fixture(scope='module')
@@ -49,3 +57,23 @@ def test_the_number_of_splits_is_bounded(warehouse):
     assert [c.theta for c in one.cells] != [c.theta for c in found.cells]   # one split made
     assert len(one.cells) <= len(found.cells) + 1
     assert plan_violations(scenario, one, n_random=30) == []
+
+
+def _least_room(scenario, plan) -> float:
+    """The least room along the object's way over the legs that run
+    straight in their cells (way_room.py)."""
+    rooms = way_rooms(plan.cells, scenario.start_object, scenario.goal_object)
+    return min(r.least for r in rooms if r.straight)
+
+
+def test_a_dock_cell_that_leaves_a_sliver_in_the_aisle_is_split_for_room():
+    # bench/aisles.py's layout 12: the whole open band of the MovingAI floor
+    # and a 2 m row aisle; the found plan's cell from the dock into the aisle
+    # holds orientations 0.53 rad wide, and leaves the object 1 cm there.
+    scenario = scenario_from_dict(aisle_layout(12).scenario)
+    found = plan_scenario(scenario, PlannerConfig(orientation_splits=0)).plan
+    split = plan_scenario(scenario, PlannerConfig()).plan
+    assert found.status == split.status == PlanStatus.FOUND
+    assert _least_room(scenario, found) < 0.05
+    assert _least_room(scenario, split) > 0.15
+    assert plan_violations(scenario, split, n_random=30) == []

@@ -1,5 +1,6 @@
-"""A found plan's cells split in orientation where that widens their regions
-(beyond the paper; docs/method.md, "Orientation splits").
+"""A found plan's cells split in orientation where that widens their regions,
+or the room the object has along its way through them (beyond the paper;
+docs/method.md, "Orientation splits").
 
 A cell's region is where the object may be for *every* configuration of the
 cell, so a wide orientation interval sweeps a long object's footprint over
@@ -9,7 +10,10 @@ on its 87 m way along the aisles, where the governor's ΔE >= 0 holds it to
 about 5.8 d, 0.3 m/s. The same cell with half the interval has a region as
 large or larger (an under-approximation over a smaller box holds the
 positions the larger box's holds; the cell's own region is kept in it), and
-the object can cross the aisles in the half that holds its heading.
+the object can cross the aisles in the half that holds its heading. A cell
+from a dock into an aisle is wide on average (the dock) and a sliver along
+the object's leg in the aisle: there the room along the way
+(transport_common/way_room.py) is what a split is judged by.
 
 Each half is certified as every cell is, by its own under region
 (CellGeometry.under_region, Eq. 8) and self-collision status, and keeps its
@@ -38,14 +42,21 @@ from transport_common.plan import (
     transition_way,
 )
 from transport_common.scenario import Scenario
+from transport_common.way_room import leg_profile, leg_room
 from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry, plan_region, region_width
 from transport_planner.freespace import polygons_of
 
 # A split is kept only where a half kept has a region this much wider (2 area
-# / perimeter, cell_geometry.region_width) than the cell's: each cell added is
+# / perimeter, cell_geometry.region_width) than the cell's, or leaves the
+# object this much more room along its way (way_room.py): each cell added is
 # one more transition for the team, about a second of settling.
 WIDENING = 1.25
 HALF_OVERLAP = 0.25   # of a cell's orientation interval, the two halves' overlap
+# The room along the way is judged where it is below ROOM_ENOUGH (m; the
+# governor's free clearance is 0.17 m with the shipped gains), and a split
+# for it must gain at least ROOM_GAIN (m) as well as WIDENING times.
+ROOM_ENOUGH = 0.2
+ROOM_GAIN = 0.02
 
 
 @dataclass(frozen=True)
@@ -121,11 +132,29 @@ def _chain_holds(seq: list[PlanCell], before: PlanCell | None, after: PlanCell |
     return all(_joined(a, b, min_area) for a, b in links)
 
 
+def _room_along(seq: list[PlanCell], leg: tuple) -> float:
+    """The least room (m) along the straight ``leg`` (a, b) when the object
+    may be in any cell of ``seq`` (their rooms' largest at each point)."""
+    return float(np.max([leg_profile(c.region, *leg)[2] for c in seq], axis=0).min())
+
+
+def _roomier(seq: list[PlanCell], leg: tuple | None, room: float) -> bool:
+    """Whether ``seq`` leaves the object more room along the cell's ``leg``
+    (None: the leg is not straight in the cell, not judged) than ``room``
+    (m): WIDENING times and ROOM_GAIN more, where it is below ROOM_ENOUGH."""
+    if leg is None or room >= ROOM_ENOUGH:
+        return False
+    return _room_along(seq, leg) >= max(WIDENING * room, room + ROOM_GAIN)
+
+
 def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
-            config: SplitConfig) -> list[PlanCell] | None:
+            config: SplitConfig, way: list | None = None) -> list[PlanCell] | None:
     """What replaces cell ``k``: one half of its orientation interval, or
     both in the order the chain needs, where a half kept has a region
-    WIDENING times wider than the cell's; None where no split helps or holds."""
+    WIDENING times wider than the cell's, or (with ``way``, the object's way
+    through the chain: the start, the transition points, the goal) where the
+    halves leave the object more room along the cell's leg (_roomier);
+    None where no split helps or holds."""
     cell = cells[k]
     lo, hi = cell.theta
     if hi - lo <= 2.0 * config.overlap:
@@ -140,11 +169,16 @@ def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
     if lower is None or upper is None:
         return None
     wide = WIDENING * region_width(largest_polygon(cell.region))
+    leg, room = None, 0.0
+    if way is not None:
+        own = leg_room(cell.region, way[k], way[k + 1])
+        leg, room = ((way[k], way[k + 1]), own.least) if own.straight else (None, 0.0)
     before = cells[k - 1] if k > 0 else None
     after = cells[k + 1] if k + 1 < len(cells) else None
     for seq in ([lower], [upper], [lower, upper], [upper, lower]):
-        if max(region_width(largest_polygon(h.region)) for h in seq) >= wide and \
-                _chain_holds(seq, before, after, start, goal, config.min_region_overlap):
+        helps = max(region_width(largest_polygon(h.region)) for h in seq) >= wide or \
+            _roomier(seq, leg, room)
+        if helps and _chain_holds(seq, before, after, start, goal, config.min_region_overlap):
             return seq
     return None
 
@@ -152,22 +186,32 @@ def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
 def split_orientations(geo: CellGeometry, scenario: Scenario, cells: tuple[PlanCell, ...],
                        config: SplitConfig) -> tuple[PlanCell, ...]:
     """``cells`` (a found plan's, from the start pose to the goal pose) with
-    up to ``config.splits`` cells split in orientation, in order along the
-    chain; a half may be split again."""
+    up to ``config.splits`` cells split in orientation, in passes along the
+    chain; a half may be split again. A pass is made again while the last
+    one split a cell: the transition points are pulled along the whole
+    chain, so a split moves the legs of the cells before it too, and a leg
+    that had room may have none now (a held-out dock-to-aisle layout's
+    27 m leg fell from 0.26 m to 1.6 cm once a later cell was split)."""
     if config.splits <= 0:
         return cells
-    out, k, made = list(cells), 0, 0
+    out, made = list(cells), 0
     start, goal = scenario.start_object, scenario.goal_object
-    way_kept = transition_way(out, start, goal)[1]
-    while k < len(out) and made < config.splits:
-        seq = widened(geo, out, k, start, goal, config)
-        trial = out[:k] + seq + out[k + 1:] if seq is not None else None
-        # The robots' way through the chain must still keep to the regions if
-        # it did: larger regions change the geodesic grid's spacing, and a
-        # passage as narrow as it can lose its nodes (docs/method.md).
-        if trial is None or (way_kept and not transition_way(trial, start, goal)[1]):
-            k += 1
-            continue
-        out = trial
-        made += 1
+    points, way_kept = transition_way(out, start, goal)
+    split_in_pass = True
+    while split_in_pass and made < config.splits:
+        split_in_pass, k = False, 0
+        while k < len(out) and made < config.splits:
+            way = [tuple(start[:2])] + [tuple(p) for p in points] + [tuple(goal[:2])]
+            seq = widened(geo, out, k, start, goal, config, way)
+            trial = out[:k] + seq + out[k + 1:] if seq is not None else None
+            # The robots' way through the chain must still keep to the regions if
+            # it did: larger regions change the geodesic grid's spacing, and a
+            # passage as narrow as it can lose its nodes (docs/method.md).
+            trial_way = transition_way(trial, start, goal) if trial is not None else None
+            if trial_way is None or (way_kept and not trial_way[1]):
+                k += 1
+                continue
+            out, points = trial, trial_way[0]
+            made += 1
+            split_in_pass = True
     return tuple(out)

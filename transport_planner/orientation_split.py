@@ -57,6 +57,11 @@ HALF_OVERLAP = 0.25   # of a cell's orientation interval, the two halves' overla
 # for it must gain at least ROOM_GAIN (m) as well as WIDENING times.
 ROOM_ENOUGH = 0.2
 ROOM_GAIN = 0.02
+# Only legs this long (m) are judged by their room: along a shorter one the
+# governor loses less than the second or so of settling a split adds (the
+# shipped warehouse's thin legs, 0.2-1 m, split: 26 -> 29 cells, 18.85 ->
+# 20.94 s to the goal in closed loop).
+ROOM_LEG = 2.0
 
 
 @dataclass(frozen=True)
@@ -141,8 +146,10 @@ def _room_along(seq: list[PlanCell], leg: tuple) -> float:
 def _roomier(seq: list[PlanCell], leg: tuple | None, room: float) -> bool:
     """Whether ``seq`` leaves the object more room along the cell's ``leg``
     (None: the leg is not straight in the cell, not judged) than ``room``
-    (m): WIDENING times and ROOM_GAIN more, where it is below ROOM_ENOUGH."""
-    if leg is None or room >= ROOM_ENOUGH:
+    (m): WIDENING times and ROOM_GAIN more, where it is below ROOM_ENOUGH
+    on a leg ROOM_LEG long at least."""
+    if leg is None or room >= ROOM_ENOUGH or \
+            np.hypot(leg[1][0] - leg[0][0], leg[1][1] - leg[0][1]) < ROOM_LEG:
         return False
     return _room_along(seq, leg) >= max(WIDENING * room, room + ROOM_GAIN)
 

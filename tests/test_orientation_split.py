@@ -2,6 +2,7 @@
 or the room along the object's way (transport_planner/orientation_split.py;
 docs/method.md, "Orientation splits")."""
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -10,9 +11,9 @@ from scenario_fixtures import SCENARIOS
 from transport_common.plan import PlanStatus, largest_polygon
 from transport_common.scenario import load_scenario, scenario_from_dict
 from transport_common.way_room import way_rooms
-from transport_planner.cell_geometry import region_width
+from transport_planner.cell_geometry import CellGeometry, region_width
 from transport_planner.decomposition import PlannerConfig, plan_scenario
-from transport_planner.orientation_split import WIDENING
+from transport_planner.orientation_split import WIDENING, SplitConfig, split_orientations
 from transport_planner.validation import plan_violations
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'bench'))
@@ -71,9 +72,13 @@ def test_a_dock_cell_that_leaves_a_sliver_in_the_aisle_is_split_for_room():
     # and a 2 m row aisle; the found plan's cell from the dock into the aisle
     # holds orientations 0.53 rad wide, and leaves the object 1 cm there.
     scenario = scenario_from_dict(aisle_layout(12).scenario)
-    found = plan_scenario(scenario, PlannerConfig(orientation_splits=0)).plan
-    split = plan_scenario(scenario, PlannerConfig()).plan
-    assert found.status == split.status == PlanStatus.FOUND
+    config = PlannerConfig()
+    found = plan_scenario(scenario, replace(config, orientation_splits=0)).plan
+    assert found.status == PlanStatus.FOUND
+    geometry = CellGeometry(scenario, config.safety_margin)
+    cells = split_orientations(geometry, scenario, found.cells, SplitConfig(
+        config.orientation_splits, config.slice_overlap, config.min_region_overlap))
+    split = replace(found, cells=cells)
     assert _least_room(scenario, found) < 0.05
     assert _least_room(scenario, split) > 0.15
     assert plan_violations(scenario, split, n_random=30) == []

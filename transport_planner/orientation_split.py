@@ -210,12 +210,15 @@ def split_orientations(geo: CellGeometry, scenario: Scenario, cells: tuple[PlanC
         while k < len(out) and made < config.splits:
             way = [tuple(start[:2])] + [tuple(p) for p in points] + [tuple(goal[:2])]
             seq = widened(geo, out, k, start, goal, config, way)
-            trial = out[:k] + seq + out[k + 1:] if seq is not None else None
+            if seq is None:
+                k += 1
+                continue
+            trial = out[:k] + seq + out[k + 1:]
             # The robots' way through the chain must still keep to the regions if
             # it did: larger regions change the geodesic grid's spacing, and a
             # passage as narrow as it can lose its nodes (docs/method.md).
-            trial_way = transition_way(trial, start, goal) if trial is not None else None
-            if trial_way is None or (way_kept and not trial_way[1]):
+            trial_way = transition_way(trial, start, goal)
+            if way_kept and not trial_way[1]:
                 k += 1
                 continue
             out, points = trial, trial_way[0]

@@ -100,3 +100,9 @@ def test_run_refuses_the_current_directory_and_bad_flags_write_nothing(tmp_path)
     proc = subprocess.run(run + ['--out', str(tmp_path / 'r'), '--planner-time-limit', '-1'],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and not (tmp_path / 'r').exists()
+
+
+def test_a_short_run_plays_in_real_time_and_a_long_one_lasts_30_s():
+    from transport_system.video import VIDEO_LENGTH, speedup_for
+    assert speedup_for(4.3) == 1.0 and speedup_for(VIDEO_LENGTH) == 1.0
+    assert 90.0 / speedup_for(90.0) == pytest.approx(VIDEO_LENGTH)

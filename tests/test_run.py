@@ -83,16 +83,19 @@ def test_run_transports_to_the_goal_safely(first_run):
 
 
 def _assert_playable_video(path, sim_time: float) -> None:
-    """Read the video back: 800 x 600 frames, one per SPEEDUP / FPS s of the run."""
+    """Read the video back: 800 x 600 frames, one per speedup / FPS s of the
+    run (a run under 30 s in real time: the video lasts as long as the run)."""
     import imageio_ffmpeg
 
-    from transport_system.video import FPS, SIZE, SPEEDUP
+    from transport_system.video import FPS, SIZE, speedup_for
     reader = imageio_ffmpeg.read_frames(str(path))
     meta = next(reader)
     frames = sum(1 for _ in reader)
     assert tuple(meta['size']) == (int(SIZE[0] * 100), int(SIZE[1] * 100))
     assert meta['fps'] == pytest.approx(FPS)
-    assert frames == pytest.approx(sim_time * FPS / SPEEDUP, abs=2)
+    assert frames == pytest.approx(sim_time * FPS / speedup_for(sim_time), abs=2)
+    if sim_time <= 30.0:   # as long as the run
+        assert frames / FPS == pytest.approx(sim_time, abs=0.1)
 
 
 def test_a_recording_cut_short_is_a_recording_error(first_run, tmp_path):

@@ -4,8 +4,10 @@ and the simulated time, rendered from the recording after the run (so it
 never slows the loop) and encoded by the ffmpeg that the imageio-ffmpeg
 wheel ships (a GIF through matplotlib's Pillow writer where that is missing).
 
-Frames every ``speedup / fps`` s of simulated time: at the defaults (20 fps,
-4x) a 90 s transport gives a 23 s video. World frame, metres.
+Frames every ``speedup / fps`` s of simulated time, at 10 fps: a run up to
+VIDEO_LENGTH (30 s) long is shown in real time (the video lasts as long as
+the run), a longer one sped up so that its video lasts VIDEO_LENGTH (a 90 s
+transport at 3x). World frame, metres.
 """
 from __future__ import annotations
 
@@ -25,15 +27,25 @@ from transport_common.plan import CellPlan  # noqa: E402
 from transport_common.scenario import Configuration, Scenario  # noqa: E402
 from transport_system.recording import RunRecording  # noqa: E402
 
-FPS = 20
-SPEEDUP = 4.0
+FPS = 10            # frames per second: enough for a top-down plot, half the drawing of 20
+VIDEO_LENGTH = 30.0   # s: the longest run shown in real time, and the longest video
+
+
+def speedup_for(duration: float) -> float:
+    """How much faster than the run (``duration``, s of simulated time) its
+    video plays: 1 up to VIDEO_LENGTH, then so that it lasts VIDEO_LENGTH."""
+    return max(1.0, duration / VIDEO_LENGTH)
+
 SIZE = (8.0, 6.0)   # inches at 100 dpi: 800 x 600 pixels (even, as H.264 wants)
 
 
 def frame_indices(rec: RunRecording, stop: int, fps: int = FPS,
-                  speedup: float = SPEEDUP) -> np.ndarray:
+                  speedup: float | None = None) -> np.ndarray:
     """The recorded states shown, one per frame: every speedup / fps s of
-    simulated time up to state ``stop`` (exclusive), the last one included."""
+    simulated time up to state ``stop`` (exclusive), the last one included
+    (``speedup`` None: speedup_for the run's duration)."""
+    if speedup is None:
+        speedup = speedup_for(float(rec.t[stop - 1] - rec.t[0]))
     times = np.arange(rec.t[0], rec.t[stop - 1], speedup / fps)
     idx = np.searchsorted(rec.t[:stop], times)
     return np.unique(np.append(np.minimum(idx, stop - 1), stop - 1))
@@ -91,7 +103,7 @@ class _Scene:
 
 
 def write_video(scenario: Scenario, plan: CellPlan, rec: RunRecording, cell: np.ndarray,
-                stop: int, out_dir: Path, fps: int = FPS, speedup: float = SPEEDUP) -> Path:
+                stop: int, out_dir: Path, fps: int = FPS, speedup: float | None = None) -> Path:
     """Write ``run.mp4`` (or ``run.gif`` without an encoder) into ``out_dir``
     atomically (a ``.part`` file renamed when complete); returns its path."""
     scene = _Scene(scenario, plan, rec, cell)

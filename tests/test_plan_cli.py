@@ -163,3 +163,11 @@ def test_paths_are_relative_to_the_callers_directory(tmp_path):
     r = subprocess.run([str(REPO / 'transport'), 'check', 'mine.yaml'], cwd=tmp_path,
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0 and "scenario 'open_room' (mine.yaml)" in r.stdout, r.stderr
+
+
+def test_env_runs_its_command_in_the_callers_directory(tmp_path):
+    """`./transport env -- python analyse.py` finds the user's own file."""
+    (tmp_path / 'analyse.py').write_text('import os, transport_common\nprint(os.getcwd())\n')
+    r = subprocess.run([str(REPO / 'transport'), 'env', '--', 'python', 'analyse.py'],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and r.stdout.strip() == str(tmp_path), r.stderr

@@ -172,3 +172,10 @@ def test_an_error_naming_a_file_with_a_newline_stays_one_line(tmp_path):
     with pytest.raises(ScenarioError) as err:
         load_scenario(path)
     assert '\n' not in str(err.value) and 'bad\\nname.yaml' in str(err.value)
+
+
+def test_an_unknown_scenario_name_lists_the_shipped_ones():
+    from transport_common.resources import resolve_scenario
+    with pytest.raises(ScenarioError, match=r'cannot read file: .*shipped: .*warehouse'):
+        resolve_scenario('warehous')
+    assert resolve_scenario('warehouse').name == 'warehouse.yaml'

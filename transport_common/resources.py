@@ -18,8 +18,14 @@ def resolve_scenario(value: str) -> Path:
     means ``share/coop_transport/config/scenarios/warehouse.yaml``)."""
     path = Path(value).expanduser()
     if not (path.exists() or '/' in value or value.endswith(('.yaml', '.yml'))):
-        shipped = share_dir() / 'config' / 'scenarios' / f'{value}.yaml'
-        path = shipped if shipped.exists() else path
+        scenarios = share_dir() / 'config' / 'scenarios'
+        shipped = scenarios / f'{value}.yaml'
+        if not shipped.exists():
+            from transport_common.scenario import ScenarioError
+            names = ', '.join(sorted(p.stem for p in scenarios.glob('*.yaml')))
+            raise ScenarioError(value, '', f'cannot read file: no such file, nor a shipped '
+                                           f'scenario of that name (shipped: {names})')
+        path = shipped
     try:
         path.resolve()   # a loop of symbolic links: one line, as for any unreadable file
     except (OSError, RuntimeError):

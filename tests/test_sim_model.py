@@ -215,3 +215,11 @@ def test_a_sample_is_the_state_its_diagnostics_describe(sim):
         assert sample.grasp_violation == pytest.approx(residual, abs=1e-12)
         assert 0.0 < sample.grasp_violation < WELD_BOUND
 
+
+
+def test_the_command_buffer_tells_robots_that_never_sent_a_command():
+    from transport_sim.physics import CommandBuffer
+    buf = CommandBuffer([3, 3], timeout=0.1)
+    assert buf.never_sent() == [0, 1]
+    buf.put(1, np.zeros(3), stamp=0.0, now=0.0)
+    assert buf.never_sent() == [0] and buf.missing(0.01) == [0, 1]

@@ -353,10 +353,26 @@ class RobotNode(Node):
                 return  # the latest state is not answered yet: a stop now would be its answer
             age = (self.wall.now() - self.last_state_wall).nanoseconds * 1e-9
             if age > self.state_timeout:
-                self.get_logger().warning(f'no state for {age:.1f} s: stopping (braking)',
-                                          throttle_duration_sec=5.0)
+                text = f'no state for {age:.1f} s: stopping (braking)'
+                # The simulator's clock not past the latest state: the world
+                # itself waits (lock-step, for a robot still preparing; or it
+                # has ended), nothing is lost. One call site per severity.
+                if self._world_waits():
+                    self.get_logger().info(
+                        text + '; the simulated clock has not moved since (a lock-step '
+                        'world waiting for a robot, or the simulator stopped)',
+                        throttle_duration_sec=5.0)
+                else:
+                    self.get_logger().warning(text, throttle_duration_sec=5.0)
                 self._publish(self.agent.stale(f'no state for {age:.1f} s'),
                               self.joints.header.stamp)
+
+    def _world_waits(self) -> bool:
+        """Whether the simulator's clock (use_sim_time) has not gone past the
+        latest joint state: no state is missing, the world has not moved."""
+        now = self._now()
+        return now is not None and self.joints is not None and \
+            now <= stamp_seconds(self.joints.header.stamp) + 1e-9
 
 
 def main(args=None) -> None:

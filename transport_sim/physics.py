@@ -265,3 +265,7 @@ class CommandBuffer:
 
     def missing(self, stamp: float) -> list[int]:
         return [k for k, s in enumerate(self._stamp) if s is None or abs(s - stamp) >= 1e-9]
+
+    def never_sent(self) -> list[int]:
+        """The robots no command has come from yet (still preparing the plan)."""
+        return [k for k, s in enumerate(self._stamp) if s is None]

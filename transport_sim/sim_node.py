@@ -331,9 +331,15 @@ class SimNode(Node):
                 (self.mode == 'realtime' and self.running):
             return
         missing = self.commands.missing(self.sim.time)
-        self.get_logger().warning(
-            f'{self.mode}: waiting at t = {self.sim.time:.3f} s for the effort command of '
-            + ', '.join(f'robot_{k}' for k in missing), throttle_duration_sec=5.0)
+        text = (f'{self.mode}: waiting at t = {self.sim.time:.3f} s for the effort command of '
+                + ', '.join(f'robot_{k}' for k in missing))
+        # Robots that never sent one are preparing the plan's cells (tens of
+        # seconds on a large floor): expected, not a fault. One call site per
+        # severity (rclpy refuses one site at two).
+        if set(missing) <= set(self.commands.never_sent()):
+            self.get_logger().info(text + ' (preparing)', throttle_duration_sec=5.0)
+        else:
+            self.get_logger().warning(text, throttle_duration_sec=5.0)
         self._publish_state()
 
     # ------------------------------------------------------------ publishing

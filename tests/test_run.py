@@ -80,6 +80,10 @@ def test_run_transports_to_the_goal_safely(first_run):
     assert metrics['state_age'] == {'median': 0.0, 'p99': 0.0, 'max': 0.0}
     assert 'cell 2/2' in proc.stderr  # progress was shown
     assert 'reached the goal' in proc.stderr
+    # A normal run warns of nothing: a ROS user reads a WARN as something wrong.
+    for log in (out / 'logs').glob('*.log'):
+        wrong = [ln for ln in log.read_text().splitlines() if '[WARN]' in ln or '[ERROR]' in ln]
+        assert wrong == [], (log.name, wrong[:3])
 
 
 def _assert_playable_video(path, sim_time: float) -> None:
@@ -95,7 +99,7 @@ def _assert_playable_video(path, sim_time: float) -> None:
     assert meta['fps'] == pytest.approx(FPS)
     assert frames == pytest.approx(sim_time * FPS / speedup_for(sim_time), abs=2)
     if sim_time <= 30.0:   # as long as the run
-        assert frames / FPS == pytest.approx(sim_time, abs=0.1)
+        assert frames / FPS == pytest.approx(sim_time, abs=2 / FPS)   # two frames
 
 
 def test_a_recording_cut_short_is_a_recording_error(first_run, tmp_path):

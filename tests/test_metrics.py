@@ -18,6 +18,7 @@ from transport_system.metrics import (
     measured_span,
     object_wrench,
     outside_cell,
+    way_entries,
 )
 from transport_system.recording import ReadyRecord, RunRecording
 
@@ -108,16 +109,19 @@ def test_the_run_is_measured_up_to_the_first_state_at_the_goal():
     assert m.invariance_violations == 2 and [v['t'] for v in m.first_violations] == [2.0, 3.0]
     assert m.planner_seconds == 1.5 and m.cells == 2 and m.robots == 2
     assert 'wall_time' not in m.deterministic()
-    # Both legs from open_room's start leave the hand-made regions: not measured.
-    assert m.narrowest_way == {} and m.thin_ways == []
+    # open_room's start lies outside the hand-made first region: no way, no room.
+    assert m.narrowest_way['cell'] == 0 and m.narrowest_way['room'] == 0.0
+    assert m.narrowest_way['at'] is None and not m.narrowest_way['straight']
     # From (1, 1) the first leg runs straight along the 2 m strip to the
     # transition point in the overlap (x in [3, 4]), pulled towards the goal
-    # (7, 4.5) and so nearer the strip's edge; the second leaves its region.
+    # (7, 4.5) and so nearer the strip's edge; the second ends outside its
+    # region, at the goal (no room: thin whatever the governor).
     task = scenario.with_task((1.0, 1.0, 0.0), scenario.start_joints, scenario.goal_object)
     m = compute_metrics(rec, plan, task, span, ready_messages=2, wall_time=7.0)
-    assert m.narrowest_way['cell'] == 0 and 0.05 < m.narrowest_way['room'] < 1.0
-    assert m.narrowest_way['at'][0] >= 3.0 and m.narrowest_way['straight']
-    assert m.thin_ways == []
+    first = way_entries(plan, task)[0]
+    assert 0.05 < first['room'] < 1.0 and first['at'][0] >= 3.0 and first['straight']
+    assert [e['cell'] for e in m.thin_ways] == []      # free_room 0: nothing is thin
     thin = compute_metrics(rec, plan, task, span, ready_messages=2, wall_time=7.0,
                            free_room=4.0)
-    assert [e['cell'] for e in thin.thin_ways] == [0]
+    assert [e['cell'] for e in thin.thin_ways] == [0, 1]
+    assert thin.narrowest_way['cell'] == 1 and thin.narrowest_way['room'] == 0.0

@@ -6,7 +6,7 @@ import math
 from shapely.geometry import MultiPolygon, Polygon, box
 
 from transport_common.plan import PlanCell
-from transport_common.way_room import leg_room, thin_way_note, way_rooms
+from transport_common.way_room import bottleneck_room, leg_room, thin_way_note, way_rooms
 
 JOINTS = (((-1.0, 0.0),), ((-1.0, 0.0),))
 
@@ -28,12 +28,20 @@ def test_the_least_room_is_at_the_neck_of_the_region_not_its_average():
     assert 2 * region.area / region.length > 0.8
 
 
-def test_a_leg_that_leaves_the_region_is_not_straight_and_not_judged_thin():
-    room = leg_room(box(0, 0, 4, 2), (1.0, 1.0), (5.0, 1.0))
-    assert room.least == 0.0 and room.at[0] >= 4.0 and not room.straight
-    # the object goes round inside the region there: not judged thin
-    assert thin_way_note(room, free_room=0.17, max_speed=0.6) is None
-    assert leg_room(box(0, 0, 6, 2), (1.0, 1.0), (5.0, 1.0)).straight
+def test_a_leg_round_a_corner_has_the_room_of_the_way_round():
+    # an L of two 2 m corridors: the straight leg between their ends cuts the
+    # corner; the way round keeps 1 m from the walls, and 0.3 m where the
+    # second corridor narrows to 0.6 m
+    ell = Polygon([(0, 0), (10, 0), (10, 2), (2, 2), (2, 10), (0, 10)])
+    room = leg_room(ell, (8.0, 1.0), (1.0, 8.0))
+    assert not room.straight and room.at is None
+    assert math.isclose(room.least, 1.0, abs_tol=0.01)
+    neck = ell.difference(box(0, 5, 0.7, 6)).difference(box(1.3, 5, 2, 6))
+    assert math.isclose(bottleneck_room(neck, (8.0, 1.0), (1.0, 8.0)), 0.3, abs_tol=0.01)
+    note = thin_way_note(leg_room(neck, (8.0, 1.0), (1.0, 8.0)), free_room=0.8, max_speed=0.6)
+    assert note is not None and 'on its way round' in note
+    # an end outside the region: no way at all
+    assert bottleneck_room(box(0, 0, 4, 2), (1.0, 1.0), (5.0, 1.0)) == 0.0
 
 
 def test_every_cell_of_a_chain_has_its_leg():

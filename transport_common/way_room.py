@@ -27,16 +27,17 @@ THIN_SHARE = 0.5
 
 @dataclass(frozen=True)
 class WayRoom:
-    """One cell's leg: its length (m), the least room along it (m: the
-    distance from the leg's points to the region's boundary) and where that
-    is (x, y), and the median room (m). ``straight``: whether the straight
-    leg stays in the region; where it does not (it cuts a corner of a
-    region that bends), the object goes round inside the region, a way this
-    straight measure does not follow, so its room is not judged thin."""
+    """One cell's leg: its length (m, straight), the least room along it (m:
+    the distance from the leg's points to the region's boundary) and where
+    that is (x, y), and the median room (m). ``straight``: whether the
+    straight leg stays in the region; where it does not (it cuts a corner of
+    a region that bends), the object goes round inside the region, and the
+    least room is that of the roomiest way round (bottleneck_room; ``at``
+    None, the median the least)."""
 
     length: float
     least: float
-    at: tuple[float, float]
+    at: tuple[float, float] | None
     median: float
     straight: bool = True
 
@@ -57,13 +58,39 @@ def leg_profile(region, a, b) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return t * length, xy, room
 
 
+def bottleneck_room(region, a, b, tolerance: float = 0.005) -> float:
+    """The room of the roomiest way from ``a`` to ``b`` (x, y) inside
+    ``region`` (m, to ``tolerance``): the largest r for which both lie in one
+    piece of the region eroded by r. Bisection on r, from the room the ends
+    themselves have."""
+    poly = largest_polygon(region) if hasattr(region, 'geoms') else region
+    ends = shapely.points([tuple(a[:2]), tuple(b[:2])])
+    if not shapely.covers(poly, ends).all():
+        return 0.0
+
+    def joined(r: float) -> bool:
+        pieces = getattr(poly.buffer(-r), 'geoms', [poly.buffer(-r)])
+        return any(shapely.distance(piece, ends).max() < 1e-9 for piece in pieces)
+    lo, hi = 0.0, float(shapely.distance(poly.boundary, ends).min())
+    if joined(hi):
+        return hi
+    while hi - lo > tolerance:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if joined(mid) else (lo, mid)
+    return lo
+
+
 def leg_room(region, a, b) -> WayRoom:
-    """The WayRoom of the straight leg from ``a`` to ``b`` in ``region``
-    (:func:`leg_profile`)."""
+    """The WayRoom of the leg from ``a`` to ``b`` in ``region``: along the
+    straight line (:func:`leg_profile`) where it stays in the region, else
+    the roomiest way round (:func:`bottleneck_room`)."""
     s, xy, room = leg_profile(region, a, b)
+    if room[1:-1].min(initial=1.0) <= 0.0:
+        least = bottleneck_room(region, a, b)
+        return WayRoom(float(s[-1]), least, None, least, straight=False)
     k = int(np.argmin(room))
     return WayRoom(float(s[-1]), float(room[k]), (float(xy[k, 0]), float(xy[k, 1])),
-                   float(np.median(room)), straight=bool(room[1:-1].min(initial=1.0) > 0.0))
+                   float(np.median(room)))
 
 
 def way_rooms(cells, start, goal) -> list[WayRoom]:
@@ -83,11 +110,13 @@ def thin_way_note(room: WayRoom, free_room: float, max_speed: float) -> str | No
     room, where, and the speed it allows there, ``max_speed`` (m/s) scaled
     by room / free_room (the bound ΔE >= 0 sets along an edge grows with the
     clearance)."""
-    if not room.straight or not is_thin(room.least, free_room):
+    if not is_thin(room.least, free_room):
         return None
     speed = max_speed * room.least / max(free_room, 1e-9)
-    return (f'its region leaves the object {100 * room.least:.1f} cm at '
-            f'({room.at[0]:.2f}, {room.at[1]:.2f}) along its {room.length:.1f} m way: '
+    where = (f'at ({room.at[0]:.2f}, {room.at[1]:.2f}) along its {room.length:.1f} m way'
+             if room.at is not None else
+             f'on its way round ({room.length:.1f} m as the crow flies)')
+    return (f'its region leaves the object {100 * room.least:.1f} cm {where}: '
             f'the governor slows there (to about {speed:.2f} m/s)')
 
 

@@ -66,8 +66,9 @@ def plan_summary(plan: CellPlan, start=None, goal=None) -> str:
         if rooms:
             r = rooms[i]
             line += (f'  way {r.length:.1f} m, room {r.least:.3f} m at ({r.at[0]:.2f}, '
-                     f'{r.at[1]:.2f}), median {r.median:.3f} m' if r.straight else
-                     f'  way {r.length:.1f} m, not straight in the region (room not measured)')
+                     f'{r.at[1]:.2f}), median {r.median:.3f} m' if r.at is not None else
+                     f'  way {r.length:.1f} m (round: not straight in the region), room '
+                     f'{r.least:.3f} m')
         lines.append(line)
     return '\n'.join(lines)
 

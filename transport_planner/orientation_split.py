@@ -42,7 +42,7 @@ from transport_common.plan import (
     transition_way,
 )
 from transport_common.scenario import Scenario
-from transport_common.way_room import leg_profile, leg_room
+from transport_common.way_room import WayRoom, bottleneck_room, leg_profile, leg_room
 from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry, plan_region, region_width
 from transport_planner.freespace import polygons_of
 
@@ -52,9 +52,10 @@ from transport_planner.freespace import polygons_of
 # one more transition for the team, about a second of settling.
 WIDENING = 1.25
 HALF_OVERLAP = 0.25   # of a cell's orientation interval, the two halves' overlap
-# The room along the way is judged where it is below ROOM_ENOUGH (m; the
-# governor's free clearance is 0.17 m with the shipped gains), and a split
-# for it must gain at least ROOM_GAIN (m) as well as WIDENING times.
+# The room along the way (along a straight leg, or of the roomiest way round
+# where the leg leaves the region) is judged where it is below ROOM_ENOUGH
+# (m; the governor's free clearance is 0.17 m with the shipped gains), and a
+# split for it must gain at least ROOM_GAIN (m) as well as WIDENING times.
 ROOM_ENOUGH = 0.2
 ROOM_GAIN = 0.02
 # Only legs this long (m) are judged by their room: along a shorter one the
@@ -137,21 +138,26 @@ def _chain_holds(seq: list[PlanCell], before: PlanCell | None, after: PlanCell |
     return all(_joined(a, b, min_area) for a, b in links)
 
 
-def _room_along(seq: list[PlanCell], leg: tuple) -> float:
-    """The least room (m) along the straight ``leg`` (a, b) when the object
-    may be in any cell of ``seq`` (their rooms' largest at each point)."""
+def _room_along(seq: list[PlanCell], leg: tuple, straight: bool) -> float:
+    """The least room (m) along the cell's ``leg`` (a, b) when the object may
+    be in any cell of ``seq``: along the straight leg, the largest of their
+    rooms at each point; round it (not ``straight``), the roomiest way
+    through the union of their regions (way_room.bottleneck_room)."""
+    if not straight:
+        union = shapely.union_all([largest_polygon(c.region) for c in seq])
+        return bottleneck_room(union, *leg)
     return float(np.max([leg_profile(c.region, *leg)[2] for c in seq], axis=0).min())
 
 
-def _roomier(seq: list[PlanCell], leg: tuple | None, room: float) -> bool:
+def _roomier(seq: list[PlanCell], leg: tuple | None, own: WayRoom | None) -> bool:
     """Whether ``seq`` leaves the object more room along the cell's ``leg``
-    (None: the leg is not straight in the cell, not judged) than ``room``
-    (m): WIDENING times and ROOM_GAIN more, where it is below ROOM_ENOUGH
-    on a leg ROOM_LEG long at least."""
-    if leg is None or room >= ROOM_ENOUGH or \
-            np.hypot(leg[1][0] - leg[0][0], leg[1][1] - leg[0][1]) < ROOM_LEG:
+    than the cell does (``own``; None: not judged): WIDENING times and
+    ROOM_GAIN more, where it is below ROOM_ENOUGH on a leg ROOM_LEG long at
+    least."""
+    if leg is None or own is None or own.least >= ROOM_ENOUGH or own.length < ROOM_LEG:
         return False
-    return _room_along(seq, leg) >= max(WIDENING * room, room + ROOM_GAIN)
+    return _room_along(seq, leg, own.straight) >= max(WIDENING * own.least,
+                                                      own.least + ROOM_GAIN)
 
 
 def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
@@ -176,15 +182,13 @@ def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
     if lower is None or upper is None:
         return None
     wide = WIDENING * region_width(largest_polygon(cell.region))
-    leg, room = None, 0.0
-    if way is not None:
-        own = leg_room(cell.region, way[k], way[k + 1])
-        leg, room = ((way[k], way[k + 1]), own.least) if own.straight else (None, 0.0)
+    leg = (way[k], way[k + 1]) if way is not None else None
+    own = leg_room(cell.region, *leg) if leg is not None else None
     before = cells[k - 1] if k > 0 else None
     after = cells[k + 1] if k + 1 < len(cells) else None
     for seq in ([lower], [upper], [lower, upper], [upper, lower]):
         helps = max(region_width(largest_polygon(h.region)) for h in seq) >= wide or \
-            _roomier(seq, leg, room)
+            _roomier(seq, leg, own)
         if helps and _chain_holds(seq, before, after, start, goal, config.min_region_overlap):
             return seq
     return None

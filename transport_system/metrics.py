@@ -60,9 +60,10 @@ class Metrics:
     outcome_detail: str = ''       # in words: for stalled, the cell, position and target
     control_rate: float = 0.0      # Hz: states answered per robot per simulated second (mean)
     state_age: dict = field(default_factory=dict)   # s: median, p99, max (see command_timing)
-    # the least room along the object's way through the cells (way_room.py;
-    # legs that stay straight in their region): {cell (0-based), room (m),
-    # at [x, y] (m, world frame), way (m), straight (true)}
+    # the least room along the object's way through the cells (way_room.py):
+    # {cell (0-based), room (m), at [x, y] (m, world frame; null where the
+    # leg is not straight in its region and the room is that of the way
+    # round it), way (m, the leg's straight length), straight (bool)}
     narrowest_way: dict = field(default_factory=dict)
     # the cells whose way is thin (way_room.is_thin: the governor held below
     # half its speed cap), as narrowest_way's entries, along the way
@@ -183,7 +184,8 @@ def measured_span(rec: RunRecording, plan: CellPlan, scenario: Scenario,
 def way_entries(plan: CellPlan, scenario: Scenario) -> list[dict]:
     """Every cell's room along the object's way (way_room.py) as metrics entries."""
     rooms = way_rooms(plan.cells, scenario.start_object, scenario.goal_object)
-    return [{'cell': k, 'room': round(r.least, 4), 'at': [round(r.at[0], 3), round(r.at[1], 3)],
+    return [{'cell': k, 'room': round(r.least, 4),
+             'at': [round(r.at[0], 3), round(r.at[1], 3)] if r.at is not None else None,
              'way': round(r.length, 3), 'straight': r.straight} for k, r in enumerate(rooms)]
 
 
@@ -214,6 +216,5 @@ def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span:
         scenario=scenario.name, plan_status=plan.status, mode=mode,
         first_violations=first, control_rate=round(rate, 3),
         state_age={k: round(v, 6) for k, v in ages.items()},
-        narrowest_way=min((e for e in ways if e['straight']), key=lambda e: e['room'],
-                          default={}),
-        thin_ways=[e for e in ways if e['straight'] and is_thin(e['room'], free_room)])
+        narrowest_way=min(ways, key=lambda e: e['room'], default={}),
+        thin_ways=[e for e in ways if is_thin(e['room'], free_room)])

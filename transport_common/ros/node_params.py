@@ -3,7 +3,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
 from rclpy.node import Node
 
 from transport_common.parameters import ParameterError, ParamSpec, node_schema
@@ -46,9 +52,27 @@ def checked_override(schema_node: str, name: str) -> Any:
     return spec.check(spec.default if param is None else param.value)
 
 
+FIXED_AT_START = ("use_sim_time (the node's clock, which every stamp it compares "
+                  'and the lock-step simulation depend on) is read once at start: '
+                  'restart the node with -p use_sim_time:=true|false')
+
+
+def refuse_use_sim_time(params) -> SetParametersResult:
+    """The parameters callback that refuses ``use_sim_time`` at run time
+    (every parameter of the schema is read-only already; rclpy declares this
+    one writable, and switching the clock of a running node stalls the
+    system: the robot drops /clock and brakes on states "1797902700709.4 ms
+    old", the lock-step simulator waits for ever)."""
+    if any(p.name == 'use_sim_time' for p in params):
+        return SetParametersResult(successful=False, reason=FIXED_AT_START)
+    return SetParametersResult(successful=True)
+
+
 def declare_parameters(node: Node, schema_node: str) -> dict[str, Any]:
     """Declare every parameter of ``schema_node`` on ``node`` and return the
-    checked values. Raises ParameterError (one line) for a refused value."""
+    checked values; ``use_sim_time`` is refused at run time from then on
+    (refuse_use_sim_time). Raises ParameterError (one line) for a refused value."""
+    node.add_on_set_parameters_callback(refuse_use_sim_time)
     specs = _schema(schema_node)
     values = {}
     for spec in specs:

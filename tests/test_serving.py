@@ -89,6 +89,7 @@ def test_a_canceled_goal_brakes_the_robots_and_ends_once_the_object_rests(open_r
     service.cancel(goal)
     feedback, result = service.update(1.1, (4.03, 4.5, 0.2), (0.3, 0.0, 0.0))
     assert feedback.phase is Phase.STOPPING and result is None
+    assert (feedback.cell, feedback.cells) == (1, len(plan.cells))   # where they brake
     (brake,) = service.publish
     assert brake.status == 'limit' and not brake.cells and brake.plan_id == 1
     assert 'canceled' in brake.reason

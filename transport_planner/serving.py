@@ -258,7 +258,8 @@ class GoalService:
     def feedback(self, goal: Goal) -> Feedback:
         cells = len(goal.plan.cells) if goal.plan is not None else 0
         cell = 0
-        if goal.phase is Phase.EXECUTING and goal._counted is not None:
+        # Stopping, the robots brake in the cell they were executing: say which.
+        if goal.phase in (Phase.EXECUTING, Phase.STOPPING) and goal._counted is not None:
             cell = goal._counted.executing(self.t or 0.0) + 1
         distance = float(np.hypot(self.pose[0] - goal.pose[0], self.pose[1] - goal.pose[1]))
         return Feedback(goal.phase, cell, cells, distance)

@@ -11,7 +11,8 @@ planner, the simulator and one ``robot`` node per scenario robot in namespace
 
 The launch runs until Ctrl-C (the object at rest at the goal is held there);
 with ``end_after_result:=true`` the simulator ends at the first result (the
-goal, or a plan that is not found) and the launch with it, exit status 0.
+goal, or a plan that is not found) and the launch with it: exit status 0 at
+the goal, 1 on a plan not found (the simulator exits 3 or 4 there).
 Every parameter is checked before any node starts (a refused one: exit
 status 1, nothing started); a node that exits with an error ends the launch
 with exit status 1. With ``serve:=true`` the planner serves goals on the

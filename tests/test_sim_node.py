@@ -154,11 +154,12 @@ def test_end_after_result_ends_the_simulator_at_the_goal_and_on_a_plan_not_found
         ros_domain, tmp_path):
     """What ``ros2 launch ... end_after_result:=true`` relies on: the real
     nodes transport open_room and the simulator exits 0 by itself, its
-    recording finished; on an infeasible plan it exits at once."""
+    recording finished; on an infeasible plan it exits at once, with 3 (as
+    ./transport run says it)."""
     from transport_common.system import system_nodes
-    runs = {'open_room': 'the object rests at the goal',
-            'doorway_infeasible': 'the plan is not found (status 1'}
-    for name, result in runs.items():
+    runs = {'open_room': ('the object rests at the goal', 0),
+            'doorway_infeasible': ('the plan is not found (status 1', 3)}
+    for name, (result, code) in runs.items():
         scenario = SCENARIOS / f'{name}.yaml'
         record = tmp_path / f'{name}.mcap'
         specs = system_nodes(str(scenario), 2, record=str(record),
@@ -166,7 +167,7 @@ def test_end_after_result_ends_the_simulator_at_the_goal_and_on_a_plan_not_found
         procs = [ros_domain.start([executable(s.executable), *s.ros_arguments()],
                                   f'{name}_{s.label}', tmp_path) for s in specs]
         sim = procs[1]
-        assert sim.wait(timeout=300) == 0, sim.output()
+        assert sim.wait(timeout=300) == code, sim.output()
         assert f'result: {result}' in sim.output() and record.exists()
         for proc in procs:
             proc.stop()

@@ -41,6 +41,9 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
+from transport_common.exit_codes import INFEASIBLE as EXIT_INFEASIBLE
+from transport_common.exit_codes import LIMIT as EXIT_LIMIT
+from transport_common.exit_codes import OK as EXIT_OK
 from transport_common.goal import at_goal
 from transport_common.parameters import ParameterError
 from transport_common.plan import write_atomic
@@ -150,6 +153,7 @@ class SimNode(Node):
         self._next_footprint = 0.0
         self.recorder = McapRecorder(p['record']) if p['record'] else None
         self.end_after_result = p['end_after_result']
+        self.exit_code = EXIT_OK   # what run_node returns once the node ends itself
         if self.recorder is not None or self.end_after_result:
             # Everything else the system says, for the recording (and the plan's status).
             self.create_subscription(CellPlan, topics.PLAN, self._on_plan, PLAN_QOS)
@@ -212,11 +216,15 @@ class SimNode(Node):
     def _on_plan(self, msg: CellPlan) -> None:
         self._record(topics.PLAN, msg)
         if self.end_after_result and msg.status != CellPlan.STATUS_FOUND:
-            self._end(f'the plan is not found (status {msg.status}: {msg.reason or "-"})')
+            code = EXIT_INFEASIBLE if msg.status == CellPlan.STATUS_INFEASIBLE else EXIT_LIMIT
+            self._end(f'the plan is not found (status {msg.status}: {msg.reason or "-"})', code)
 
-    def _end(self, result: str) -> None:
-        """end_after_result: stop at the first result, as Ctrl-C would (exit 0)."""
-        self.get_logger().info(f'result: {result}; ending (end_after_result)')
+    def _end(self, result: str, code: int = EXIT_OK) -> None:
+        """end_after_result: stop at the first result, as Ctrl-C would; exit
+        ``code`` (0 at the goal; 3 infeasible, 4 limit, as ./transport run and
+        plan say them)."""
+        self.get_logger().info(f'result: {result}; ending (end_after_result, exit {code})')
+        self.exit_code = code
         rclpy.try_shutdown()
 
     def _command_callback(self, k: int):

@@ -88,6 +88,9 @@ def run_node(name: str, make_node: Callable[[], Node], args=None) -> int:
     try:
         node = make_node()
         _spin(node, stops, executor)
+        # A node that ended itself with a result says how (the simulator's
+        # end_after_result on a plan not found: 3 or 4, as ./transport run).
+        code = getattr(node, 'exit_code', EXIT_OK)
     except ExternalShutdownException:
         pass
     except RCLError:

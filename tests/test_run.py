@@ -80,6 +80,8 @@ def test_run_transports_to_the_goal_safely(first_run):
     assert metrics['state_age'] == {'median': 0.0, 'p99': 0.0, 'max': 0.0}
     assert 'cell 2/2' in proc.stderr  # progress was shown
     assert 'reached the goal' in proc.stderr
+    assert 'result: the object rests at the goal at t = ' in \
+        (out / 'logs' / 'sim.log').read_text()   # the result in the logs, once
     # A normal run warns of nothing: a ROS user reads a WARN as something wrong.
     for log in (out / 'logs').glob('*.log'):
         wrong = [ln for ln in log.read_text().splitlines() if '[WARN]' in ln or '[ERROR]' in ln]
@@ -204,6 +206,8 @@ def test_infeasible_scenario_exits_3_and_nothing_moves(tmp_path):
     assert np.abs(rec.pose - rec.pose[0]).max() < 1e-6
     for joints in rec.joints:
         assert np.abs(joints - joints[0]).max() < 1e-6
+    # The result in the logs, from the node that knows it (without end_after_result).
+    assert 'result: the plan is not found (status 1' in (out / 'logs' / 'sim.log').read_text()
     for k in range(metrics['robots']):
         assert 'holding still' in (out / 'logs' / f'robot_{k}.log').read_text()
 

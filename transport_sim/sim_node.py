@@ -44,7 +44,7 @@ from visualization_msgs.msg import MarkerArray
 from transport_common.exit_codes import INFEASIBLE as EXIT_INFEASIBLE
 from transport_common.exit_codes import LIMIT as EXIT_LIMIT
 from transport_common.exit_codes import OK as EXIT_OK
-from transport_common.goal import at_goal
+from transport_common.goal import at_goal, goal_errors
 from transport_common.parameters import ParameterError
 from transport_common.plan import write_atomic
 from transport_common.resources import resolve_scenario
@@ -154,6 +154,8 @@ class SimNode(Node):
         self.recorder = McapRecorder(p['record']) if p['record'] else None
         self.end_after_result = p['end_after_result']
         self.exit_code = EXIT_OK   # what run_node returns once the node ends itself
+        self._goal = self.scenario.goal_object   # the latest plan's, once one came
+        self._goal_said = False
         if self.recorder is not None or self.end_after_result:
             # Everything else the system says, for the recording (and the plan's status).
             self.create_subscription(CellPlan, topics.PLAN, self._on_plan, PLAN_QOS)
@@ -215,9 +217,32 @@ class SimNode(Node):
 
     def _on_plan(self, msg: CellPlan) -> None:
         self._record(topics.PLAN, msg)
-        if self.end_after_result and msg.status != CellPlan.STATUS_FOUND:
-            code = EXIT_INFEASIBLE if msg.status == CellPlan.STATUS_INFEASIBLE else EXIT_LIMIT
-            self._end(f'the plan is not found (status {msg.status}: {msg.reason or "-"})', code)
+        # One INFO line for each result, whether or not the run ends on it.
+        self._goal = (msg.goal.x, msg.goal.y, msg.goal.theta)
+        self._goal_said = False
+        if msg.status != CellPlan.STATUS_FOUND:
+            result = f'the plan is not found (status {msg.status}: {msg.reason or "-"})'
+            if self.end_after_result:
+                code = EXIT_INFEASIBLE if msg.status == CellPlan.STATUS_INFEASIBLE else EXIT_LIMIT
+                self._end(result, code)
+            else:
+                self.get_logger().info(f'result: {result}; nothing moves')
+
+    def _at_goal(self, t: float, obj) -> None:
+        """Say once per plan when the object rests at its goal (and end there
+        with end_after_result)."""
+        if self._goal_said or t <= 0.0:
+            return
+        if not at_goal(obj.pose, obj.twist, self._goal)[0]:
+            return
+        pos, ori = (float(e[0]) for e in goal_errors(obj.pose, self._goal))
+        self._goal_said = True
+        result = (f'the object rests at the goal at t = {t:.3f} s (position error '
+                  f'{pos:.4f} m, orientation error {ori:.4f} rad)')
+        if self.end_after_result:
+            self._end(result)
+        else:
+            self.get_logger().info(f'result: {result}')
 
     def _end(self, result: str, code: int = EXIT_OK) -> None:
         """end_after_result: stop at the first result, as Ctrl-C would; exit
@@ -392,9 +417,7 @@ class SimNode(Node):
         if self.checkpoint is not None and t >= self._next_checkpoint - 1e-9:
             self._next_checkpoint = t + self.checkpoint_period
             self._save_checkpoint()
-        if self.end_after_result and t > 0.0 and \
-                at_goal(obj.pose, obj.twist, self.scenario.goal_object)[0]:
-            self._end(f'the object rests at the goal at t = {t:.3f} s')
+        self._at_goal(t, obj)
 
     def _state_messages(self, step: _CheckedState) -> _StateMessages:
         sample = step.sample

@@ -7,7 +7,7 @@ uint8 STATUS_LIMIT=2       # a time, iteration or minimum-slice limit was reache
 
 uint32 plan_id             # 0: the run's one plan; each goal served (TransportObject) after it: one more.
                            # A robot replaces its plan only by one with a higher plan_id that starts
-                           # where it is (README, "Goals as actions")
+                           # where it is (docs/usage.md, "Goals as actions")
 std_msgs/Header header     # stamp: time of publication; frame_id: world frame of all positions ("map")
 uint8 status
 string scenario            # scenario name, as in the scenario file

@@ -15,7 +15,7 @@ import sys
 import numpy as np
 import pytest
 
-from scenario_fixtures import SCENARIOS, TWO_CELLS, TWO_CELLS_FLAGS
+from scenario_fixtures import REPO, SCENARIOS, TWO_CELLS, TWO_CELLS_FLAGS
 from system_harness import System
 from transport_common.plan import read_plan
 from transport_common.system import system_nodes
@@ -371,3 +371,28 @@ def test_progress_watch_resets_on_transitions_and_on_coming_closer():
     assert watch.update(2.4, 0, closer) is None
     if len(plan.cells) > 1:
         assert watch.update(2.6, 1, closer) is None      # a transition: reset
+
+
+def test_the_recording_holds_every_topic_the_shipped_layout_and_rviz_config_show(first_run):
+    """Opening run.mcap with config/foxglove_layout.json (or the RViz config)
+    shows the walls, the plan's cells and the footprint, not an empty scene."""
+    import re
+
+    from mcap.reader import make_reader
+    out, _ = first_run
+    layout = json.loads((REPO / 'config' / 'foxglove_layout.json').read_text())
+    shown = set()
+    for config in layout['configById'].values():
+        shown |= set(config.get('topics', {}))
+        paths = [p['value'] for p in config.get('paths', [])] + \
+            ([config['topicPath']] if 'topicPath' in config else [])
+        shown |= {re.match(r'(/[\w/]+?)(\.|$)', p).group(1) for p in paths}
+    rviz = (REPO / 'config' / 'transport.rviz').read_text()
+    shown |= set(re.findall(r'Value: (/[\w/]+)', rviz))
+    assert {'/workspace_markers', '/plan_markers', '/footprint'} <= shown
+    with open(out / 'run.mcap', 'rb') as stream:
+        summary = make_reader(stream).get_summary()
+        counts = summary.statistics.channel_message_counts
+        recorded = {c.topic for i, c in summary.channels.items() if counts.get(i, 0) > 0}
+    shown = {t for t in shown if not re.match(r'/robot_[2-9]', t)}   # a two-robot run
+    assert shown <= recorded, shown - recorded

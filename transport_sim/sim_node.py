@@ -148,10 +148,13 @@ class SimNode(Node):
                                          self._command_callback(k), STATE_QOS, STATE_QOS.depth)
         # For RViz: the walls once (latched), the footprint at 20 Hz of simulated time.
         self.footprint_pub = self.create_publisher(MarkerArray, topics.FOOTPRINT, STATE_QOS)
-        self.create_publisher(MarkerArray, topics.WORKSPACE_MARKERS, PLAN_QOS).publish(
-            workspace_markers(self.scenario, self.frame_id))
+        walls = workspace_markers(self.scenario, self.frame_id)
+        self.create_publisher(MarkerArray, topics.WORKSPACE_MARKERS, PLAN_QOS).publish(walls)
         self._next_footprint = 0.0
         self.recorder = McapRecorder(p['record']) if p['record'] else None
+        # The recording holds what the shipped Foxglove layout and RViz config
+        # draw: the walls (once), the plan's markers (once each) and the footprint.
+        self._record(topics.WORKSPACE_MARKERS, walls)
         self.end_after_result = p['end_after_result']
         self.exit_code = EXIT_OK   # what run_node returns once the node ends itself
         self._goal = self.scenario.goal_object   # the latest plan's, once one came
@@ -161,6 +164,8 @@ class SimNode(Node):
             self.create_subscription(CellPlan, topics.PLAN, self._on_plan, PLAN_QOS)
         if self.recorder is not None:
             create_ready_subscription(self, lambda m: self._record(topics.READY, m), n)
+            self.create_subscription(MarkerArray, topics.PLAN_MARKERS,
+                                     lambda m: self._record(topics.PLAN_MARKERS, m), PLAN_QOS)
         self._last_publish = -1.0
         # Real time starts once every robot has answered the first state: a robot
         # still preparing its plan must not be dragged by the others.
@@ -412,8 +417,10 @@ class SimNode(Node):
         if t >= self._next_footprint - 1e-9:
             self._next_footprint = t + FOOTPRINT_PERIOD
             joints = tuple(tuple(r.position[3:]) for r in last.sample.robots)
-            self.footprint_pub.publish(footprint_markers(
-                self.scenario, Configuration.at(obj.pose, joints), self.frame_id, stamp))
+            footprint = footprint_markers(self.scenario, Configuration.at(obj.pose, joints),
+                                          self.frame_id, stamp)
+            self.footprint_pub.publish(footprint)
+            self._record(topics.FOOTPRINT, footprint, t)
         if self.checkpoint is not None and t >= self._next_checkpoint - 1e-9:
             self._next_checkpoint = t + self.checkpoint_period
             self._save_checkpoint()

@@ -1,10 +1,12 @@
 """Benchmark: from the dock into the aisles of a public warehouse floor, driven.
 
     ./transport env -- python bench/aisles.py [--layouts all] [--out DIR] [--write-only]
+        [--closed-loop [--planner NAME=VALUE ...]] [--run-args FLAGS]
 
-The layouts are crops of the MovingAI MAPF benchmark's warehouse floor
+Eighteen layouts, crops of the MovingAI MAPF benchmark's warehouse floor
 warehouse-10-20-10-2-1 (bench/maps/; Sturtevant, "Benchmarks for Grid-Based
-Pathfinding", 2012): the open band beside the shelves (the dock) and 3-6
+Pathfinding", 2012): the open band beside the shelves (the dock: 9 of its
+25 cells in layouts 0-11, all of it from layout 12 on) and 3-6
 columns by 3-6 rows of its 10 x 2-cell shelves with their one-cell aisles,
 a grid cell scaled to 2, 2.5 or 3 m (so the aisles are as wide; the
 warehouse team is 2.8 m long and fits them lengthwise only), the whole world
@@ -16,7 +18,9 @@ starts in the dock at a random heading and ends
   a row aisle (a right-angle turn between aisles), heading along it.
 
 Each layout is planned and transported by ``./transport run`` in lock-step
-(the figures are the same on every machine) and measured from its recording
+(the figures are the same on every machine), or with ``--closed-loop`` in
+this process (the robots' own agents on the MuJoCo model; much quicker),
+and measured from its recording
 as bench/speed.py measures (time to the goal, mean speed, the longest
 stretch below 5 cm/s before the last 0.5 m); one markdown row each, the
 failures first, then the totals. Exit code 1 if any layout failed the

@@ -183,7 +183,11 @@ def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
         return None
     wide = WIDENING * region_width(largest_polygon(cell.region))
     leg = (way[k], way[k + 1]) if way is not None else None
-    own = leg_room(cell.region, *leg) if leg is not None else None
+    own = None
+    # Measured only on legs long enough to be judged (the way round costs a
+    # dozen erosions of the region).
+    if leg is not None and np.hypot(leg[1][0] - leg[0][0], leg[1][1] - leg[0][1]) >= ROOM_LEG:
+        own = leg_room(cell.region, leg[0], leg[1])
     before = cells[k - 1] if k > 0 else None
     after = cells[k + 1] if k + 1 < len(cells) else None
     for seq in ([lower], [upper], [lower, upper], [upper, lower]):

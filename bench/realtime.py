@@ -2,7 +2,7 @@
 realtime`, real nodes over DDS, 100 Hz) on the shipped scenarios.
 
     ./transport env -- python bench/realtime.py [--runs 5] [--scenarios warehouse open_room]
-        [--robot-param NAME=VALUE ...]
+        [--robot-param NAME=VALUE ...] [--command-delay S]
 
 Runs one after the other (they must have the machine to themselves; run
 nothing else meanwhile) and prints a markdown table: per run the outcome,
@@ -12,7 +12,9 @@ the peak internal force, simulated and wall time. A run that fails
 (not at the goal, a collision or a state outside its cell) is copied whole
 into ``--keep`` (default bench/results/realtime_failures/) to be diagnosed.
 ``--robot-param`` (repeatable) is passed to every run, as ``./transport run``
-takes it (e.g. ``--robot-param funnel_accel=3``).
+takes it (e.g. ``--robot-param funnel_accel=3``); ``--command-delay`` too
+(0: each command takes effect when it arrives, the law before commands
+were computed for a common instant).
 """
 from __future__ import annotations
 
@@ -26,10 +28,11 @@ import tempfile
 from pathlib import Path
 
 
-def _run(scenario: str, out: Path, robot_params: list[str]) -> dict:
+def _run(scenario: str, out: Path, robot_params: list[str], delay: float | None) -> dict:
     subprocess.run([sys.executable, '-m', 'transport_system.run', scenario, '--out', str(out),
                     '--mode', 'realtime', '--time-limit', '300', '--quiet']
-                   + [a for p in robot_params for a in ('--robot-param', p)],
+                   + [a for p in robot_params for a in ('--robot-param', p)]
+                   + ([] if delay is None else ['--command-delay', str(delay)]),
                    env=dict(os.environ, PYTHONUNBUFFERED='1'), capture_output=True, text=True)
     return json.loads((out / 'metrics.json').read_text())
 
@@ -43,6 +46,8 @@ def main(argv=None) -> int:
                         help='where a run that fails is copied whole (recording, logs, metrics)')
     parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
                         help='a robot parameter for every run, as ./transport run takes it')
+    parser.add_argument('--command-delay', type=float, default=None, metavar='S',
+                        help='as ./transport run takes it (default: the simulator\'s own)')
     args = parser.parse_args(argv)
     print('| scenario | run | outcome | collisions | invariance violations | control rate (Hz) '
           '| state age median / p99 / max (ms) | peak internal force (N) | sim time (s) '
@@ -54,7 +59,7 @@ def main(argv=None) -> int:
         for scenario in args.scenarios:
             for i in range(args.runs):
                 out = Path(tmp) / f'{scenario}_{i}'
-                m = _run(scenario, out, args.robot_param)
+                m = _run(scenario, out, args.robot_param, args.command_delay)
                 age = m.get('state_age', {})
                 ages = ' / '.join(f'{1000 * age.get(k, float("nan")):.0f}'
                                   for k in ('median', 'p99', 'max'))

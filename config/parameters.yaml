@@ -103,6 +103,11 @@ robot:
     default: 0.05
     range: [0.0005, 10.0]
     description: Under use_sim_time, the oldest state acted on, s (on the node's clock, /clock); a younger one is predicted forward to now from the robot's own past commands, an older one is braked on (throttled warning). See docs/robustness.md.
+  command_lead:
+    type: double
+    default: 0.0
+    range: [0.0, 1.0]
+    description: How long after the stamp of the state it answers this robot's command takes effect, s; each command is computed for that instant from the state predicted to it, so that the team's commands for one instant agree. 0 in lockstep mode (the world waits for the answers); in realtime mode the simulator's command_delay, which ./transport run and the launch file pass. See docs/robustness.md.
   governor_k_p:
     type: double
     default: 50.0
@@ -298,6 +303,11 @@ sim:
     default: 0.1
     range: [0.001, 10.0]
     description: In realtime mode, a robot whose latest command is older than this (wall time, s) is braked by its drives (each joint's velocity damped at drive_brake_rate), as a motor driver's command watchdog would.
+  command_delay:
+    type: double
+    default: 0.04
+    range: [0.0, 1.0]
+    description: In realtime mode, a command takes effect command_delay after the stamp of the state it answers (simulated time), or at the next period once it arrives later, as a drive with a synchronous cycle applies its commands at a fixed instant; the robots compute their commands for that instant (robot parameter command_lead), so the team's commands take effect together. The default covers answers up to 40 ms late, a loaded two-core machine's worst (docs/robustness.md); 0 applies each command as soon as it arrives. Lock-step ignores it.
   effort_limit:
     type: double
     default: 1000.0

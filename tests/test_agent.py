@@ -160,6 +160,24 @@ def test_prediction_integrates_the_own_commands(open_room):
     assert np.allclose(agent._predict(state, 0.0)[0], state.pose)
 
 
+def test_a_command_is_computed_for_the_instant_it_takes_effect(open_room):
+    # With a lead the command answers the state predicted to stamp + lead
+    # (or to now once that has passed), and the prediction holds it from then.
+    scenario, plan = open_room
+    led, plain = _agent(scenario, plan, command_lead=0.01), _agent(scenario, plan)
+    first = _start_state(scenario, 0.0)
+    led.answer(first, now=0.0)
+    plain.answer(first, now=0.0)
+    assert led._issued[-1].t == pytest.approx(0.01) and plain._issued[-1].t == 0.0
+    state = _start_state(scenario, 0.01)
+    on_time = led.answer(state, now=0.01)
+    assert on_time.age == 0.0 and led._issued[-1].t == pytest.approx(0.02)
+    assert on_time.command.is_control
+    # Later than the lead: the instant is now.
+    assert led.answer(_start_state(scenario, 0.02), now=0.05).age == pytest.approx(0.03)
+    assert led._issued[-1].t == pytest.approx(0.05)
+
+
 def test_a_state_outside_the_cell_brakes(open_room):
     scenario, plan = open_room
     agent = _agent(scenario, plan)

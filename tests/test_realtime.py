@@ -17,6 +17,7 @@ import pytest
 from domain_coordinator import domain_id
 
 from ros_harness import node_processes
+from transport_common.parameters import node_defaults
 from scenario_fixtures import SCENARIOS, TWO_CELLS_FLAGS
 
 SCENARIO = SCENARIOS / 'open_room.yaml'
@@ -68,20 +69,21 @@ def _safe_and_done(metrics: dict, max_internal_force: float = 50.0) -> None:
     assert metrics['max_internal_force'] < max_internal_force
 
 
-#: s: states answered at most this late mean the machine kept up with the run
-KEPT_UP = 0.03
+#: s: states answered at most this late mean the machine kept up with the run:
+#: every command took effect at its instant (the simulator's command_delay)
+KEPT_UP = node_defaults('sim')['command_delay']
 
 
 def test_realtime_reaches_the_goal_and_reports_its_timing(tmp_path):
     metrics = _run(tmp_path)
-    # The internal force follows the machine: 0.9-22 N with states at most
-    # 30 ms old (bench/realtime.py, docs/robustness.md), 123 N once in CI
-    # after both robots' answers came 70 ms late together (the machine
-    # stalled, as if every node froze). So the tight bound holds where the
-    # machine kept up, the frozen-node test's bound otherwise; safety and
-    # the goal are asserted either way.
-    kept_up = metrics['state_age']['max'] <= KEPT_UP
-    _safe_and_done(metrics, max_internal_force=50.0 if kept_up else 500.0)
+    # Each command takes effect command_delay after the state it answers,
+    # computed for that instant: while every answer comes within it, the
+    # team's commands agree as in lock-step (1-3.5 N, idle or loaded:
+    # bench/realtime.py, docs/robustness.md). A machine that stalled longer
+    # (answers 70 ms late once in CI) skews them, as a frozen node does: the
+    # frozen-node test's bound then; safety and the goal either way.
+    kept_up = metrics['state_age']['max'] <= KEPT_UP + 1e-9
+    _safe_and_done(metrics, max_internal_force=10.0 if kept_up else 500.0)
     assert metrics['mode'] == 'realtime'
     assert 50.0 < metrics['control_rate'] <= 100.0   # Hz: a state every 10 ms, most answered
     ages = metrics['state_age']   # s, in steps of the 10 ms control period

@@ -251,6 +251,11 @@ def test_ros_arguments_match_what_launch_passes():
     assert {'scenario:=/s.yaml', 'robot_id:=0', 'use_sim_time:=true'} <= set(robot[6::2])
     sim = specs[1].ros_arguments()
     assert {'mode:=realtime', 'record:=/r.mcap', 'use_sim_time:=false'} <= set(sim[4::2])
+    # In real time each robot computes its commands for the instant the simulator applies them.
+    assert specs[2].parameters['command_lead'] == 0.04
+    delayed = system_nodes('/s.yaml', 2, mode='realtime', sim_parameters={'command_delay': 0.02})
+    assert delayed[3].parameters['command_lead'] == 0.02
+    assert 'command_lead' not in system_nodes('/s.yaml', 2)[2].parameters   # lock-step: none
 
 
 def test_node_parameters_are_checked_before_any_node_starts():

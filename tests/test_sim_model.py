@@ -136,6 +136,21 @@ def test_a_stale_command_is_reported_and_the_drives_brake():
     assert not buf.put(1, np.array([1.0, np.nan, 0, 0]), stamp=0.0, now=1.0)
     assert not buf.put(1, np.ones(3), stamp=0.0, now=1.0)
     assert not buf.answered(0.0) and buf.missing(0.0) == [1]
+    # With a delay a command takes effect at its instant (stamp + delay), a
+    # late one at once; a second answer to a stamp (a stop) replaces the first.
+    timed = CommandBuffer([1], timeout=1.0, delay=0.01)
+    timed.put(0, [1.0], stamp=0.0, now=0.0)
+    assert timed.effort(0, now=0.0, t=0.0) == [1.0]       # the first: nothing was in force
+    timed.put(0, [2.0], stamp=0.01, now=0.005)
+    assert timed.effort(0, now=0.01, t=0.01) == [1.0]     # held until t = 0.02
+    assert timed.effort(0, now=0.02, t=0.02) == [2.0]
+    timed.put(0, [3.0], stamp=0.02, now=0.021)
+    timed.put(0, [4.0], stamp=0.02, now=0.022)            # a stop for the same state
+    assert timed.effort(0, now=0.03, t=0.03) == [4.0]
+    timed.put(0, [5.0], stamp=0.02, now=0.031)            # its instant is past: at once
+    assert timed.effort(0, now=0.031, t=0.03) == [5.0]
+    timed.put(0, [6.0], stamp=0.05, now=0.07)             # late: at once
+    assert timed.effort(0, now=0.07, t=0.07) == [6.0]
     # The drives' brake opposes each joint's motion and brings the team to rest.
     sim = Simulation(load_scenario(SCENARIOS / 'open_room.yaml'))
     sim.step([np.array([40.0, 0.0, 0.0, 0.0])] * 2, 200)

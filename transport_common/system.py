@@ -70,16 +70,21 @@ def system_nodes(scenario_path: str, n_robots: int, mode: str = 'lockstep',
     """The planner (with ``planner_parameters`` besides the scenario), the
     simulator (``mode``; recording to ``record`` if given; ``sim_parameters``)
     and one robot per scenario robot, in namespace ``robot_<i>`` (with
-    ``robot_parameters``)."""
+    ``robot_parameters``; in real time their ``command_lead`` is the
+    simulator's ``command_delay`` unless given)."""
     sim = {'scenario': scenario_path, 'mode': mode, **(sim_parameters or {})}
+    robot = dict(robot_parameters or {})
+    if mode == 'realtime':   # the robots compute each command for the instant it takes effect
+        from transport_common.parameters import node_defaults
+        robot.setdefault('command_lead',
+                         sim.get('command_delay', node_defaults('sim')['command_delay']))
     if record:
         sim['record'] = record
     planner = {'scenario': scenario_path, **(planner_parameters or {})}
     nodes = [NodeSpec('planner', 'planner', '', planner),
              NodeSpec('sim', 'sim', '', sim, use_sim_time=False)]
     nodes += [NodeSpec('robot', 'robot', f'robot_{k}', {'scenario': scenario_path,
-                                                        'robot_id': k,
-                                                        **(robot_parameters or {})})
+                                                        'robot_id': k, **robot})
               for k in range(n_robots)]
     return nodes
 

@@ -24,9 +24,10 @@ consistent with the rigid grasps. It is computed from the freshest valid
 state this robot has; only before any valid state is it zero effort.
 
 Delay compensation (docs/method.md, "Delay"): a state ``age`` seconds old is
-predicted forward to now from this robot's own past commanded accelerations
-(its own model and its own commands; no other robot's state), up to
-``max_state_age``; an older state is braked on. Before that, each
+predicted forward to the instant its command takes effect (``command_lead``
+after the state, or now if that has passed) from this robot's own past
+commanded accelerations (its own model and its own commands; no other
+robot's state), up to ``max_state_age``; an older state is braked on. Before that, each
 measurement is blended with the previous estimate predicted the same way
 (docs/method.md, "Noise").
 
@@ -161,16 +162,22 @@ class RobotAgent:
     """The behaviour of robot ``robot_id`` of ``scenario``.
 
     ``max_state_age`` (s): the oldest state acted on (predicted forward);
-    older ones are braked on. ``brake_rate`` (1/s): see ``ControlGains``."""
+    older ones are braked on. ``command_lead`` (s): how long after the
+    stamp of the state it answers a command takes effect (a real-time
+    simulator's ``command_delay``; 0 in lock-step, where the world waits):
+    every command is computed for that instant, from the state predicted
+    to it, so that all robots' commands for one instant agree.
+    ``brake_rate`` (1/s): see ``ControlGains``."""
 
     def __init__(self, scenario: Scenario, robot_id: int, gains: ControlGains = ControlGains(),
-                 max_state_age: float = math.inf):
+                 max_state_age: float = math.inf, command_lead: float = 0.0):
         self.scenario = scenario
         self.robot_id = robot_id
         self.robot = scenario.robots[robot_id]
         self.n_joints = 3 + self.robot.n_joints
         self.gains = gains
         self.max_state_age = max_state_age
+        self.command_lead = command_lead
         self.plan: CellPlan | None = None
         self._next: CellPlan | None = None    # a replacement being prepared
         # A replacement starts with the team (_start_with_team): robot -> stamp of its
@@ -442,6 +449,9 @@ class RobotAgent:
                 return None
             self.answered = state.stamp
             age = 0.0 if now is None else max(0.0, now - state.stamp)
+            # The instant the command takes effect: its lead after the state,
+            # or now when the answer is later than that.
+            ahead = max(age, self.command_lead)
             valid = state.is_valid(self.n_joints)
             if valid:
                 self._last_valid = state
@@ -450,17 +460,18 @@ class RobotAgent:
             if not valid:
                 return self._answer(self._brake(Reason.INVALID, 'NaN or wrong size'), age)
             if alarm:
-                return self._answer(self._brake(Reason.ALARM, alarm, state.stamp + age), age)
+                return self._answer(self._brake(Reason.ALARM, alarm, state.stamp + ahead), age)
             if age > self.max_state_age:
                 return self._answer(self._brake(
                     Reason.TOO_OLD, f'{age * 1000:.1f} ms old, more than max_state_age '
                                     f'{self.max_state_age * 1000:.1f} ms',
-                    state.stamp + age), age)
+                    state.stamp + ahead), age)
             if self._team_start:
-                return self._start_with_team(state, age, t)
-            return self._control(state, age, t)
+                return self._start_with_team(state, age, ahead, t)
+            return self._control(state, age, ahead, t)
 
-    def _start_with_team(self, state: MeasuredState, age: float, t: float | None) -> Answer:
+    def _start_with_team(self, state: MeasuredState, age: float, ahead: float,
+                         t: float | None) -> Answer:
         """A later plan starts when the whole team has it (docs/usage.md, "Goals as
         actions"): this robot announces cell 0 of it once, holds still, and
         starts at the first state ``ready_delay`` after the last robot's
@@ -473,12 +484,12 @@ class RobotAgent:
         if len(self._start_ready) == self.scenario.n_robots and \
                 state.stamp >= max(self._start_ready.values()) + self.gains.ready_delay - 1e-9:
             self._team_start = False
-            return self._control(state, age, t)
+            return self._control(state, age, ahead, t)
         waiting = [f'robot_{k}' for k in range(self.scenario.n_robots)
                    if k not in self._start_ready]
         return self._answer(self._brake(
             Reason.TEAM_START, 'waiting for ' + (', '.join(waiting) or 'the ready delay'),
-            state.stamp + age), age, announce=announce)
+            state.stamp + ahead), age, announce=announce)
 
     def _fits_a_cell(self, state: MeasuredState) -> bool:
         """Whether the first step can start: the state lies in the cell the
@@ -504,7 +515,10 @@ class RobotAgent:
     def _answer(self, command: Command, age: float, announce=None, resumed=False) -> Answer:
         return Answer(command, announce, self.cell, False, resumed, age)
 
-    def _control(self, state: MeasuredState, age: float, t: float | None) -> Answer:
+    def _control(self, state: MeasuredState, age: float, ahead: float,
+                 t: float | None) -> Answer:
+        """The law's command for the instant ``ahead`` s after the state
+        (``age`` s: how old the state is now)."""
         c = self.controller
         assert c is not None   # answer() only controls with a prepared plan
         estimate = self._estimate(state)
@@ -513,15 +527,15 @@ class RobotAgent:
                 Reason.MISMATCH, 'its acceleration is '
                 f'{float(np.abs(self.mismatch).max()):.1f} m/s² off this robot\'s commands '
                 '(a teammate not following the law?): braking with the team until it rests',
-                state.stamp + age), age)
-        pose, twist, z, dz = self._predict(estimate, age)
-        t_law = (state.stamp if t is None else t) + age
+                state.stamp + ahead), age)
+        pose, twist, z, dz = self._predict(estimate, ahead)
+        t_law = (state.stamp if t is None else t) + ahead
         before = c.started
         try:
             out = c.step(t_law, pose, twist, z, dz, stamp=state.stamp)
         except OutsideFunnel as exc:
-            return self._answer(self._brake(Reason.OUTSIDE, str(exc), state.stamp + age), age)
-        self._issued.append(_Issued(state.stamp + age, out.object_accel, out.joint_accel))
+            return self._answer(self._brake(Reason.OUTSIDE, str(exc), state.stamp + ahead), age)
+        self._issued.append(_Issued(state.stamp + ahead, out.object_accel, out.joint_accel))
         changed = out.cell != self.cell
         resumed = not before and out.cell > 0
         self.cell = out.cell

@@ -88,7 +88,7 @@ class RobotNode(Node):
         self.joint_labels = joint_labels(self.scenario.robots[self.robot_id].n_joints)
         self.robot = self.scenario.robots[self.robot_id]
         self.agent = RobotAgent(self.scenario, self.robot_id, ControlGains.from_parameters(params),
-                                params['max_state_age'])
+                                params['max_state_age'], params['command_lead'])
         self.use_sim_time = bool(self.get_parameter('use_sim_time').value)
         self.odom: Odometry | None = None
         self.joints: JointState | None = None

@@ -9,6 +9,7 @@ N, N m, s. MuJoCo quaternions are w-x-y-z; this module deals in planar poses
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import mujoco
@@ -221,15 +222,28 @@ class SafetyMonitor:
 
 
 class CommandBuffer:
-    """The latest effort command of each robot with its arrival time. A
-    command older than ``timeout`` (s), or none yet, is stale: ``effort``
-    returns None for it (the simulator then brakes that robot's drives)."""
+    """Each robot's effort commands with their arrival times. A command
+    answering the state of time ``stamp`` takes effect at ``stamp + delay``
+    (simulated time; ``effort``), as a drive with a synchronous cycle applies
+    it at a fixed instant whatever its transport took: the robots compute it
+    for that instant (their ``command_lead``), so their commands for one
+    instant take effect together. One that comes later takes effect at
+    once. If the latest command arrived more than ``timeout`` (wall s) ago,
+    or none has, the robot is stale: ``effort`` returns None for it (the
+    simulator then brakes that robot's drives)."""
 
-    def __init__(self, sizes: list[int], timeout: float):
+    #: commands held per robot until their instant (a flood cannot grow it)
+    HELD = 16
+
+    def __init__(self, sizes: list[int], timeout: float, delay: float = 0.0):
         self.timeout = timeout
-        self._effort: list[np.ndarray] = [np.zeros(n) for n in sizes]
+        self.delay = delay
+        self._effort: list[np.ndarray] = [np.zeros(n) for n in sizes]   # the latest
         self._stamp: list[float | None] = [None] * len(sizes)   # state time it answers
         self._arrival = [-math.inf] * len(sizes)
+        self._held: list[deque] = [deque(maxlen=self.HELD) for _ in sizes]   # (stamp, effort)
+        self._in_force: list[np.ndarray | None] = [None] * len(sizes)
+        self._in_force_stamp = [-math.inf] * len(sizes)
 
     def put(self, k: int, effort: np.ndarray, stamp: float, now: float) -> bool:
         """Store robot k's command (answering the state of time ``stamp``).
@@ -240,12 +254,26 @@ class CommandBuffer:
         self._effort[k] = effort
         self._stamp[k] = stamp
         self._arrival[k] = now
+        held = self._held[k]
+        if held and stamp <= held[-1][0]:   # a second answer (a stop) replaces the first
+            while held and stamp <= held[-1][0]:
+                held.pop()
+        if stamp <= self._in_force_stamp[k]:
+            self._in_force[k], self._in_force_stamp[k] = effort, stamp   # its instant is past
+        else:
+            held.append((stamp, effort))
         return True
 
-    def effort(self, k: int, now: float) -> np.ndarray | None:
+    def effort(self, k: int, now: float, t: float = math.inf) -> np.ndarray | None:
+        """Robot k's effort in force at simulated time ``t`` (s; default: its
+        latest command) given the wall time ``now``; None if stale."""
         if now - self._arrival[k] > self.timeout:
             return None
-        return self._effort[k].copy()
+        held = self._held[k]
+        while held and (held[0][0] + self.delay <= t + 1e-9 or self._in_force[k] is None):
+            # (The first command takes effect at once: nothing was in force before it.)
+            self._in_force_stamp[k], self._in_force[k] = held.popleft()
+        return self._in_force[k].copy()
 
     def answer(self, k: int) -> np.ndarray:
         """Robot k's latest command, whatever its age (lock-step stepping)."""

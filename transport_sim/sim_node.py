@@ -16,10 +16,12 @@ restarted, resumes from it: the robots see a pause, then the run goes on.
   state every 0.5 s (wall time), so robots started late still get it.
 * realtime mode: waits, as lockstep does, until every robot has answered
   the first state (a robot still preparing must not be dragged by the
-  others), then steps on the wall clock with the latest commands held; a
-  robot whose command is older than ``command_timeout`` is braked by its
-  drives (``drive_brake_rate``; throttled warning), as a motor driver's
-  watchdog would.
+  others), then steps on the wall clock; each command takes effect
+  ``command_delay`` after the state it answers, or at the next period when
+  it comes later, and holds until the next (the robots compute it for that
+  instant: their ``command_lead``); a robot whose command is older than
+  ``command_timeout`` is braked by its drives (``drive_brake_rate``;
+  throttled warning), as a motor driver's watchdog would.
 
 The odometry's twist is expressed in the world frame (not the child frame),
 like its pose.
@@ -123,7 +125,8 @@ class SimNode(Node):
                              for k in range(n)]
         # One publisher per command topic, or an alarm (transport_common/sources.py).
         self.sources = [SourceWatch() for _ in range(n)]
-        self.commands = CommandBuffer([len(x) for x in self.joint_labels], p['command_timeout'])
+        self.commands = CommandBuffer([len(x) for x in self.joint_labels], p['command_timeout'],
+                                      p['command_delay'] if self.mode == 'realtime' else 0.0)
         self.monitor = SafetyMonitor()
         self.checkpoint = Path(p['checkpoint']) if p['checkpoint'] else None
         self.checkpoint_period = p['checkpoint_period']
@@ -354,7 +357,9 @@ class SimNode(Node):
             self.get_logger().warning(
                 'stale or missing effort command from ' + ', '.join(f'robot_{k}' for k in stale)
                 + ': its drives brake', throttle_duration_sec=2.0)
-        efforts = [self.commands.effort(k, now) for k in range(self.scenario.n_robots)]
+        # The efforts in force over the period that starts now (simulated time).
+        efforts = [self.commands.effort(k, now, self.sim.time)
+                   for k in range(self.scenario.n_robots)]
         self._advance([self.sim.drive_brake(k, self.drive_brake_rate) if e is None else e
                        for k, e in enumerate(efforts)])
 

@@ -332,6 +332,10 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
     parser.add_argument('--control-period', type=float, default=None, metavar='S',
                         help='the simulator\'s control_period, s (default: the mode\'s own, '
                              '0.01 in both; 0.001 is the paper\'s 1 kHz)')
+    parser.add_argument('--command-delay', type=float, default=None, metavar='S',
+                        help='in realtime mode, how long after the state it answers a command '
+                             'takes effect, s: the simulator\'s command_delay and the robots\' '
+                             'command_lead (default 0.04; 0 applies each command on arrival)')
     parser.add_argument('--no-progress-time', type=float, default=60.0,
                         help='simulated seconds with neither a transition nor the object '
                              f'coming {PROGRESS_STEP * 100:.0f} cm closer to its current target '
@@ -369,16 +373,23 @@ def robot_parameters(args) -> dict:
 
 
 def sim_parameters(args) -> dict:
-    if args.control_period is None:
-        return {}
+    """The simulator's parameters from --control-period and --command-delay, checked."""
     specs = node_schema('sim')
-    period = float(args.control_period)
-    try:
-        if 0.0 < period < 0.001:   # below the physics step (the simulator refuses it too)
-            raise ParameterError(f'{period!r} is below the 1 ms physics step')
-        return {'control_period': specs['control_period'].check(period)}
-    except ParameterError as exc:
-        raise ParameterError(f'--control-period: {exc}') from None
+    values = {}
+    if args.control_period is not None:
+        period = float(args.control_period)
+        try:
+            if 0.0 < period < 0.001:   # below the physics step (the simulator refuses it too)
+                raise ParameterError(f'{period!r} is below the 1 ms physics step')
+            values['control_period'] = specs['control_period'].check(period)
+        except ParameterError as exc:
+            raise ParameterError(f'--control-period: {exc}') from None
+    if getattr(args, 'command_delay', None) is not None:
+        try:
+            values['command_delay'] = specs['command_delay'].check(float(args.command_delay))
+        except ParameterError as exc:
+            raise ParameterError(f'--command-delay: {exc}') from None
+    return values
 
 
 def planner_parameters(args, specs: dict) -> dict:

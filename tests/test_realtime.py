@@ -17,8 +17,8 @@ import pytest
 from domain_coordinator import domain_id
 
 from ros_harness import node_processes
-from transport_common.parameters import node_defaults
 from scenario_fixtures import SCENARIOS, TWO_CELLS_FLAGS
+from transport_common.parameters import node_defaults
 
 SCENARIO = SCENARIOS / 'open_room.yaml'
 FREEZE = 0.3   # s

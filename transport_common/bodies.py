@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from shapely.geometry import Polygon
 
-from transport_common.scenario import Link
+from transport_common.model import Link
 
 
 @dataclass(frozen=True)

@@ -18,16 +18,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
 from transport_common.kinematics import system_frames, transform_points
-
-if TYPE_CHECKING:   # types only: the scenario model imports this module
-    from transport_common.scenario import Configuration, Scenario
+from transport_common.model import Configuration, Scenario
 
 
 @dataclass(frozen=True, eq=False)

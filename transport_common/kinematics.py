@@ -16,14 +16,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:   # types only: the scenario model imports this module
-    from transport_common.scenario import Robot, Scenario
-
-
+from transport_common.model import Robot, Scenario
 
 #: Joint names of a robot's base, in the order of its JointState messages.
 BASE_JOINTS = ('base_x', 'base_y', 'base_yaw')

@@ -14,7 +14,7 @@ import math
 import os
 import reprlib
 import stat
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -24,6 +24,17 @@ import yaml
 from shapely.geometry import LinearRing, Polygon
 
 from transport_common.footprint import configuration_problems, object_pose_problems
+from transport_common.model import (  # noqa: F401  (the model, as every caller imports it)
+    Arm,
+    Body,
+    Configuration,
+    Joint,
+    Link,
+    MapInfo,
+    Robot,
+    Scenario,
+    Workspace,
+)
 
 JOINT_TYPES = ('revolute', 'prismatic')
 _MIN_POLYGON_AREA = 1e-9  # m^2; below this a polygon is degenerate
@@ -95,164 +106,6 @@ class _BoundedLoader(yaml.SafeLoader):
             if isinstance(key, (str, int, float, bool)):
                 seen.add(key)
         return super().construct_mapping(node, deep)
-
-
-# ---------------------------------------------------------------------------
-# Data classes
-
-
-@dataclass(frozen=True, eq=False)
-class Body:
-    """A rigid planar body: the object or a base.
-
-    ``shape``: (n, 2) polygon vertices in the body frame, m; ``mass`` kg;
-    ``inertia`` kg m^2 about the frame origin (the centre of mass for the
-    object, the centre of rotation for a base).
-    """
-
-    shape: np.ndarray
-    mass: float
-    inertia: float
-
-
-@dataclass(frozen=True, eq=False)
-class Link:
-    """One arm link: ``length`` (m) along its x axis to the next joint (or, for
-    the last link, to the end-effector contact point); ``shape`` in the link
-    frame; ``mass`` kg; ``inertia`` kg m^2 about the link frame origin."""
-
-    length: float
-    shape: np.ndarray
-    mass: float
-    inertia: float
-
-
-@dataclass(frozen=True)
-class Joint:
-    """Joint ``j`` joins link ``j`` to link ``j+1`` at the end of link ``j``.
-
-    ``limits`` are rad (revolute) or m (prismatic)."""
-
-    type: str
-    limits: tuple[float, float]
-
-    @property
-    def revolute(self) -> bool:
-        return self.type == 'revolute'
-
-
-@dataclass(frozen=True, eq=False)
-class Arm:
-    """``mount``: frame of link 1 in the base frame, [x, y, yaw]."""
-
-    mount: tuple[float, float, float]
-    links: tuple[Link, ...]
-    joints: tuple[Joint, ...]
-
-
-@dataclass(frozen=True, eq=False)
-class Robot:
-    """A mobile manipulator. ``grasp``: the end-effector contact frame in the
-    object frame, [x, y, yaw]."""
-
-    grasp: tuple[float, float, float]
-    base: Body
-    arm: Arm
-
-    @property
-    def n_joints(self) -> int:
-        return len(self.arm.joints)
-
-
-@dataclass(frozen=True)
-class MapInfo:
-    """Where a workspace read from a map came from: the map file, its
-    blocked (occupied or unknown) cells, the obstacles made of them and the
-    bound on how far an obstacle reaches beyond its cells (m)."""
-
-    source: str
-    cells: int
-    obstacles: int
-    growth: float
-
-
-@dataclass(frozen=True, eq=False)
-class Workspace:
-    """``boundary``: outer boundary polygon; ``obstacles``: inner static
-    obstacles (may overlap, touch or cross the boundary). World frame, m.
-    ``map_info``: set when they were made from an occupancy map."""
-
-    boundary: np.ndarray
-    obstacles: tuple[np.ndarray, ...]
-    free: shapely.Geometry  # boundary minus the union of obstacles (closed set)
-    map_info: MapInfo | None = None
-
-
-@dataclass(frozen=True)
-class Configuration:
-    """A configuration of the whole system (the format's ``(x, y, theta, q...)``).
-
-    ``x``, ``y``: object centre of mass in the world frame, m; ``theta``: object
-    orientation, rad; ``joints``: per robot, its N_A - 1 joint values."""
-
-    x: float
-    y: float
-    theta: float
-    joints: tuple[tuple[float, ...], ...]
-
-    @property
-    def object_pose(self) -> tuple[float, float, float]:
-        return (self.x, self.y, self.theta)
-
-    @classmethod
-    def at(cls, pose, joints) -> 'Configuration':
-        """The configuration with the object at ``pose`` = (x, y, theta), any
-        sequence or array of three numbers."""
-        x, y, theta = (float(v) for v in pose)
-        return cls(x, y, theta, tuple(tuple(float(v) for v in qk) for qk in joints))
-
-
-@dataclass(frozen=True, eq=False)
-class Scenario:
-    """A validated scenario. ``start_object`` and ``goal_object`` are
-    [x, y, theta] of the object frame in the world frame; ``start_joints`` has
-    one tuple of N_A - 1 joint values per robot."""
-
-    name: str
-    source: str
-    workspace: Workspace
-    object: Body
-    robots: tuple[Robot, ...]
-    start_object: tuple[float, float, float]
-    start_joints: tuple[tuple[float, ...], ...]
-    goal_object: tuple[float, float, float]
-
-    @property
-    def joint_counts(self) -> tuple[int, ...]:
-        return tuple(r.n_joints for r in self.robots)
-
-    @property
-    def n_robots(self) -> int:
-        return len(self.robots)
-
-    def with_task(self, start_object, start_joints, goal_object) -> 'Scenario':
-        """This scenario from another start (the object's pose, every robot's
-        joints) to another goal pose: a goal served from the system's current
-        state (docs/usage.md, "Goals as actions"). Not validated here: see
-        configuration_problems and object_pose_problems."""
-        return replace(
-            self, start_object=_pose3(start_object),
-            start_joints=tuple(tuple(float(v) for v in qk) for qk in start_joints),
-            goal_object=_pose3(goal_object))
-
-
-def _pose3(values) -> tuple[float, float, float]:
-    x, y, theta = (float(v) for v in values)
-    return (x, y, theta)
-
-
-# ---------------------------------------------------------------------------
-# Reading with field paths
 
 
 class _Reader:

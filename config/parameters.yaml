@@ -64,6 +64,10 @@ planner:
     type: string
     default: map
     description: World frame of the plan and its markers.
+  key_file:
+    type: string
+    default: ''
+    description: File of the run's key (64 hex digits, mode 0600; ./transport run and serve make one per run). With it every plan is signed with an HMAC (docs/robustness.md, "Authentication"); empty runs unauthenticated, and the node says so.
   map_topic:
     type: string
     default: ''
@@ -88,6 +92,10 @@ robot:
     default: ''
     required: true
     description: Scenario YAML file, or the name of a shipped scenario.
+  key_file:
+    type: string
+    default: ''
+    description: File of the run's key (64 hex digits, mode 0600; ./transport run and serve make one per run). With it this robot signs its announcements and drops every /plan and /ready message without a valid authenticator, or replayed, logging once per sender (docs/robustness.md, "Authentication"); empty runs unauthenticated, and the node says so.
   robot_id:
     type: integer
     default: 0

@@ -2,7 +2,7 @@
 
     ros2 launch coop_transport transport.launch.py scenario:=warehouse [mode:=realtime]
         [record:=/tmp/run.mcap] [rviz:=true] [end_after_result:=true] [serve:=true]
-        [map_topic:=/map]
+        [map_topic:=/map] [key_file:=/path/run.key]
 
 The nodes and their parameters come from transport_common.system, the same
 source ``./transport run`` uses, so the two start the same system: the
@@ -18,7 +18,9 @@ status 1, nothing started); a node that exits with an error ends the launch
 with exit status 1. With ``serve:=true`` the planner serves goals on the
 action ``/transport_object`` after the scenario's own (docs/usage.md, "Goals as
 actions"), as ``./transport serve`` does; end_after_result cannot be combined
-with it.
+with it. With ``key_file:=`` the planner and the robots authenticate /plan and
+/ready with that key (docs/robustness.md, "Authentication"); without it they
+run unauthenticated and say so.
 """
 from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 from launch import LaunchDescription
@@ -87,7 +89,8 @@ def _nodes(context):
                          mode=LaunchConfiguration('mode').perform(context),
                          record=LaunchConfiguration('record').perform(context),
                          planner_parameters={'serve': serve, 'map_topic': map_topic},
-                         sim_parameters={'end_after_result': end, 'map_topic': map_topic})
+                         sim_parameters={'end_after_result': end, 'map_topic': map_topic},
+                         key_file=LaunchConfiguration('key_file').perform(context))
     try:
         check_node_parameters(specs)
     except ParameterError as exc:
@@ -119,6 +122,11 @@ def generate_launch_description():
                               description='A latched nav_msgs/OccupancyGrid topic (e.g. /map) '
                                           'whose map replaces the scenario\'s workspace for the '
                                           'planner and the simulator'),
+        DeclareLaunchArgument('key_file', default_value='',
+                              description='File of the run\'s key (64 hex digits, mode 0600; '
+                                          'docs/robustness.md, "Authentication"): the planner '
+                                          'and the robots authenticate /plan and /ready with '
+                                          'it; empty: unauthenticated'),
         DeclareLaunchArgument('serve', default_value='false',
                               description='Serve goals on the action /transport_object '
                                           '(transport_msgs/action/TransportObject) after the '

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from ros_harness import NodeProcess, RosDomain, executable
+from transport_common.authentication import Authenticator, create_key_file, load_key
 from transport_common.scenario import Scenario, load_scenario
 from transport_common.system import NodeSpec, system_nodes
 from transport_robot.controller import ControlGains
@@ -19,19 +20,25 @@ class System:
     """The nodes of ``scenario_path`` (recording to ``tmp_path/run.mcap``)."""
 
     def __init__(self, ros_domain: RosDomain, tmp_path: Path, scenario_path,
-                 sim_parameters: dict | None = None, planner_parameters: dict | None = None):
+                 sim_parameters: dict | None = None, planner_parameters: dict | None = None,
+                 keyed: bool = False):
+        """``keyed``: with a run key, as ./transport run makes one (/plan and
+        /ready authenticated; the monitor and the metrics take only those)."""
         self.domain, self.tmp_path = ros_domain, tmp_path
+        self.key_file = create_key_file(tmp_path / 'run.key') if keyed else None
         self.scenario: Scenario = load_scenario(scenario_path)
         self.record = tmp_path / 'run.mcap'
         self.specs: dict[str, NodeSpec] = {
             s.label: s for s in system_nodes(str(scenario_path), self.scenario.n_robots,
                                              record=str(self.record),
                                              sim_parameters=sim_parameters,
-                                             planner_parameters=planner_parameters)}
+                                             planner_parameters=planner_parameters,
+                                             key_file=str(self.key_file or ''))}
         self.procs: dict[str, NodeProcess] = {}
         self.monitor = ros_domain.keep(RunMonitor(ros_domain.context(),
                                                   self.scenario.n_robots,
-                                                  ControlGains().ready_delay))
+                                                  ControlGains().ready_delay,
+                                                  authenticator=self._authenticator()))
         self._starts: dict[str, int] = {}
 
     def start(self, label: str) -> NodeProcess:
@@ -79,8 +86,11 @@ class System:
             proc = self.procs[label]
             assert proc.stop() == 0, proc.output()
 
+    def _authenticator(self) -> Authenticator | None:
+        return None if self.key_file is None else Authenticator(load_key(self.key_file))
+
     def metrics(self) -> Metrics:
-        rec = read_recording(self.record, self.scenario.n_robots)
+        rec = read_recording(self.record, self.scenario.n_robots, self._authenticator())
         plan = self.monitor.plan
         assert plan is not None, 'no plan was received'
         span = measured_span(rec, plan, self.scenario, ControlGains().ready_delay)

@@ -103,29 +103,37 @@ def test_simulator_restarted_robots_stop_then_resume(ros_domain, tmp_path):
     assert m.invariance_violations == 0, m.first_violations
 
 
-def test_a_flood_on_ready_changes_nothing(ros_domain, tmp_path):
-    """An intruder floods /ready through the whole transport: every
-    announcement heard replayed many times, and random robots, cells and
-    stamps far in the past or ahead of the states. The run is as without it,
-    and the metrics count only the robots' own announcements."""
+def test_forged_and_replayed_announcements_are_dropped_with_the_run_key(ros_domain, tmp_path):
+    """With the run's key, an intruder floods /ready through the whole
+    transport: exact copies of every announcement heard (authentic, but
+    replays), plausible forgeries (the plan's id, real robots, the next
+    cells, stamps in the run's recent past: what the robots' own rules
+    cannot tell from the real ones) and random robots, cells and stamps.
+    Every one is dropped: the run is as without it, each robot says so once
+    per sender, and the metrics count exactly the robots' own announcements."""
     import numpy as np
 
     from transport_common.ros.interfaces import READY
-    from transport_common.ros.qos import READY_PUB_QOS
+    from transport_common.ros.qos import READY_PUB_QOS, ready_sub_qos
     from transport_msgs.msg import Ready
-    system = System(ros_domain, tmp_path, SCENARIO, planner_parameters=TWO_CELLS)
+    system = System(ros_domain, tmp_path, SCENARIO, planner_parameters=TWO_CELLS, keyed=True)
     intruder = ros_domain.node('intruder')
     pub = intruder.create_publisher(Ready, READY, READY_PUB_QOS)
+    heard: list = []   # the robots' own, signed (the monitor's node spins: it listens for it)
+    system.monitor.create_subscription(Ready, READY, lambda m: heard.append(m) if m.auth else None,
+                                       ready_sub_qos(2))
     rng = np.random.default_rng(3)
     system.start_in_order(['planner', 'sim', 'robot_0', 'robot_1'])
     system.sim_time_at_least(0.5)
     sent, until = 0, time.monotonic() + 10.0      # 1 kHz for 10 s, as an attacker did
     while time.monotonic() < until and not system.at_goal():
         t = system.monitor.t or 0.0
-        for heard in system.monitor.ready[-4:]:     # replays of the latest heard
-            pub.publish(Ready(robot_id=heard.robot_id, cell_index=heard.cell_index,
-                              stamp=_stamp(heard.stamp)))
-        for _ in range(16):
+        for msg in heard[-4:]:     # replays, authenticator and all
+            pub.publish(msg)
+        for _ in range(8):         # plausible: the next cell, a stamp just past
+            pub.publish(Ready(plan_id=0, robot_id=int(rng.integers(0, 2)), cell_index=1,
+                              stamp=_stamp(max(0.0, t - rng.uniform(0.0, 0.5)))))
+        for _ in range(8):
             stamp = t + rng.uniform(1.5, 30.0) if rng.random() < 0.5 else -rng.uniform(1, 30)
             pub.publish(Ready(robot_id=int(rng.integers(0, 5)),
                               cell_index=int(rng.integers(0, 6)), stamp=_stamp(stamp)))
@@ -138,11 +146,16 @@ def test_a_flood_on_ready_changes_nothing(ros_domain, tmp_path):
     # makes is the machine's; more than a thousand is a flood on any.
     assert sent > 1000
     _assert_safe_and_at_goal(system)
+    assert system.monitor.dropped.total > 1000
     counted = system.monitor.counted()
-    assert counted.refused > 1000
-    # The robots' own announcements (one each for the second cell), and a
-    # few replays spaced at least REPEAT_INTERVAL apart.
-    assert {(r.robot_id, r.cell_index) for r in counted.accepted} == {(0, 1), (1, 1)}
+    # Exactly the robots' own: one each for the second cell, nothing else.
+    assert [(r.robot_id, r.cell_index) for r in counted.accepted] in (
+        [(0, 1), (1, 1)], [(1, 1), (0, 1)])
+    assert system.metrics().ready_messages == 2   # the recording, read with the key: the same
+    for k in range(2):
+        log = system.procs[f'robot_{k}'].output()
+        said = re.findall(r'dropped a message on /ready claiming to be from (robot_\d)', log)
+        assert said and len(said) == len(set(said)), said   # once per sender
 
 
 def _stamp(seconds: float):

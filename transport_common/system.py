@@ -66,12 +66,13 @@ def parameter_text(value: Any) -> str:
 def system_nodes(scenario_path: str, n_robots: int, mode: str = 'lockstep',
                  record: str = '', planner_parameters: dict | None = None,
                  sim_parameters: dict | None = None,
-                 robot_parameters: dict | None = None) -> list[NodeSpec]:
+                 robot_parameters: dict | None = None, key_file: str = '') -> list[NodeSpec]:
     """The planner (with ``planner_parameters`` besides the scenario), the
     simulator (``mode``; recording to ``record`` if given; ``sim_parameters``)
     and one robot per scenario robot, in namespace ``robot_<i>`` (with
     ``robot_parameters``; in real time their ``command_lead`` is the
-    simulator's ``command_delay`` unless given)."""
+    simulator's ``command_delay`` unless given). With ``key_file`` the
+    planner and the robots authenticate /plan and /ready with that key."""
     sim = {'scenario': scenario_path, 'mode': mode, **(sim_parameters or {})}
     robot = dict(robot_parameters or {})
     if mode == 'realtime':   # the robots compute each command for the instant it takes effect
@@ -81,6 +82,8 @@ def system_nodes(scenario_path: str, n_robots: int, mode: str = 'lockstep',
     if record:
         sim['record'] = record
     planner = {'scenario': scenario_path, **(planner_parameters or {})}
+    if key_file:
+        planner['key_file'] = robot['key_file'] = key_file
     nodes = [NodeSpec('planner', 'planner', '', planner),
              NodeSpec('sim', 'sim', '', sim, use_sim_time=False)]
     nodes += [NodeSpec('robot', 'robot', f'robot_{k}', {'scenario': scenario_path,

@@ -34,6 +34,7 @@ from transport_common.parameters import node_schema
 from transport_common.plan import CellPlan, PlanStatus, Task
 from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
+from transport_common.ros.authenticated import MessageGate, authenticator_from_parameter, sign
 from transport_common.ros.draining import create_ready_subscription
 from transport_common.ros.interfaces import joints_by_name, odometry_pose_twist, stamp_seconds
 from transport_common.ros.map_topic import wait_for_map
@@ -64,6 +65,7 @@ class PlannerNode(Node):
         if self.params['map_topic']:
             self.scenario = wait_for_map(self, self.scenario, self.params['map_topic'],
                                          self.params['map_timeout'])
+        self.authenticator = authenticator_from_parameter(self, self.params['key_file'])
         self.plan_pub = self.create_publisher(CellPlanMsg, topics.PLAN, PLAN_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, topics.PLAN_MARKERS, PLAN_QOS)
         self._last_log = 0.0
@@ -101,7 +103,7 @@ class PlannerNode(Node):
             self.scenario.with_task(t.start_object, t.start_joints, t.goal_object)
         msg = plan_to_msg(plan, scenario, self.params['frame_id'])
         msg.header.stamp = self.get_clock().now().to_msg()
-        self.plan_pub.publish(msg)
+        self.plan_pub.publish(sign(msg, self.authenticator))
         self.marker_pub.publish(plan_markers(plan, scenario, self.params['frame_id']))
         self.get_logger().info(f'plan {plan.plan_id} ({plan.status}, {len(plan.cells)} cells) '
                                'published on /plan and /plan_markers (latched)')
@@ -134,6 +136,7 @@ class GoalServer:
         for k in range(sc.n_robots):
             node.create_subscription(JointState, topics.robot_topic(k, topics.JOINT_STATES),
                                      self._joints_callback(k), OBSERVER_STATE_QOS)
+        self.gate = MessageGate(node, node.authenticator)
         create_ready_subscription(node, self._on_ready, sc.n_robots)
         self.action = ActionServer(node, TransportObject, topics.TRANSPORT_OBJECT,
                                    execute_callback=self._execute,
@@ -209,6 +212,8 @@ class GoalServer:
         return on_joints
 
     def _on_ready(self, msg: Ready) -> None:
+        if not self.gate.passes(msg, topics.READY, f'robot_{msg.robot_id}'):
+            return
         self.service.ready(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp), msg.plan_id)
 
     def _current(self) -> tuple[tuple, tuple] | None:

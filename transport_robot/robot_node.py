@@ -41,6 +41,7 @@ from transport_common.parameters import ParameterError
 from transport_common.plan import PlanError
 from transport_common.resources import resolve_scenario
 from transport_common.ros import interfaces as topics
+from transport_common.ros.authenticated import MessageGate, authenticator_from_parameter, sign
 from transport_common.ros.draining import create_ready_subscription
 from transport_common.ros.interfaces import (
     joints_by_name,
@@ -97,6 +98,8 @@ class RobotNode(Node):
         self._answering = threading.RLock()
         self._way_rooms: tuple = (None, [])   # (plan, each cell's WayRoom)
 
+        self.authenticator = authenticator_from_parameter(self, params['key_file'])
+        self.gate = MessageGate(self, self.authenticator)   # /plan and /ready
         self.create_subscription(CellPlanMsg, topics.PLAN, self._on_plan, PLAN_QOS)
         self.ready_sub = create_ready_subscription(self, self._on_ready, self.scenario.n_robots)
         # (count, wall time it last changed)
@@ -119,6 +122,8 @@ class RobotNode(Node):
     # ------------------------------------------------------------ plan
 
     def _on_plan(self, msg: CellPlanMsg) -> None:
+        if not self.gate.passes(msg, topics.PLAN, 'the planner'):
+            return
         try:
             plan = plan_from_msg(msg)
         except PlanError as exc:
@@ -158,6 +163,8 @@ class RobotNode(Node):
     # ------------------------------------------------------------ inputs
 
     def _on_ready(self, msg: Ready) -> None:
+        if not self.gate.passes(msg, topics.READY, f'robot_{msg.robot_id}'):
+            return
         stamp = stamp_seconds(msg.stamp)
         news = self.agent.receive_ready(msg.robot_id, msg.cell_index, stamp, msg.plan_id)
         if news.refused:
@@ -274,8 +281,9 @@ class RobotNode(Node):
         self._report(answer)
         if answer.announce is not None:
             plan_id = self.agent.plan.plan_id if self.agent.plan is not None else 0
-            self.ready_pub.publish(Ready(plan_id=plan_id, robot_id=self.robot_id,
-                                         cell_index=answer.announce, stamp=joints.header.stamp))
+            self.ready_pub.publish(sign(Ready(plan_id=plan_id, robot_id=self.robot_id,
+                                              cell_index=answer.announce,
+                                              stamp=joints.header.stamp), self.authenticator))
             what = f'to start plan {plan_id}' if answer.announce == 0 else \
                 f'for cell {answer.announce}'
             self.get_logger().info(f'ready {what} at t = '

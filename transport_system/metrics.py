@@ -68,6 +68,9 @@ class Metrics:
     # the cells whose way is thin (way_room.is_thin: the governor held below
     # half its speed cap), as narrowest_way's entries, along the way
     thin_ways: list = field(default_factory=list)
+    # /plan and /ready messages the run's observer dropped as not authentic
+    # (no, a wrong or a replayed authenticator: transport_common/authentication.py)
+    dropped_messages: int = 0
 
     def deterministic(self) -> dict:
         """The fields a reproduced lock-step run must repeat exactly."""
@@ -191,9 +194,10 @@ def way_entries(plan: CellPlan, scenario: Scenario) -> list[dict]:
 
 def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span: Span, *,
                     ready_messages: int, wall_time: float, mode: str = '',
-                    free_room: float = 0.0) -> Metrics:
+                    free_room: float = 0.0, dropped_messages: int = 0) -> Metrics:
     """The metrics of a recorded run over its measured span; ``free_room``
-    (m): the governor's free clearance, below which a way is thin."""
+    (m): the governor's free clearance, below which a way is thin;
+    ``dropped_messages``: what the run's observer dropped as not authentic."""
     stop = span.stop
     pos, ori = goal_errors(rec.pose[stop - 1], scenario.goal_object)
     bad = outside_cell(plan, rec, span.cell)[:stop] if plan.cells else np.zeros(stop, bool)
@@ -217,4 +221,5 @@ def compute_metrics(rec: RunRecording, plan: CellPlan, scenario: Scenario, span:
         first_violations=first, control_rate=round(rate, 3),
         state_age={k: round(v, 6) for k, v in ages.items()},
         narrowest_way=min(ways, key=lambda e: e['room'], default={}),
-        thin_ways=[e for e in ways if is_thin(e['room'], free_room)])
+        thin_ways=[e for e in ways if is_thin(e['room'], free_room)],
+        dropped_messages=int(dropped_messages))

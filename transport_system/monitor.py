@@ -24,8 +24,10 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from transport_common.announcements import Announcements
+from transport_common.authentication import Authenticator, DropCount, Verdict
 from transport_common.plan import CellPlan, PlanError
 from transport_common.ros import interfaces as topics
+from transport_common.ros.authenticated import check
 from transport_common.ros.draining import create_ready_subscription
 from transport_common.ros.interfaces import odometry_pose_twist, stamp_seconds
 from transport_common.ros.plan_msgs import plan_from_msg
@@ -46,8 +48,11 @@ class RunMonitor(Node):
     KEPT_STATES = 1000     # 10 s at 100 Hz: the oldest are dropped beyond it
 
     def __init__(self, context: Context, n_robots: int, ready_delay: float = 0.0,
-                 follow_plans: bool = False):
+                 follow_plans: bool = False, authenticator: Authenticator | None = None):
         self.n_robots, self.ready_delay = n_robots, ready_delay
+        # With the run's key, what is not authentic is counted, not taken (authentication.py).
+        self.authenticator = authenticator
+        self.dropped = DropCount()
         self.follow_plans = follow_plans   # serving goals: each later plan_id is the current plan
         self._counted: Announcements | None = None
         self._offered = 0
@@ -83,7 +88,15 @@ class RunMonitor(Node):
     def spin_for(self, seconds: float) -> None:
         spin_once(self.executor_, self, timeout_sec=seconds)
 
+    def _authentic(self, msg, sender: str) -> bool:
+        verdict = check(msg, self.authenticator, sender)
+        if verdict is not Verdict.AUTHENTIC:
+            self.dropped.add(sender, verdict)
+        return verdict is Verdict.AUTHENTIC
+
     def _on_plan(self, msg: CellPlanMsg) -> None:
+        if not self._authentic(msg, 'the planner'):
+            return
         # The first plan is the run's: the robots keep executing it whatever is
         # published later (a restarted planner's copy, or anybody's forgery), so
         # a later plan, malformed or not, changes nothing here either. Serving
@@ -101,6 +114,8 @@ class RunMonitor(Node):
         self._counted, self._offered = None, 0
 
     def _on_ready(self, msg: Ready) -> None:
+        if not self._authentic(msg, f'robot_{msg.robot_id}'):
+            return
         stamp = stamp_seconds(msg.stamp)
         self.ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp,
                                       stamp if self.t is None else self.t, msg.plan_id))

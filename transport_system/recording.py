@@ -21,6 +21,8 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
+from transport_common.authentication import Authenticator, Verdict
+from transport_common.ros.authenticated import check
 from transport_common.ros.interfaces import (
     EFFORT_COMMAND,
     GRASP_WRENCH,
@@ -133,8 +135,11 @@ def _messages(path: Path, types: dict):
                              ) from None
 
 
-def read_recording(path: str | Path, n_robots: int) -> RunRecording:
-    """The states of the run recorded at ``path``, for ``n_robots`` robots."""
+def read_recording(path: str | Path, n_robots: int,
+                   authenticator: Authenticator | None = None) -> RunRecording:
+    """The states of the run recorded at ``path``, for ``n_robots`` robots;
+    with the run's ``authenticator``, only its authentic plans and
+    announcements (in the order recorded, so a replay is one)."""
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f'{path}: no recording (the simulator did not write it)')
@@ -159,6 +164,10 @@ def read_recording(path: str | Path, n_robots: int) -> RunRecording:
             if ns not in safety:
                 safety[ns] = (msg.collision_count, msg.max_grasp_violation)
                 contacts += [(ns * 1e-9, c.body1, c.body2) for c in msg.contacts]
+        elif topic in (READY, PLAN) and check(
+                msg, authenticator, 'the planner' if topic == PLAN else f'robot_{msg.robot_id}'
+        ) is not Verdict.AUTHENTIC:
+            continue   # forged, unsigned or replayed: not the run's
         elif topic == READY:
             ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp),
                                      message.log_time * 1e-9, msg.plan_id))

@@ -29,6 +29,7 @@ from pathlib import Path
 import yaml
 
 from transport_common import exit_codes
+from transport_common.authentication import Authenticator, create_key_file, load_key
 from transport_common.interrupts import StopRequests
 from transport_common.outputs import RUN_MARKER, OutputError, check_run_directory
 from transport_common.parameters import ParameterError, node_schema
@@ -43,7 +44,8 @@ from transport_robot.controller import ControlGains
 EXIT_REACHED, EXIT_FAILED = exit_codes.OK, exit_codes.FAILED
 EXIT_INVALID_INPUT, EXIT_INFEASIBLE = exit_codes.INVALID_INPUT, exit_codes.INFEASIBLE
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
-           'forces.png', 'run.mp4', 'run.gif')
+           'forces.png', 'run.mp4', 'run.gif', 'run.key')
+KEY_FILE = 'run.key'   # the run's key (transport_common/authentication.py), mode 0600
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
 # Until simulated time first moves the robots are preparing the plan's cells
 # (harmonic maps, routes: tens of CPU seconds each on a large floor, more
@@ -502,6 +504,7 @@ def main(argv=None) -> int:
         _say(f'{stopped_by(stops)} before the run began; nothing written')
         return EXIT_FAILED
     prepare_run_directory(out, OUTPUTS)
+    create_key_file(out / KEY_FILE)   # a new key per run: another run's messages are not this one's
     return _run(args, scenario, scenario_path, out, stops)
 
 
@@ -528,13 +531,14 @@ class DomainRefused(Exception):
 
 @contextlib.contextmanager
 def isolated_domain(requested: int | None, n_robots: int, ready_delay: float,
-                    stops: StopRequests, follow_plans: bool = False):
+                    stops: StopRequests, follow_plans: bool = False, key_file: Path | None = None):
     """A ROS domain no other participant is alive in (the nodes of another
     run would take this run's /ready and states, and its ours), held for
     this run, with the run's observer in it: yields (domain id, monitor).
     DomainRefused when there is none (said on stderr). A stop signal ends
     the wait for other participants at once (the caller then starts no
-    node)."""
+    node). With ``key_file`` the observer takes only what that key
+    authenticates."""
     import rclpy
     from rclpy.context import Context
 
@@ -551,7 +555,8 @@ def isolated_domain(requested: int | None, n_robots: int, ready_delay: float,
             os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # the observer's too
             context = Context()
             rclpy.init(context=context, domain_id=did)
-            monitor = RunMonitor(context, n_robots, ready_delay, follow_plans)
+            monitor = RunMonitor(context, n_robots, ready_delay, follow_plans,
+                                 None if key_file is None else Authenticator(load_key(key_file)))
             others = monitor.other_nodes(DISCOVERY_WAIT if requested is None
                                          else REQUESTED_DISCOVERY_WAIT,
                                          stopped=lambda: bool(stops))
@@ -588,12 +593,13 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path,
                          record=str((out / 'run.mcap').resolve()),
                          planner_parameters=args.planner_parameters,
                          robot_parameters=args.robot_parameters,
-                         sim_parameters=args.sim_parameters)
+                         sim_parameters=args.sim_parameters,
+                         key_file=str((out / KEY_FILE).resolve()))
     progress = Progress(args.quiet)
     t0 = time.monotonic()
     try:
         with isolated_domain(args.domain_id, scenario.n_robots, args.ready_delay,
-                             stops) as (did, monitor):
+                             stops, key_file=out / KEY_FILE) as (did, monitor):
             _say(f'{scenario.name}: {scenario.n_robots} robots, {args.mode} mode, ROS domain '
                  f'{did} (to look: ROS_DOMAIN_ID={did} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST '
                  f'ros2 topic list); logs in {out / "logs"}')
@@ -615,12 +621,16 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path,
                 if counted is not None and counted.refused:
                     _say(f'{counted.refused} of {len(monitor.ready)} announcements on /ready did '
                          'not count (no robot could have made them: see docs/robustness.md)')
+                dropped = monitor.dropped.total
+                if dropped:
+                    _say(f'{dropped} messages on /plan and /ready were not authentic (no, a '
+                         'wrong or a replayed authenticator): dropped, as the robots drop them')
                 plan = monitor.plan
     except DomainRefused as exc:
         return exc.code
     wall = time.monotonic() - t0
     return _report(scenario, plan, outcome, ready_messages, wall, args.mode, out,
-                   args.ready_delay, args.free_room)
+                   args.ready_delay, args.free_room, dropped)
 
 
 def _write_video(scenario: Scenario, plan: CellPlan, rec, span, out: Path) -> None:
@@ -643,7 +653,8 @@ def salvage_recording(out: Path) -> None:
 
 
 def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_messages: int,
-            wall: float, mode: str, out: Path, ready_delay: float, free_room: float) -> int:
+            wall: float, mode: str, out: Path, ready_delay: float, free_room: float,
+            dropped: int = 0) -> int:
     from transport_system.metrics import compute_metrics, measured_span
     from transport_system.plots import draw_all
     from transport_system.recording import RecordingError, read_recording
@@ -657,13 +668,15 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
     plan.write(out / 'plan.json')
     salvage_recording(out)
     try:
-        rec = read_recording(out / 'run.mcap', scenario.n_robots)
+        rec = read_recording(out / 'run.mcap', scenario.n_robots,
+                             Authenticator(load_key(out / KEY_FILE)))
     except RecordingError as exc:
         _say(f'cannot measure the run: {exc}')
         return EXIT_FAILED
     span = measured_span(rec, plan, scenario, ready_delay)
     metrics = compute_metrics(rec, plan, scenario, span, ready_messages=ready_messages,
-                              wall_time=wall, mode=mode, free_room=free_room)
+                              wall_time=wall, mode=mode, free_room=free_room,
+                              dropped_messages=dropped)
     metrics.outcome, metrics.outcome_detail = outcome.kind, outcome.detail
     metrics.write(out / 'metrics.json')
     _say('drawing the plots and the video')

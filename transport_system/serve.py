@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from transport_common.authentication import create_key_file
 from transport_common.exit_codes import FAILED, INVALID_INPUT, OK
 from transport_common.goal import goal_errors
 from transport_common.interrupts import StopRequests
@@ -33,7 +34,7 @@ from transport_common.system import system_nodes
 from transport_robot.controller import ControlGains
 from transport_system import run as runner
 
-OUTPUTS = ('run.mcap',)
+OUTPUTS = ('run.mcap', runner.KEY_FILE)
 
 
 def _say(text: str) -> None:
@@ -116,14 +117,16 @@ def main(argv=None) -> int:
         _say(f'{runner.stopped_by(stops)} before serving began; nothing written')
         return OK
     runner.prepare_run_directory(out, OUTPUTS)
+    key_file = create_key_file(out / runner.KEY_FILE).resolve()   # this serving's own
     nodes = system_nodes(str(scenario_path), scenario.n_robots, mode=args.mode,
                           record=str((out / 'run.mcap').resolve()),
-                          planner_parameters=planner, robot_parameters=robots)
+                          planner_parameters=planner, robot_parameters=robots,
+                          key_file=str(key_file))
     progress = runner.Progress(args.quiet, 'serve')
     code = OK
     try:
         with runner.isolated_domain(args.domain_id, scenario.n_robots, ready_delay, stops,
-                                    follow_plans=True) as (did, monitor):
+                                    follow_plans=True, key_file=key_file) as (did, monitor):
             _say(f'{scenario.name}: {scenario.n_robots} robots, {args.mode} mode, ROS domain '
                  f'{did}; logs in {out / "logs"}. Goals: ROS_DOMAIN_ID={did} '
                  'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ros2 action send_goal --feedback '

@@ -20,3 +20,7 @@ geometry_msgs/Pose2D goal  # object goal pose: x, y in m, theta in rad, world fr
 
 Cell[] cells               # cells in the order to traverse; empty unless status == STATUS_FOUND
 PlannerStats stats
+
+# Authenticator (docs/robustness.md, "Authentication"): empty when the system runs without a key.
+uint64 auth_stamp          # planner's wall clock when signed, ns since the epoch; grows with every plan
+uint8[] auth               # HMAC-SHA256 of the serialised message with auth empty, per-run key

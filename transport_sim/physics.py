@@ -273,7 +273,9 @@ class CommandBuffer:
         while held and (held[0][0] + self.delay <= t + 1e-9 or self._in_force[k] is None):
             # (The first command takes effect at once: nothing was in force before it.)
             self._in_force_stamp[k], self._in_force[k] = held.popleft()
-        return self._in_force[k].copy()
+        effort = self._in_force[k]
+        assert effort is not None   # a command arrived (not stale), so one is in force
+        return effort.copy()
 
     def answer(self, k: int) -> np.ndarray:
         """Robot k's latest command, whatever its age (lock-step stepping)."""

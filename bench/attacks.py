@@ -11,7 +11,9 @@ between ``--start`` and ``--start + --duration`` s of simulated time (so the
 attack is tied to the run's steps, not to this machine's speed); then the
 run's ``metrics.json`` gives the row: outcome, collisions, invariance
 violations, the largest internal force and the simulated time. Prints a
-markdown table; ``none`` is the run without an attacker.
+markdown table; ``none`` is the run without an attacker. ``ready_whole_run``
+attacks from the first state to the last: the plausible flood and exact
+replays of the robots' own (authenticated) announcements.
 """
 from __future__ import annotations
 
@@ -28,7 +30,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 ROWS = ('none', 'effort_flood', 'odom_teleport', 'joints_permuted', 'joints_wrong_length',
-        'ready_flood', 'ready_plausible', 'second_plan', 'later_plan')
+        'ready_flood', 'ready_plausible', 'ready_whole_run', 'second_plan', 'later_plan')
+WHOLE_RUN = ('ready_whole_run',)   # rows that attack from the first state to the last
 
 
 class Attacker:
@@ -44,8 +47,11 @@ class Attacker:
         self.rng = random.Random(7)
         self.plan = None
         self.joints = None
+        self.heard: list = []   # the robots' own announcements (signed), for replays
         self.done = False
         node.create_subscription(CellPlan, '/plan', self._keep_plan, PLAN_QOS)
+        node.create_subscription(Ready, '/ready', lambda m: self.heard.append(m) if m.auth
+                                 else None, READY_PUB_QOS)
         node.create_subscription(JointState, '/robot_0/joint_states',
                                  lambda m: setattr(self, 'joints', m), STATE_QOS)
         self.effort_pub = node.create_publisher(JointState, '/robot_0/effort_command', STATE_QOS)
@@ -112,6 +118,13 @@ class Attacker:
     def _ready_plausible(self, odom) -> None:
         self._ready_flood(odom, plausible=True)
 
+    def _ready_whole_run(self, odom) -> None:
+        """Through the whole transport: the plausible flood, and exact copies
+        (authenticator and all) of the robots' latest announcements."""
+        self._ready_flood(odom, plausible=True)
+        for msg in self.heard[-4:]:
+            self.ready_pub.publish(msg)
+
     def _second_plan(self, odom, plan_id: int = 0) -> None:
         if self.done or self.plan is None:
             return
@@ -148,8 +161,10 @@ def run_row(scenario: Path, row: str, start: float, duration: float, out: Path) 
         node = rclpy.create_node('attacker', context=context)
         attacker = Attacker(node, row)
 
+        begin, end = (0.0, math.inf) if row in WHOLE_RUN else (start, start + duration)
+
         def on_odom(msg) -> None:
-            if start <= stamp_seconds(msg.header.stamp) < start + duration:
+            if begin <= stamp_seconds(msg.header.stamp) < end:
                 attacker.on_state(msg)
         node.create_subscription(Odometry, '/object/odom', on_odom, OBSERVER_STATE_QOS)
         executor = SingleThreadedExecutor(context=context)
@@ -176,14 +191,16 @@ def main(argv=None) -> int:
     print(f'{args.scenario}, lock-step; attack from t = {args.start} s for {args.duration} s '
           'of simulated time\n')
     print('| attack | outcome | exit | collisions | invariance violations | '
-          'max internal force (N) | sim time (s) | wall (s) |')
-    print('|---|---|---|---|---|---|---|---|')
+          'ready messages / cells | dropped messages | max internal force (N) | sim time (s) '
+          '| wall (s) |')
+    print('|---|---|---|---|---|---|---|---|---|---|')
     with tempfile.TemporaryDirectory() as tmp:
         for row in args.rows:
             t0 = time.monotonic()
             m = run_row(scenario, row, args.start, args.duration, Path(tmp) / row)
             print(f'| {row} | {m["outcome"]} | {m["exit"]} | {m["collisions"]} | '
-                  f'{m["invariance_violations"]} | {m["max_internal_force"]:.2f} | '
+                  f'{m["invariance_violations"]} | {m["ready_messages"]} / {m["cells"]} | '
+                  f'{m.get("dropped_messages", 0)} | {m["max_internal_force"]:.2f} | '
                   f'{m["sim_time"]:.2f} | {time.monotonic() - t0:.0f} |', flush=True)
     return 0
 

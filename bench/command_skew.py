@@ -1,12 +1,14 @@
 """How a run's internal force goes with the timing of the commands the
 simulator applied (docs/robustness.md, "Real time"):
 
-    ./transport env -- python bench/command_skew.py RUN_DIR [SCENARIO.yaml]
+    ./transport env -- python bench/command_skew.py RUN_DIR [SCENARIO.yaml] [--command-delay S]
 
 RUN_DIR is an output directory of ``./transport run`` (run.mcap; the
 scenario defaults to the one its metrics.json names among the shipped ones).
 At every recorded 1 ms state it finds, per robot, the command in force (the
-newest the simulator had received) and the state that command answered
+newest that had taken effect: a command answering the state of time s
+takes effect at s + the run's ``--command-delay``, default the simulator's,
+or on arrival when that is later) and the state that command answered
 (its stamp), and prints two markdown tables of the internal force (median,
 99th percentile, max) over the states grouped by how far apart the two
 robots' answered states are (the skew) and by how old the older of them
@@ -28,12 +30,14 @@ AGE_BINS = (0.0, 0.015, 0.035, 0.06, np.inf)      # s
 SETTLE = 0.5     # s at the start left out (the first commands are on their way)
 
 
-def answered_stamps(t: np.ndarray, commands: np.ndarray) -> np.ndarray:
+def answered_stamps(t: np.ndarray, commands: np.ndarray, delay: float = 0.0) -> np.ndarray:
     """(n,) the stamp of the state the command in force at each time ``t``
     answered (s; -inf before the first): ``commands`` (m, 2) are (arrival
-    simulated time, answered stamp), as the recording keeps them."""
-    order = np.argsort(commands[:, 0], kind='stable')
-    arrival, stamp = commands[order, 0], commands[order, 1]
+    simulated time, answered stamp), as the recording keeps them; each
+    takes effect ``delay`` s after its stamp, or on arrival if later."""
+    effect = np.maximum(commands[:, 0], commands[:, 1] + delay)
+    order = np.argsort(effect, kind='stable')
+    arrival, stamp = effect[order], commands[order, 1]
     newest = np.maximum.accumulate(stamp)     # a late, older command never replaces a newer
     idx = np.searchsorted(arrival, t, side='right') - 1
     return np.where(idx >= 0, newest[np.maximum(idx, 0)], -np.inf)
@@ -58,7 +62,10 @@ def main(argv=None) -> int:
     parser.add_argument('run_dir')
     parser.add_argument('scenario', nargs='?', help='the run\'s scenario file '
                         '(default: config/scenarios/<metrics.json scenario>.yaml)')
+    parser.add_argument('--command-delay', type=float, default=None, metavar='S',
+                        help='the run\'s --command-delay (default: the simulator\'s default)')
     args = parser.parse_args(argv)
+    from transport_common.parameters import node_defaults
     from transport_common.scenario import load_scenario
     from transport_system.metrics import internal_forces
     from transport_system.recording import read_recording
@@ -68,7 +75,9 @@ def main(argv=None) -> int:
                              REPO / 'config' / 'scenarios' / f'{name}.yaml')
     rec = read_recording(out / 'run.mcap', scenario.n_robots)
     force = internal_forces(rec).max(axis=1)
-    stamps = np.array([answered_stamps(rec.t, c) for c in rec.commands])
+    delay = node_defaults('sim')['command_delay'] if args.command_delay is None \
+        else args.command_delay
+    stamps = np.array([answered_stamps(rec.t, c, delay) for c in rec.commands])
     keep = (rec.t > SETTLE) & np.all(np.isfinite(stamps), axis=0)
     skew = stamps.max(axis=0) - stamps.min(axis=0)
     age = rec.t - stamps.min(axis=0)

@@ -22,6 +22,10 @@ def test_the_command_in_force_is_the_newest_received():
                          [0.04, 0.03]])
     t = np.array([0.005, 0.01, 0.015, 0.02, 0.03, 0.036, 0.04])
     assert answered_stamps(t, commands).tolist() == [-np.inf, 0.0, 0.0, 0.02, 0.02, 0.02, 0.03]
+    # With a 20 ms command delay each takes effect at its stamp + 20 ms (or
+    # on arrival when later): the one answering 0.01 s from 0.03 s on.
+    assert answered_stamps(t, commands, delay=0.02).tolist() == \
+        [-np.inf, -np.inf, -np.inf, 0.0, 0.01, 0.01, 0.02]
 
 
 def test_the_longest_slow_stretch_outside_the_last_cell_and_its_distance_from_the_goal():

@@ -59,6 +59,11 @@ def _end_launch_when_it_exits(node: Node) -> RegisterEventHandler:
         reason = f'{event.action.name} exited with code {event.returncode}'
         if event.returncode != 0 and not getattr(context, 'is_shutdown', False):
             raise RuntimeError(f'{reason}: the system is shut down (see its log above)')
+        if event.returncode is not None and event.returncode < 0:
+            # Shutting down, a node that stops on SIGINT exits 0: a signal's
+            # status means launch had to escalate to SIGTERM or SIGKILL.
+            raise RuntimeError(f'{event.action.name} did not stop on SIGINT and was killed '
+                               f'(signal {-event.returncode}): the launch fails')
         return [LogInfo(msg=f'{reason}: shutting the system down'),
                 EmitEvent(event=Shutdown(reason=reason))]
     return RegisterEventHandler(OnProcessExit(target_action=node, on_exit=on_exit))

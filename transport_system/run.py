@@ -46,6 +46,8 @@ EXIT_INVALID_INPUT, EXIT_INFEASIBLE = exit_codes.INVALID_INPUT, exit_codes.INFEA
 OUTPUTS = ('metrics.json', 'plan.json', 'run.mcap', 'path.png', 'object.png', 'joints.png',
            'forces.png', 'run.mp4', 'run.gif', 'run.key')
 KEY_FILE = 'run.key'   # the run's key (transport_common/authentication.py), mode 0600
+STOP_TIMEOUT = 20.0    # s a node has to stop after SIGINT before it is SIGKILLed
+PROMPT_STOP = 2.0      # s: a node that takes longer to stop is named
 HOLD_STILL_CHECK = 0.5  # s of simulated time watched after an infeasible plan
 # Until simulated time first moves the robots are preparing the plan's cells
 # (harmonic maps, routes: tens of CPU seconds each on a large floor, more
@@ -123,6 +125,8 @@ class NodeProcess:
                                       stderr=subprocess.STDOUT, start_new_session=True,
                                       preexec_fn=_die_with_parent)
 
+    killed = False   # it did not stop when asked, and was SIGKILLed
+
     def alive(self) -> bool:
         return self.popen.poll() is None
 
@@ -135,11 +139,13 @@ class NodeProcess:
             self.popen.send_signal(signal.SIGINT)
 
     def wait(self, timeout: float) -> int:
+        """Its exit status, SIGKILLing it (``killed``) after ``timeout`` s."""
         try:
             self.popen.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             os.killpg(self.popen.pid, signal.SIGKILL)
             self.popen.wait()
+            self.killed = True
         self._log.close()
         return self.popen.returncode
 
@@ -158,19 +164,31 @@ def exit_text(p: NodeProcess) -> str:
     return f'{p.spec.label} exited with code {code}: {p.last_line()}'
 
 
-def stop_all(procs: list[NodeProcess]) -> None:
+def stop_all(procs: list[NodeProcess]) -> list[str]:
     """SIGINT the robots, then the simulator (which finishes its recording),
-    then the planner; SIGKILL what does not exit within 20 s. The caller
-    ignores further stop signals first (StopRequests.ignore): one more
-    Ctrl-C must not leave a node half-stopped."""
+    then the planner; SIGKILL what does not exit within STOP_TIMEOUT s, and
+    say so: the labels of the nodes killed. The caller ignores further stop
+    signals first (StopRequests.ignore): one more Ctrl-C must not leave a
+    node half-stopped."""
     order = sorted(procs, key=lambda p: {'robot': 0, 'sim': 1}.get(p.spec.executable, 2))
     for group in (0, 1, 2):
         members = [p for p in order
                    if {'robot': 0, 'sim': 1}.get(p.spec.executable, 2) == group]
+        t0 = time.monotonic()
         for p in members:
             p.interrupt()
         for p in members:
-            p.wait(20.0)
+            if p.alive():
+                p.wait(STOP_TIMEOUT)
+                took = time.monotonic() - t0
+                if took > PROMPT_STOP and not p.killed:
+                    _say(f'{p.spec.label} took {took:.1f} s to stop after SIGINT')
+            else:
+                p.wait(0.0)
+    killed = [p.spec.label for p in procs if p.killed]
+    for label in killed:
+        _say(f'{label} did not stop within {STOP_TIMEOUT:.0f} s of SIGINT: killed (SIGKILL)')
+    return killed
 
 
 # ------------------------------------------------------------------ watching
@@ -615,7 +633,7 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path,
                 progress.show(_progress_text(monitor, scenario, args.ready_delay,
                                              time.monotonic() - t0, procs), final=True)
                 _say(f'{outcome.kind}: stopping the nodes')
-                stop_all(procs)
+                killed = stop_all(procs)
                 counted = monitor.counted()
                 ready_messages = len(counted.accepted) if counted is not None else 0
                 if counted is not None and counted.refused:
@@ -629,8 +647,12 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path,
     except DomainRefused as exc:
         return exc.code
     wall = time.monotonic() - t0
-    return _report(scenario, plan, outcome, ready_messages, wall, args.mode, out,
+    code = _report(scenario, plan, outcome, ready_messages, wall, args.mode, out,
                    args.ready_delay, args.free_room, dropped)
+    if killed and code == EXIT_REACHED:
+        _say('failed: ' + ', '.join(killed) + ' had to be killed at the end')
+        return EXIT_FAILED
+    return code
 
 
 def _write_video(scenario: Scenario, plan: CellPlan, rec, span, out: Path) -> None:

@@ -145,7 +145,8 @@ def main(argv=None) -> int:
                 stops.ignore()
                 progress.show(progress_text(monitor, procs), final=True)
                 _say(f'{why}: stopping the nodes')
-                runner.stop_all(procs)
+                if runner.stop_all(procs):
+                    code = FAILED   # a node had to be killed (said)
     except runner.DomainRefused as exc:
         return exc.code
     runner.salvage_recording(out)

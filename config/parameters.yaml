@@ -310,7 +310,7 @@ sim:
     type: double
     default: 0.1
     range: [0.001, 10.0]
-    description: In realtime mode, a robot whose latest command is older than this (wall time, s) is braked by its drives (each joint's velocity damped at drive_brake_rate), as a motor driver's command watchdog would.
+    description: In realtime mode, a robot whose latest command came more than this long ago (simulated time, s, so a starved simulator does not brake a robot that answered) is braked by its drives (each joint's velocity damped at drive_brake_rate), as a motor driver's command watchdog would.
   command_delay:
     type: double
     default: 0.04

@@ -73,6 +73,34 @@ def measured_state(odom: Odometry, joints: JointState) -> MeasuredState:
                          np.array(joints.position, float), np.array(joints.velocity, float))
 
 
+class StatePairs:
+    """The object's odometry and this robot's joint states received, paired
+    by stamp: a state is complete when both of one stamp have come."""
+
+    KEPT = 8   # per topic: 80 ms at 100 Hz
+
+    def __init__(self):
+        self.odom: dict[int, Odometry] = {}
+        self.joints: dict[int, JointState] = {}
+
+    def add(self, kept: dict, msg) -> None:
+        kept[stamp_ns(msg.header.stamp)] = msg
+        while len(kept) > self.KEPT:
+            del kept[min(kept)]
+
+    def due(self, answered: float | None, now: float | None,
+            lead: float) -> list[tuple[Odometry, JointState]]:
+        """The complete states stamped after ``answered`` (s), oldest first;
+        of those, the ones older than ``lead`` at ``now`` (s) only if newest."""
+        stamps = sorted(ns for ns in self.odom.keys() & self.joints.keys()
+                        if answered is None or ns * 1e-9 > answered + 1e-12)
+        if not stamps:   # the latest again (a re-published state, a late plan)
+            return []
+        newest = stamps[-1]
+        keep = [ns for ns in stamps if ns == newest or now is None or now - ns * 1e-9 <= lead]
+        return [(self.odom[ns], self.joints[ns]) for ns in keep]
+
+
 class RobotNode(Node):
     """Runs one robot's agent on the object's state and its own."""
 
@@ -93,6 +121,7 @@ class RobotNode(Node):
         self.use_sim_time = bool(self.get_parameter('use_sim_time').value)
         self.odom: Odometry | None = None
         self.joints: JointState | None = None
+        self._pairs = StatePairs()   # states not yet answered, by stamp
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.last_state_wall: Time | None = None
         self._answering = threading.RLock()
@@ -186,6 +215,7 @@ class RobotNode(Node):
         if self._implausible(topics.OBJECT_ODOM, self.agent.odom_guard, msg.header.stamp, pose):
             return
         self.odom = msg
+        self._pairs.add(self._pairs.odom, msg)
         self._state_arrived()
 
     def _implausible(self, topic: str, guard, stamp, values) -> bool:
@@ -234,6 +264,7 @@ class RobotNode(Node):
                              msg.header.stamp, joints.position):
             return
         self.joints = joints
+        self._pairs.add(self._pairs.joints, joints)
         self._state_arrived()
 
     def _complete_state(self) -> tuple[Odometry, JointState] | None:
@@ -265,10 +296,16 @@ class RobotNode(Node):
             self._answer_state()
 
     def _answer_state(self) -> None:
-        state = self._complete_state()
-        if state is None:
-            return
-        odom, joints = state
+        """Answer every complete state not answered yet, oldest first, while its
+        command can still take effect at its instant (command_lead); a robot
+        that fell behind then answers each state instead of skipping to the
+        newest, which would leave its drives on an older command meanwhile."""
+        answered = self.agent.answered
+        now = self._now()
+        for odom, joints in self._pairs.due(answered, now, self.agent.command_lead):
+            self._answer(odom, joints)
+
+    def _answer(self, odom: Odometry, joints: JointState) -> None:
         alarm = self._alarm()
         answer = self.agent.answer(measured_state(odom, joints), now=self._now(),
                                    announcements_settled=self._announcements_settled(),

@@ -228,8 +228,9 @@ class CommandBuffer:
     it at a fixed instant whatever its transport took: the robots compute it
     for that instant (their ``command_lead``), so their commands for one
     instant take effect together. One that comes later takes effect at
-    once. If the latest command arrived more than ``timeout`` (wall s) ago,
-    or none has, the robot is stale: ``effort`` returns None for it (the
+    once. If the latest command arrived more than ``timeout`` s ago (on the
+    clock ``put`` and ``effort`` are given: the simulator's), or none has,
+    the robot is stale: ``effort`` returns None for it (the
     simulator then brakes that robot's drives)."""
 
     #: commands held per robot until their instant (a flood cannot grow it)

@@ -19,9 +19,11 @@ restarted, resumes from it: the robots see a pause, then the run goes on.
   others), then steps on the wall clock; each command takes effect
   ``command_delay`` after the state it answers, or at the next period when
   it comes later, and holds until the next (the robots compute it for that
-  instant: their ``command_lead``); a robot whose command is older than
-  ``command_timeout`` is braked by its drives (``drive_brake_rate``;
-  throttled warning), as a motor driver's watchdog would.
+  instant: their ``command_lead``); a robot whose latest command came more
+  than ``command_timeout`` of simulated time ago is braked by its drives
+  (``drive_brake_rate``; throttled warning), as a motor driver's watchdog
+  would. Simulated, not wall time: when this node itself is starved by a
+  busy machine the world stands still, and no robot is late for it.
 
 The odometry's twist is expressed in the world frame (not the child frame),
 like its pose.
@@ -297,8 +299,10 @@ class SimNode(Node):
         if self.mode == 'lockstep' and self.commands.answered_by(k, stamp):
             return  # the first answer to a state counts (a robot's later stop command must
             # not change a step that another robot is still answering: reproducibility)
-        now = self._wall_seconds()
-        if not self.commands.put(k, np.array(effort, float), stamp, now):
+        # Arrival on the simulated clock: the watchdog below judges a robot's
+        # silence against the world's time, which stands still while this
+        # node itself is starved (a busy machine), as the robots' answers do.
+        if not self.commands.put(k, np.array(effort, float), stamp, self.sim.time):
             self.get_logger().error(f'robot_{k}: malformed effort command (size or NaN); '
                                     'ignored', throttle_duration_sec=2.0)
             return
@@ -351,15 +355,14 @@ class SimNode(Node):
     def _realtime_tick(self) -> None:
         if not self.running:
             return  # the world starts once every robot is there (as drives are enabled)
-        now = self._wall_seconds()
+        now = self.sim.time   # the period that starts now, on the simulated clock
         stale = self.commands.stale(now)
         if stale:
             self.get_logger().warning(
                 'stale or missing effort command from ' + ', '.join(f'robot_{k}' for k in stale)
                 + ': its drives brake', throttle_duration_sec=2.0)
         # The efforts in force over the period that starts now (simulated time).
-        efforts = [self.commands.effort(k, now, self.sim.time)
-                   for k in range(self.scenario.n_robots)]
+        efforts = [self.commands.effort(k, now, now) for k in range(self.scenario.n_robots)]
         self._advance([self.sim.drive_brake(k, self.drive_brake_rate) if e is None else e
                        for k, e in enumerate(efforts)])
 

@@ -157,6 +157,11 @@ def test_goals_in_sequence_a_refused_one_and_a_cancel_without_restarting(serving
     assert proc.poll() is None, 'serve ended while serving'
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=90) == 0, log.read_text()[-3000:]
+    # One INFO line per result, from the planner that serves them (a cancel is no fault).
+    results = [line for line in (out / 'logs' / 'planner.log').read_text().splitlines()
+               if 'result: ' in line]
+    assert sum('[INFO]' in r and ': goal (' in r for r in results) >= 2, results
+    assert any('[INFO]' in r and ': canceled (' in r for r in results), results
     rec = read_recording(out / 'run.mcap', 2)
     assert int(rec.collisions[-1]) == 0
     plans = [plan_from_msg(m) for m in rec.plan_msgs]

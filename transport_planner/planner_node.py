@@ -290,10 +290,10 @@ class GoalServer:
         self.service.publish.clear()
         if result is None:
             return
-        text = (f'{goal.label}: {result.outcome} ({result.detail}); position error '
+        text = (f'result: {goal.label}: {result.outcome} ({result.detail}); position error '
                 f'{result.position_error:.4f} m, orientation error '
                 f'{result.orientation_error:.4f} rad')
-        if result.outcome is Outcome.GOAL:
+        if result.outcome in (Outcome.GOAL, Outcome.CANCELED):   # as asked: nothing wrong
             self.node.get_logger().info(text)
         else:
             self.node.get_logger().warning(text)

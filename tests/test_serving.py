@@ -34,9 +34,12 @@ def test_goals_are_served_in_order_each_with_the_next_plan_id(open_room):
     scenario, plan = open_room
     service = _service(scenario)
     first = service.submit('a', scenario.goal_object, 'goal 1')
+    assert service.queued() == []        # nothing ahead of it: planned next, not queued
     second = service.submit('b', scenario.start_object, 'goal 2')
+    assert [g for g, _ in service.queued()] == [second]
     goal, ended = service.next_to_plan()
     assert goal is first and goal.phase is Phase.PLANNING and not ended
+    assert [(g, f.phase) for g, f in service.queued()] == [(second, Phase.QUEUED)]
     assert service.next_to_plan() == (None, [])          # one at a time
     feedback, result = service.update(0.0, scenario.start_object, (0, 0, 0))
     assert feedback.phase is Phase.PLANNING and feedback.cells == 0 and result is None

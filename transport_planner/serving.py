@@ -252,8 +252,12 @@ class GoalService:
     # ------------------------------------------------------------ goals out
 
     def queued(self) -> list[tuple[Goal, Feedback]]:
-        """The goals waiting for their turn, with their feedback."""
-        return [(g, self.feedback(g)) for g in self.queue]
+        """The goals waiting behind another, with their feedback (the first in
+        line while nothing is served is not waiting: it is planned next)."""
+        waiting = list(self.queue)
+        if self.current is None and waiting and not waiting[0].cancel_requested:
+            waiting = waiting[1:]
+        return [(g, self.feedback(g)) for g in waiting]
 
     def feedback(self, goal: Goal) -> Feedback:
         cells = len(goal.plan.cells) if goal.plan is not None else 0

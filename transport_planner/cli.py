@@ -143,6 +143,8 @@ def main(argv=None) -> int:
     print(f'plan: {plan.status} after {time.monotonic() - t0:.1f} s; wrote {args.out}'
           + (f' and {args.figure}' if args.figure else ''), file=sys.stderr)
     print(plan_summary(plan, scenario.start_object, scenario.goal_object))
+    for note in result.notes(values['safety_margin']):
+        print(f'  note: {note}')
     return EXIT_CODES[plan.status]
 
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -33,12 +33,13 @@ import shapely
 from shapely.geometry import MultiPolygon, Point
 
 from transport_common.plan import TWO_PI, CellPlan, PlanCell, PlanStats, PlanStatus
-from transport_common.scenario import Scenario
+from transport_common.scenario import Configuration, Scenario
 from transport_planner.cell_geometry import EXCLUDED, plan_region, region_width
 from transport_planner.cell_graph import OVER, UNDER, CellGraph, CellId, CellKind
 from transport_planner.config import PlannerConfig
 from transport_planner.cover import Leaf, LimitReached, MinimumSlice
 from transport_planner.orientation_split import SplitConfig, split_orientations
+from transport_planner.start_margin import WayOut, way_out
 from transport_planner.witness_cells import WitnessSchedule, WitnessSearch
 
 __all__ = ['CellId', 'CellKind', 'Decomposition', 'LimitReached', 'MinimumSlice',
@@ -323,11 +324,35 @@ class PlanningResult:
     decomposition: Decomposition
     search: SearchResult
     blocked: object = None
+    way_out: WayOut | None = None   # the start's own cell, when it keeps less than the margin
+
+    def notes(self, safety_margin: float) -> list[str]:
+        """What the plan's summary says beyond its cells (start_margin.py)."""
+        return [] if self.way_out is None else [self.way_out.note(safety_margin)]
 
 
 def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
                   progress=None) -> PlanningResult:
-    """Plan ``scenario`` (see PlanningResult)."""
+    """Plan ``scenario`` (see PlanningResult). A start that keeps less than
+    the safety margin gets a cell of its own to its way out, from which the
+    rest is planned (start_margin.py)."""
+    start = Configuration(*scenario.start_object, joints=scenario.start_joints)
+    out = way_out(scenario, start, config.safety_margin)
+    if out is None:
+        return _plan(scenario, config, progress)
+    rest = _plan(scenario.with_task(out.exit, scenario.start_joints, scenario.goal_object),
+                 config, progress)
+    plan = rest.plan
+    if plan.status == PlanStatus.FOUND:
+        cells = (out.cell, *plan.cells)
+        plan = replace(plan, cells=cells, stats=replace(plan.stats, cells=len(cells)))
+    else:
+        plan = replace(plan, reason=f'from the start\'s way out at ({out.exit[0]:.3f}, '
+                                    f'{out.exit[1]:.3f}): {plan.reason}')
+    return replace(rest, plan=plan, way_out=out)
+
+
+def _plan(scenario: Scenario, config: PlannerConfig, progress) -> PlanningResult:
     t0 = time.monotonic()
     dec = Decomposition(scenario, config, build=False)   # slices made at its first turn
     res = connect_configs(dec, progress)

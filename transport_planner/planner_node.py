@@ -86,7 +86,10 @@ class PlannerNode(Node):
         """The plan for ``scenario`` (its start and goal), logged."""
         t0 = time.monotonic()
         self._last_log = 0.0
-        plan = plan_scenario(scenario, planner_config(self.params), self.progress).plan
+        result = plan_scenario(scenario, planner_config(self.params), self.progress)
+        plan = result.plan
+        for note in result.notes(self.params['safety_margin']):
+            self.get_logger().info(note)
         s = plan.stats
         summary = (f'plan {plan.status}: {len(plan.cells)} cells, {s.slices} slices, '
                    f'{s.iterations} iterations, {time.monotonic() - t0:.1f} s')

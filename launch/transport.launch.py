@@ -18,9 +18,11 @@ status 1, nothing started); a node that exits with an error ends the launch
 with exit status 1. With ``serve:=true`` the planner serves goals on the
 action ``/transport_object`` after the scenario's own (docs/usage.md, "Goals as
 actions"), as ``./transport serve`` does; end_after_result cannot be combined
-with it. With ``key_file:=`` the planner and the robots authenticate /plan and
-/ready with that key (docs/robustness.md, "Authentication"); without it they
-run unauthenticated and say so.
+with it. The planner and the robots authenticate /plan and /ready with a key
+(docs/robustness.md, "Authentication"): ``key_file:=`` names one (to start
+further nodes with the same key), none given makes a new one for the
+launch in a private temporary directory, ``key_file:=none`` runs
+unauthenticated (each node says so).
 """
 from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 from launch import LaunchDescription
@@ -69,6 +71,21 @@ def _end_launch_when_it_exits(node: Node) -> RegisterEventHandler:
     return RegisterEventHandler(OnProcessExit(target_action=node, on_exit=on_exit))
 
 
+def _key_file(context) -> str:
+    """The run's key: key_file:=, or 'none' for an unauthenticated system, or
+    else a new key for this launch (as ./transport run makes one per run)."""
+    given = LaunchConfiguration('key_file').perform(context)
+    if given == 'none':
+        return ''
+    if given:
+        return given
+    import tempfile
+    from pathlib import Path
+
+    from transport_common.authentication import create_key_file
+    return str(create_key_file(Path(tempfile.mkdtemp(prefix='coop_transport_')) / 'run.key'))
+
+
 def _flag(context, name: str) -> bool:
     text = LaunchConfiguration(name).perform(context).lower()
     if text not in ('true', 'false', '1', '0', 'yes', 'no'):
@@ -95,7 +112,7 @@ def _nodes(context):
                          record=LaunchConfiguration('record').perform(context),
                          planner_parameters={'serve': serve, 'map_topic': map_topic},
                          sim_parameters={'end_after_result': end, 'map_topic': map_topic},
-                         key_file=LaunchConfiguration('key_file').perform(context))
+                         key_file=_key_file(context))
     try:
         check_node_parameters(specs)
     except ParameterError as exc:
@@ -131,7 +148,8 @@ def generate_launch_description():
                               description='File of the run\'s key (64 hex digits, mode 0600; '
                                           'docs/robustness.md, "Authentication"): the planner '
                                           'and the robots authenticate /plan and /ready with '
-                                          'it; empty: unauthenticated'),
+                                          'it; empty: a new key for this launch; none: '
+                                          'unauthenticated'),
         DeclareLaunchArgument('serve', default_value='false',
                               description='Serve goals on the action /transport_object '
                                           '(transport_msgs/action/TransportObject) after the '

@@ -74,6 +74,20 @@ def test_a_way_narrower_than_the_grid_gives_no_route():
     assert routes.route((3.5, 0.5)) is not None
 
 
+def test_a_neck_narrower_than_a_large_region_s_grid_gets_a_finer_one():
+    # A 60 m dock whose way to the target runs through a 0.2 m neck: the
+    # region's grid (0.3 m, from its area) has no node in it; given the
+    # planned entry, the grid is made finer until it has (a dock into an aisle).
+    dock = box(0.0, 0.0, 60.0, 60.0).union(box(60.0, 30.15, 66.0, 30.35)).union(
+        box(66.0, 25.0, 72.0, 35.0))
+    coarse = MiddleRoutes.build(dock, (70.0, 30.0), CAP)
+    assert coarse is not None and coarse.route((10.0, 30.0)) is None
+    fine = MiddleRoutes.build(dock, (70.0, 30.0), CAP, entry=(10.0, 30.0))
+    assert fine is not None and fine.spacing < coarse.spacing
+    route = fine.route((10.0, 30.0))
+    assert route is not None and _in_region(dock, route)
+
+
 def _drive_to_target(law, region, entry, dt: float, duration: float, check_every: int) -> None:
     """A point mass (1 kg) driven by ``law`` from ``entry``: fails if it
     leaves ``region`` (checked every ``check_every`` steps) or is not at

@@ -89,7 +89,7 @@ class PositionLaw:
         # The middle route (docs/method.md, "Middle route"): every way to the
         # target at once, read off when the cell begins.
         self.middle = MiddleRoutes.build(region, self.target, gains.middle_cap,
-                                         gains.free_clearance) \
+                                         gains.free_clearance, entry) \
             if gains.middle_cap > 0.0 else None
         self.middle_route: MiddleRoute | None = None
         # The route around the holes' punctures from the cell's entry point

@@ -42,6 +42,10 @@ from shapely.geometry import LineString, Point, Polygon
 from transport_common.grid_graph import grid_edges, node_clearance
 
 GRID_NODES = 40_000    # a region's grid has about this many nodes at most (work, not time)
+# ... unless the way from the planned entry needs a finer one (a neck narrower
+# than the spacing: a dock's region reaching into an aisle): the spacing is then
+# halved, up to this many nodes.
+FINE_GRID_NODES = 1_000_000
 MIN_SPACING = 0.02     # m: the grid's finest spacing
 PULL_KEEP = 0.9        # a straightened segment keeps this share of the path's clearance
 DETOUR_LIMIT = 2.0     # the middle way, unless longer than this times the fastest
@@ -122,12 +126,26 @@ class MiddleRoutes:
 
     @classmethod
     def build(cls, region: Polygon, target, cap: float,
-              free_clearance: float = float('inf')) -> MiddleRoutes | None:
+              free_clearance: float = float('inf'), entry=None) -> MiddleRoutes | None:
         """The ways to ``target`` (m) in ``region``, as the module says
         (``cap`` c, m; ``free_clearance``, m: where the governor reaches its
-        speed cap); None where the grid holds no node near the target."""
-        minx, miny, maxx, maxy = region.bounds
+        speed cap); None where the grid holds no node near the target. With
+        the planned ``entry`` (m), a grid fine enough for a way from there
+        (the spacing halved while there is none, up to FINE_GRID_NODES)."""
         spacing = max(MIN_SPACING, float(np.sqrt(region.area / GRID_NODES)))
+        while True:
+            routes = cls._build(region, target, cap, free_clearance, spacing)
+            finer = max(MIN_SPACING, 0.5 * spacing)
+            if entry is None or (routes is not None and routes.route(entry) is not None) \
+                    or finer >= spacing or region.area / finer ** 2 > FINE_GRID_NODES:
+                return routes
+            spacing = finer
+
+    @classmethod
+    def _build(cls, region: Polygon, target, cap: float, free_clearance: float,
+               spacing: float) -> MiddleRoutes | None:
+        """The ways on a grid of ``spacing`` m."""
+        minx, miny, maxx, maxy = region.bounds
         xs = np.arange(minx + 0.5 * spacing, maxx, spacing)
         ys = np.arange(miny + 0.5 * spacing, maxy, spacing)
         if len(xs) == 0 or len(ys) == 0:

@@ -73,6 +73,10 @@ def measured_state(odom: Odometry, joints: JointState) -> MeasuredState:
                          np.array(joints.position, float), np.array(joints.velocity, float))
 
 
+WATCHDOG_PERIOD = 0.1   # s of wall time between the watchdog's looks at the states
+STARVED = 3.0           # a look this many periods late: the node itself was starved
+
+
 class StatePairs:
     """The object's odometry and this robot's joint states received, paired
     by stamp: a state is complete when both of one stamp have come."""
@@ -143,7 +147,8 @@ class RobotNode(Node):
                         self.joints_sub.topic_name: SourceWatch()}
         self.effort_pub = self.create_publisher(JointState, topics.EFFORT_COMMAND, STATE_QOS)
         self.ready_pub = self.create_publisher(Ready, topics.READY, READY_PUB_QOS)
-        self.create_timer(0.1, self._watchdog, clock=self.wall)
+        self._last_watchdog: Time | None = None
+        self.create_timer(WATCHDOG_PERIOD, self._watchdog, clock=self.wall)
         self.get_logger().info(
             f'robot_{self.robot_id} of scenario {self.scenario.name!r} '
             f'({self.robot.n_joints} arm joints): waiting for the plan on /plan')
@@ -391,6 +396,14 @@ class RobotNode(Node):
 
     def _watchdog(self) -> None:
         self._try_answer()  # a state held back while the announcements settled
+        now = self.wall.now()
+        starved = self._last_watchdog is not None and \
+            (now - self._last_watchdog).nanoseconds * 1e-9 > STARVED * WATCHDOG_PERIOD
+        self._last_watchdog = now
+        if starved:
+            # This process itself did not run (a busy machine): the states may
+            # wait in its queues. Judge them once the executor has taken them.
+            return
         with self._answering:
             if self.last_state_wall is None or self.joints is None:
                 return
@@ -416,8 +429,9 @@ class RobotNode(Node):
         """Whether the simulator's clock (use_sim_time) has not gone past the
         latest joint state: no state is missing, the world has not moved."""
         now = self._now()
-        return now is not None and self.joints is not None and \
-            now <= stamp_seconds(self.joints.header.stamp) + 1e-9
+        if now is None:   # the simulated clock still at 0: nothing has moved yet
+            return True
+        return self.joints is not None and now <= stamp_seconds(self.joints.header.stamp) + 1e-9
 
 
 def main(args=None) -> None:

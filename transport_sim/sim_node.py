@@ -296,9 +296,11 @@ class SimNode(Node):
             effort = [effort[i] for i in index]
         effort = self._limited(k, effort)
         stamp = stamp_seconds(msg.header.stamp)
-        if self.mode == 'lockstep' and self.commands.answered_by(k, stamp):
+        if (self.mode == 'lockstep' or not self.running) and self.commands.answered_by(k, stamp):
             return  # the first answer to a state counts (a robot's later stop command must
-            # not change a step that another robot is still answering: reproducibility)
+            # not change a step that another robot is still answering: reproducibility;
+            # in real time, while the world waits for a teammate: a robot's watchdog stop
+            # then was the only command in force at the start, against its teammates' laws)
         # Arrival on the simulated clock: the watchdog below judges a robot's
         # silence against the world's time, which stands still while this
         # node itself is starved (a busy machine), as the robots' answers do.

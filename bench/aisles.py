@@ -142,22 +142,27 @@ def run_layout(path: Path, n_robots: int, goal, extra: list[str]) -> dict:
 def closed_loop_layout(lay: Layout, planner_args: dict) -> dict:
     """The same layout planned and run in this process (the robots' own
     agents on the MuJoCo model, transport_system/closed_loop.py, 10 ms
-    control: lock-step ``./transport run`` to within a step, without DDS):
-    quicker, for trying changes; the figures reported are ``./transport run``'s."""
+    control: lock-step ``./transport run`` to within a step, without DDS)."""
+    from transport_common.scenario import scenario_from_dict
+    return closed_loop_scenario(scenario_from_dict(lay.scenario), planner_args)
+
+
+def closed_loop_scenario(scenario, planner_args: dict, time_limit: float = 300.0) -> dict:
+    """``scenario`` planned with the defaults (and ``planner_args``, PlannerConfig
+    fields) and driven in the closed loop for at most ``time_limit`` s
+    simulated: one row, as bench/speed.py measures a run; planning in CPU s."""
     import time
 
     from speed import longest_slow
 
-    from transport_common.scenario import scenario_from_dict
     from transport_planner.decomposition import PlannerConfig, plan_scenario
     from transport_system.closed_loop import run
-    scenario = scenario_from_dict(lay.scenario)
     t0 = time.process_time()
     plan = plan_scenario(scenario, PlannerConfig(**planner_args)).plan
     planning = time.process_time() - t0
     if plan.status != 'found':
         return {'error': f'plan {plan.status}'}
-    trace, _, _ = run(scenario, plan, 300.0, period=0.01, stop_at_goal=True)
+    trace, _, _ = run(scenario, plan, time_limit, period=0.01, stop_at_goal=True)
     t, pose, twist = np.array(trace.t), np.array(trace.pose), np.array(trace.twist)
     speed = np.hypot(twist[:, 0], twist[:, 1])
     stop = int(np.searchsorted(t, trace.goal_time, side='right')) if trace.goal_time else len(t)
@@ -193,6 +198,23 @@ def failures(r: dict) -> list[str]:
     return out
 
 
+def print_table(rows: list[dict]) -> None:
+    """The markdown table of measured rows, the failures first."""
+    print('\n| layout | outcome | sim time [s] | cells | path [m] | mean speed [m/s] | '
+          'longest below 5 cm/s before the last 0.5 m [s] | collisions | violations | '
+          'internal force [N] | planning [s] |')
+    print('|---|---|---|---|---|---|---|---|---|---|---|')
+    for r in sorted(rows, key=lambda r: not r['failed']):
+        if 'error' in r:
+            print(f'| {r["name"]} | **{r["error"]}** |')
+            continue
+        mark = f'**{"; ".join(r["failed"])}**' if r['failed'] else 'at the goal'
+        print(f'| {r["name"]} | {mark} | {r["sim_time"]:.2f} | {r["cells"]} | '
+              f'{r["path"]:.1f} | {r["mean_speed"]:.3f} | {r["longest_slow"]:.2f} | '
+              f'{r["collisions"]} | {r["violations"]} | {r["internal_force"]:.2f} | '
+              f'{r["planner_seconds"]:.1f} |')
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -201,7 +223,7 @@ def main() -> int:
     parser.add_argument('--write-only', action='store_true')
     parser.add_argument('--run-args', default='', help='other ./transport run flags')
     parser.add_argument('--closed-loop', action='store_true',
-                        help='plan and run in this process instead (quicker; not reported)')
+                        help='plan and run in this process instead (quicker)')
     parser.add_argument('--planner', action='append', default=[], metavar='NAME=VALUE',
                         help='with --closed-loop: a PlannerConfig field, e.g. witness_room=0.5')
     args = parser.parse_args()
@@ -231,19 +253,7 @@ def main() -> int:
         r['failed'] = failures(r)
         rows.append(r)
         print(json.dumps(r), flush=True)
-    print('\n| layout | outcome | sim time [s] | cells | path [m] | mean speed [m/s] | '
-          'longest below 5 cm/s before the last 0.5 m [s] | collisions | violations | '
-          'internal force [N] | planning [s] |')
-    print('|---|---|---|---|---|---|---|---|---|---|---|')
-    for r in sorted(rows, key=lambda r: not r['failed']):
-        if 'error' in r:
-            print(f'| {r["name"]} | **{r["error"]}** |')
-            continue
-        mark = f'**{"; ".join(r["failed"])}**' if r['failed'] else 'at the goal'
-        print(f'| {r["name"]} | {mark} | {r["sim_time"]:.2f} | {r["cells"]} | '
-              f'{r["path"]:.1f} | {r["mean_speed"]:.3f} | {r["longest_slow"]:.2f} | '
-              f'{r["collisions"]} | {r["violations"]} | {r["internal_force"]:.2f} | '
-              f'{r["planner_seconds"]:.1f} |')
+    print_table(rows)
     good = sum(not r['failed'] for r in rows)
     print(f'\n{good} of {len(rows)} layouts met the bar')
     return 0 if good == len(rows) else 1

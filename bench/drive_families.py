@@ -1,0 +1,63 @@
+"""Benchmark: every plan of the planner benchmark's families, driven.
+
+    ./transport env -- python bench/drive_families.py [--held-out] [--families rooms hairpin ...]
+        [--time-limit 300]
+
+A plan is not done until it is driven. Each layout of bench/families.py that
+has a path (the ``gaps`` family and every layout infeasible by construction
+have nothing to drive) is planned with the defaults and driven to its goal
+in the closed loop of the robots' own agents on the MuJoCo model
+(transport_system/closed_loop.py, 10 ms control: lock-step ``./transport
+run`` to within a step, without DDS), and measured as bench/aisles.py
+measures its layouts, against the same bar: at the goal, no collision, no
+state outside its cell, no stretch over 2 s below 5 cm/s outside the last
+0.5 m, a mean speed of at least 0.3 m/s. A layout the planner does not find
+is reported with its answer. One JSON line per layout as it ends, then a
+markdown table, the failures first, and the totals; exit 1 if any layout
+missed the bar.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+FAMILIES = ['rooms', 'hairpin', 'movingai', 'close', 'teams']
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--families', nargs='+', default=FAMILIES, choices=FAMILIES)
+    parser.add_argument('--held-out', action='store_true',
+                        help="the families' held-out seeds (nothing was tuned on them)")
+    parser.add_argument('--time-limit', type=float, default=300.0, help='s simulated a layout')
+    args = parser.parse_args()
+    from aisles import closed_loop_scenario, failures, print_table
+    from families import layouts
+
+    from transport_common.scenario import scenario_from_dict
+    rows = []
+    for lay in layouts(args.families, args.held_out):
+        if lay.infeasible_by_construction:
+            continue
+        r = closed_loop_scenario(scenario_from_dict(lay.scenario), {}, args.time_limit)
+        r['name'], r['family'] = lay.name, lay.kind
+        r['failed'] = failures(r)
+        rows.append(r)
+        print(json.dumps(r), flush=True)
+    print_table(rows)
+    good = sum(not r['failed'] for r in rows)
+    print(f'\n{good} of {len(rows)} layouts met the bar')
+    for family in args.families:
+        mine = [r for r in rows if r['family'] == family]
+        met = sum(not r['failed'] for r in mine)
+        print(f'  {family}: {met} of {len(mine)}')
+    return 0 if good == len(rows) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -22,7 +22,10 @@ Families (seeded: the same index always gives the same layout; units m, rad):
   (the safety margin is 3 cm);
 * ``teams``: three- and four-robot teams in cluttered rooms;
 * ``gaps``: infeasible by construction: a wall at a random angle across a
-  room with one gap 50-90 % of the bases' smallest width.
+  room with one gap 50-90 % of the bases' smallest width;
+* ``angled_gaps``: the same with the wall at exactly 0, 19 or 45 degrees
+  (axis-aligned walls are a proof's hard case) and the gap 87.5 % of a base
+  in three places along it.
 
 Each layout is planned by both planners in fresh processes, one after the
 other (bench/planner_vs_ompl.py --one), and each JSON line is printed as it
@@ -48,7 +51,8 @@ from layouts import Layout, _base_min_width, _team, _team_extent  # noqa: E402
 from warehouses import merged_rows, report, run  # noqa: E402
 
 MOVINGAI_MAP = HERE / 'maps' / 'warehouse-10-20-10-2-1.map'
-COUNTS = {'rooms': 12, 'hairpin': 12, 'movingai': 11, 'close': 10, 'teams': 10, 'gaps': 10}
+COUNTS = {'rooms': 12, 'hairpin': 12, 'movingai': 11, 'close': 10, 'teams': 10, 'gaps': 10,
+          'angled_gaps': 9}
 # --held-out: the next HELD_OUT indices of every family, layouts nobody tuned
 # on (the planner's choices were measured on the first COUNTS)
 HELD_OUT = 6
@@ -296,23 +300,46 @@ def teams(i: int) -> Layout:
 
 
 def gaps(i: int) -> Layout:
-    rng = np.random.default_rng(6000 + i)
-    team_name = 'three' if i % 4 == 3 else 'pair'
+    return _gap_layout(i, 'gaps', f'gaps_{i:02d}', np.random.default_rng(6000 + i),
+                       'three' if i % 4 == 3 else 'pair')
+
+
+# ``angled_gaps``: the wall at exactly these angles from the vertical, the gap
+# at these shares of the wall's height from the middle: axis-aligned walls
+# (0) are a proof's hard case, turned ones (19, 45 degrees) its easy one.
+GAP_ANGLES = (0.0, 19.0, 45.0)
+GAP_PLACES = (-0.25, 0.0, 0.2)
+
+
+def angled_gaps(i: int) -> Layout:
+    angle = GAP_ANGLES[i % len(GAP_ANGLES)]
+    place = GAP_PLACES[(i // len(GAP_ANGLES)) % len(GAP_PLACES)]
+    return _gap_layout(i, 'angled_gaps', f'angled_gaps_{i:02d}_{angle:g}deg',
+                       np.random.default_rng(6500 + i), 'pair', angle=math.radians(angle),
+                       place=place, share=0.875)
+
+
+def _gap_layout(i: int, kind: str, name: str, rng, team_name: str, angle: float | None = None,
+                place: float | None = None, share: float | None = None) -> Layout:
+    """A room split by a straight wall whose one gap (``share`` of the bases'
+    smallest width, else 50-90 %) is too narrow for a base; the wall at
+    ``angle`` rad from the vertical (else random), the gap at ``place`` of
+    the room's height from its middle (else random)."""
     team = _team(team_name)
     base = _base_min_width(team)
 
     def make():
         w, h = rng.uniform(9, 12), rng.uniform(6, 9)
-        angle = rng.uniform(-0.7, 0.7)             # from the vertical
-        gap = rng.uniform(0.5, 0.9) * base
+        a = rng.uniform(-0.7, 0.7) if angle is None else angle
+        gap = (rng.uniform(0.5, 0.9) if share is None else share) * base
         centre = np.array([w / 2, h / 2])
-        along = np.array([math.sin(angle), math.cos(angle)])
+        along = np.array([math.sin(a), math.cos(a)])
         wall = box(-0.15, -20, 0.15, 20)
-        wall = shapely.affinity.rotate(wall, -angle, origin=(0, 0), use_radians=True)
+        wall = shapely.affinity.rotate(wall, -a, origin=(0, 0), use_radians=True)
         wall = shapely.affinity.translate(wall, *centre)
-        at = centre + along * rng.uniform(-0.25, 0.25) * h
+        at = centre + along * (rng.uniform(-0.25, 0.25) if place is None else place) * h
         cut = shapely.affinity.translate(shapely.affinity.rotate(
-            box(-1, -gap / 2, 1, gap / 2), -angle, origin=(0, 0), use_radians=True), *at)
+            box(-1, -gap / 2, 1, gap / 2), -a, origin=(0, 0), use_radians=True), *at)
         room = box(0, 0, w, h)
         pieces = [p for p in getattr(wall.difference(cut).intersection(room), 'geoms', [])
                   if p.area > 1e-6]
@@ -324,15 +351,15 @@ def gaps(i: int) -> Layout:
         if len(_clear_of(pieces, team, (start, goal), 0.1)) != 2:
             return None
         why = f'the only gap in the wall ({gap:.2f} m) is narrower than a base ({base:.2f} m)'
-        sc = _scenario(f'gaps_{i:02d}_{team_name}', _ring(room), [_ring(p) for p in pieces],
+        sc = _scenario(f'{name}_{team_name}', _ring(room), [_ring(p) for p in pieces],
                        team, start, goal)
         return sc, why
     s, why = _draw(make)
-    return Layout(i, 'gaps', team_name, why, s)
+    return Layout(i, kind, team_name, why, s)
 
 
 FAMILIES = {'rooms': rooms, 'hairpin': hairpin, 'movingai': movingai, 'close': close,
-            'teams': teams, 'gaps': gaps}
+            'teams': teams, 'gaps': gaps, 'angled_gaps': angled_gaps}
 
 
 def layouts(families: list[str], held_out: bool = False) -> list[Layout]:

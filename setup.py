@@ -16,6 +16,7 @@ setup(
         ('share/' + PACKAGE + '/launch', glob('launch/*.launch.py')),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml') + glob('config/*.rviz')),
         ('share/' + PACKAGE + '/config/scenarios', glob('config/scenarios/*.yaml')),
+        ('share/' + PACKAGE + '/config/fleets', glob('config/fleets/*.yaml')),
         ('share/' + PACKAGE + '/config/maps',
          glob('config/maps/*.yaml') + glob('config/maps/*.pgm')),
     ],

@@ -25,7 +25,9 @@ Families (seeded: the same index always gives the same layout; units m, rad):
   room with one gap 50-90 % of the bases' smallest width;
 * ``angled_gaps``: the same with the wall at exactly 0, 19 or 45 degrees
   (axis-aligned walls are a proof's hard case) and the gap 87.5 % of a base
-  in three places along it.
+  in three places along it;
+* ``movingai_floor``: the whole MovingAI floor at 2 m, start and goal
+  anywhere in its open areas and aisles (heading along a one-cell aisle).
 
 Each layout is planned by both planners in fresh processes, one after the
 other (bench/planner_vs_ompl.py --one), and each JSON line is printed as it
@@ -52,7 +54,7 @@ from warehouses import merged_rows, report, run  # noqa: E402
 
 MOVINGAI_MAP = HERE / 'maps' / 'warehouse-10-20-10-2-1.map'
 COUNTS = {'rooms': 12, 'hairpin': 12, 'movingai': 11, 'close': 10, 'teams': 10, 'gaps': 10,
-          'angled_gaps': 9}
+          'angled_gaps': 9, 'movingai_floor': 6}
 # --held-out: the next HELD_OUT indices of every family, layouts nobody tuned
 # on (the planner's choices were measured on the first COUNTS)
 HELD_OUT = 6
@@ -243,6 +245,40 @@ def movingai(i: int) -> Layout:
     return Layout(i, 'movingai', 'pair', why, s)
 
 
+def movingai_floor(i: int) -> Layout:
+    """The whole floor at 2 m a cell, start and goal anywhere in its open
+    areas and aisles (a free cell drawn at random; in an aisle one cell
+    wide the team heads along it, elsewhere at any heading)."""
+    rng = np.random.default_rng(3500 + i)
+    team = _team('pair')
+    grid = read_movingai(MOVINGAI_MAP)[1:-1, 1:-1]
+    scale = 2.0
+    h, w = grid.shape
+    free_cells = np.argwhere(~grid)
+    obstacles = [_ring(o) for o in grid_obstacles(grid, scale)]
+
+    def pose():
+        r, c = free_cells[int(rng.integers(0, len(free_cells)))]
+        across = (c > 0 and grid[r, c - 1]) or (c < w - 1 and grid[r, c + 1])
+        along = (r > 0 and grid[r - 1, c]) or (r < h - 1 and grid[r + 1, c])
+        if along and not across:
+            heading = float(rng.choice([0.0, math.pi]))             # a row aisle
+        elif across and not along:
+            heading = float(rng.choice([math.pi / 2, -math.pi / 2]))  # a column aisle
+        else:
+            heading = float(rng.uniform(-math.pi, math.pi))
+        return [(c + 0.5) * scale, (h - 0.5 - r) * scale, heading]
+
+    def make():
+        start, goal = pose(), pose()
+        if math.dist(start[:2], goal[:2]) < 20.0:
+            return None
+        return _scenario(f'movingai_floor_{i:02d}', _ring(box(0, 0, w * scale, h * scale)),
+                         obstacles, team, start, goal), ''
+    s, why = _draw(make, clearance=0.05)
+    return Layout(i, 'movingai_floor', 'pair', why, s)
+
+
 def _footprint(team, pose) -> Polygon:
     from transport_common.footprint import placed_polygons
     from transport_common.scenario import Configuration, scenario_from_dict
@@ -359,7 +395,8 @@ def _gap_layout(i: int, kind: str, name: str, rng, team_name: str, angle: float 
 
 
 FAMILIES = {'rooms': rooms, 'hairpin': hairpin, 'movingai': movingai, 'close': close,
-            'teams': teams, 'gaps': gaps, 'angled_gaps': angled_gaps}
+            'teams': teams, 'gaps': gaps, 'angled_gaps': angled_gaps,
+            'movingai_floor': movingai_floor}
 
 
 def layouts(families: list[str], held_out: bool = False) -> list[Layout]:

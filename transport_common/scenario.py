@@ -191,6 +191,9 @@ class _Reader:
         return pts
 
 
+FieldReader = _Reader   # the reader other modules of the format use (transport_common.fleet)
+
+
 def _join(field: str, key: str) -> str:
     return f'{field}.{key}' if field else key
 
@@ -204,6 +207,14 @@ def load_scenario(path: str | Path) -> Scenario:
 
     Raises :class:`ScenarioError` for any problem, including an unreadable
     file or invalid YAML."""
+    data, source = read_document(path)
+    return scenario_from_dict(data, source)
+
+
+def read_document(path: str | Path) -> tuple[Any, str]:
+    """The parsed YAML of the scenario file ``path`` (bounded work: a regular
+    file of at most MAX_FILE_BYTES, at most MAX_ALIASES aliases) and the
+    source name errors give; ScenarioError when it cannot be read or parsed."""
     path = Path(path)
     source = str(path)
     try:
@@ -220,47 +231,75 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError(source, '', f'cannot read file: {exc.strerror}') from None
     except UnicodeDecodeError:
         raise ScenarioError(source, '', 'file is not UTF-8 text') from None
-    return parse_scenario(text, source)
+    return parse_document(text, source), source
 
 
 def parse_scenario(text: str, source: str = '<string>') -> Scenario:
     """Parse and validate scenario YAML ``text`` (``source`` names it in errors)."""
+    return scenario_from_dict(parse_document(text, source), source)
+
+
+def parse_document(text: str, source: str = '<string>') -> Any:
+    """YAML ``text`` parsed with the bounded loader; ScenarioError if invalid."""
     if len(text) > MAX_FILE_BYTES:
         raise ScenarioError(source, '', f'more than {MAX_FILE_BYTES} characters')
     try:
-        data = yaml.load(text, Loader=_BoundedLoader)  # noqa: S506 (a SafeLoader)
+        return yaml.load(text, Loader=_BoundedLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, 'problem_mark', None)
         where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
         problem = getattr(exc, 'problem', None) or str(exc) or 'syntax error'
         raise ScenarioError(source, '', f'invalid YAML{where}: {problem}') from None
-    return scenario_from_dict(data, source)
+
+
+TEAM_FIELDS = ('object', 'robots', 'start', 'goal')
 
 
 def scenario_from_dict(data: Any, source: str = '<dict>') -> Scenario:
     """Validate already-parsed scenario data (a dict as YAML gives it)."""
-    rd = _Reader(source)
-    top = rd.mapping(data, '', ['name', 'workspace', 'object', 'robots', 'start', 'goal'])
-    name = top['name']
-    if not isinstance(name, str) or not name.strip():
-        rd.fail('name', 'expected a non-empty string', name)
-
+    rd = FieldReader(source)
+    if isinstance(data, dict) and 'teams' in data:
+        n = len(data['teams']) if isinstance(data['teams'], list) else '?'
+        rd.fail('teams', f'a fleet of {n} teams: ./transport check validates it '
+                '(docs/scenario-format.md, "Fleets"); planning, running and the nodes '
+                'take one team, the scenario of one entry of teams with the workspace')
+    top = rd.mapping(data, '', ['name', 'workspace', *TEAM_FIELDS])
+    name = read_name(rd, top['name'], 'name')
     workspace = _read_workspace(rd, top['workspace'])
-    obj = _read_body(rd, top['object'], 'object', shape_key='shape')
-    robots_node = rd.sequence(top['robots'], 'robots')
-    if len(robots_node) < 2:
-        rd.fail('robots', f'at least 2 robots are required, got {len(robots_node)}')
-    robots = tuple(_read_robot(rd, r, f'robots[{i}]') for i, r in enumerate(robots_node))
+    return read_team(rd, top, '', name, workspace)
 
-    start = rd.mapping(top['start'], 'start', ['object', 'joints'])
-    start_object = rd.pose(start['object'], 'start.object')
-    joints_node = rd.sequence(start['joints'], 'start.joints')
+
+def read_name(rd: 'FieldReader', node: Any, field: str) -> str:
+    if not isinstance(node, str) or not node.strip():
+        rd.fail(field, 'expected a non-empty string', node)
+    return node
+
+
+def read_workspace(rd: 'FieldReader', node: Any) -> Workspace:
+    """The ``workspace`` field (a boundary and obstacles, or a map)."""
+    return _read_workspace(rd, node)
+
+
+def read_team(rd: 'FieldReader', top: dict, prefix: str, name: str,
+              workspace: Workspace) -> Scenario:
+    """One team (``object``, ``robots``, ``start``, ``goal`` of the mapping
+    ``top``, whose fields are named ``prefix`` + field in errors) on
+    ``workspace``, validated: its start and goal free."""
+    obj = _read_body(rd, top['object'], f'{prefix}object', shape_key='shape')
+    robots_node = rd.sequence(top['robots'], f'{prefix}robots')
+    if len(robots_node) < 2:
+        rd.fail(f'{prefix}robots', f'at least 2 robots are required, got {len(robots_node)}')
+    robots = tuple(_read_robot(rd, r, f'{prefix}robots[{i}]') for i, r in enumerate(robots_node))
+
+    start = rd.mapping(top['start'], f'{prefix}start', ['object', 'joints'])
+    start_object = rd.pose(start['object'], f'{prefix}start.object')
+    joints_node = rd.sequence(start['joints'], f'{prefix}start.joints')
     if len(joints_node) != len(robots):
-        rd.fail('start.joints', f'expected one list per robot ({len(robots)}), '
+        rd.fail(f'{prefix}start.joints', f'expected one list per robot ({len(robots)}), '
                 f'got {len(joints_node)}', joints_node)
     start_joints = []
     for k, (robot, qk) in enumerate(zip(robots, joints_node)):
-        field = f'start.joints[{k}]'
+        field = f'{prefix}start.joints[{k}]'
         if not isinstance(qk, list) or len(qk) != robot.n_joints:
             got = f'{len(qk)} values' if isinstance(qk, list) else 'no list'
             rd.fail(field, f'robot_{k} has {robot.n_joints} joints, got {got}', qk)
@@ -269,16 +308,16 @@ def scenario_from_dict(data: Any, source: str = '<dict>') -> Scenario:
             lo, hi = joint.limits
             if not lo <= v <= hi:
                 rd.fail(f'{field}[{j}]', f'outside the joint limits [{lo}, {hi}] of '
-                        f'robots[{k}].arm.joints[{j}]', v)
+                        f'{prefix}robots[{k}].arm.joints[{j}]', v)
         start_joints.append(values)
 
-    goal = rd.mapping(top['goal'], 'goal', ['object'])
-    goal_object = rd.pose(goal['object'], 'goal.object')
+    goal = rd.mapping(top['goal'], f'{prefix}goal', ['object'])
+    goal_object = rd.pose(goal['object'], f'{prefix}goal.object')
 
-    scenario = Scenario(name=name, source=source, workspace=workspace, object=obj,
+    scenario = Scenario(name=name, source=rd.source, workspace=workspace, object=obj,
                         robots=robots, start_object=start_object,
                         start_joints=tuple(start_joints), goal_object=goal_object)
-    _check_start_and_goal(rd, scenario)
+    _check_start_and_goal(rd, scenario, prefix)
     return scenario
 
 
@@ -391,13 +430,13 @@ def _read_robot(rd: _Reader, node: Any, field: str) -> Robot:
                  arm=Arm(mount=mount, links=tuple(links), joints=tuple(joints)))
 
 
-def _check_start_and_goal(rd: _Reader, scenario: Scenario) -> None:
+def _check_start_and_goal(rd: _Reader, scenario: Scenario, prefix: str = '') -> None:
     start = Configuration(*scenario.start_object, joints=scenario.start_joints)
     problems = configuration_problems(scenario, start)
     if problems:
-        rd.fail('start', 'start configuration is not free: ' + problems[0],
+        rd.fail(f'{prefix}start', 'start configuration is not free: ' + problems[0],
                 list(scenario.start_object))
     problems = object_pose_problems(scenario, scenario.goal_object)
     if problems:
-        rd.fail('goal.object', 'goal pose is not free: ' + problems[0],
+        rd.fail(f'{prefix}goal.object', 'goal pose is not free: ' + problems[0],
                 list(scenario.goal_object))

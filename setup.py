@@ -9,7 +9,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',  # keep equal to package.xml
     packages=['transport_common', 'transport_common.ros', 'transport_planner', 'transport_robot',
-              'transport_sim', 'transport_system'],
+              'transport_sim', 'transport_system', 'transport_fleet'],
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

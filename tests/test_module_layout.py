@@ -9,7 +9,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 PACKAGES = ('transport_common', 'transport_planner', 'transport_robot', 'transport_sim',
-            'transport_system')
+            'transport_system', 'transport_fleet')
 
 
 def _module(path: Path) -> str:

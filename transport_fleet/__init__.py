@@ -1,0 +1,1 @@
+"""Several teams on one floor: what keeps them apart (issue: fleets)."""

@@ -88,6 +88,8 @@ class CellGeometry:
         self.edges = boundary_edges(self.free)
         # W ⊖ B from the boundary and the obstacles themselves (exact, faster).
         self.erode = WorkspaceErosion(scenario.workspace.boundary, scenario.workspace.obstacles)
+        self._obstacle_shapes = np.array([Polygon(o) for o in scenario.workspace.obstacles],
+                                         dtype=object)
         self.margin = max(margin, 1e-6)
         obj_radius = max(p.radius_theta for p in self.vr.parts if p.robot is None)
         self.position_bound = self.free.buffer(obj_radius + 1e-6)
@@ -357,6 +359,49 @@ class CellGeometry:
                 return False
         return True
 
+    def under_region_within(self, lo: np.ndarray, hi: np.ndarray, window: tuple):
+        """W̲_S for the box with the free workspace clipped to ``window``
+        (minx, miny, maxx, maxy, m): a subset of :meth:`under_region`, exact
+        farther than the system's radius inside the window, at a cost that
+        depends on the obstacles near it only (empty where it holds none)."""
+        erode = self._pieces_erosion_in(window)
+        if erode is None:
+            return Polygon()
+        region = erode(self.over(0, lo, hi))
+        for i in range(1, len(self.vr.parts)):
+            if region.is_empty:
+                break
+            region = region.intersection(erode(self.over(i, lo, hi)))
+        return region
+
+    def _pieces_erosion_in(self, window: tuple) -> Callable[[Polygon], shapely.Geometry] | None:
+        """As :meth:`_erosion_in`, from the workspace's pieces (WorkspaceErosion):
+        the boundary clipped to the window and the obstacles that meet it,
+        the same set at the cost of a few convex polygons per obstacle. None
+        where the window holds no free workspace; the swept edges where the
+        clipped boundary is not one polygon."""
+        rect = rectangle(*window)
+        inner = Polygon(self.scenario.workspace.boundary).intersection(rect)
+        if inner.is_empty:
+            return None
+        if not isinstance(inner, Polygon):
+            return self._erosion_in(window)
+        obstacles = self.scenario.workspace.obstacles
+        near = shapely.intersects(self._obstacle_shapes, rect)
+        return WorkspaceErosion(np.asarray(inner.exterior.coords)[:-1],
+                                [o for o, hit in zip(obstacles, near) if hit])
+
+    def _erosion_in(self, window: tuple | None) -> Callable[[Polygon], shapely.Geometry] | None:
+        """W ⊖ (a convex part) with W clipped to ``window`` (None: the whole
+        free workspace), or None where the window holds no free workspace."""
+        if window is None:
+            return self.erode
+        pieces = polygons_of(self.free.intersection(rectangle(*window)))
+        if not pieces:
+            return None
+        free = MultiPolygon(pieces)
+        return partial(erode_by_convex, free, boundary_edges(free))
+
     def under_region_holding(self, lo: np.ndarray, hi: np.ndarray, points: np.ndarray,
                              window: tuple | None = None):
         """W̲_S for the box if it holds every one of ``points`` (n, 2: object
@@ -366,14 +411,9 @@ class CellGeometry:
         W̲_S (the window's edge counts as a wall), exact farther than the
         system's radius inside it, at a cost that depends on the obstacles
         near the window only, however large the floor. Not cached."""
-        erode: Callable[[Polygon], shapely.Geometry] = self.erode
-        if window is not None:
-            pieces = polygons_of(self.free.intersection(rectangle(*window)))
-            if not pieces:
-                return None
-            free = MultiPolygon(pieces)
-            edges = boundary_edges(free)
-            erode = partial(erode_by_convex, free, edges)
+        erode = self._erosion_in(window)
+        if erode is None:
+            return None
         region = None
         for i in range(len(self.vr.parts)):
             safe = erode(self.over(i, lo, hi))

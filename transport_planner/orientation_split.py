@@ -63,6 +63,7 @@ ROOM_GAIN = 0.02
 # shipped warehouse's thin legs, 0.2-1 m, split: 26 -> 29 cells, 18.85 ->
 # 20.94 s to the goal in closed loop).
 ROOM_LEG = 2.0
+WINDOW_PAD = 0.5   # m beyond the system's radius: a half's region is exact this far in
 
 
 @dataclass(frozen=True)
@@ -86,7 +87,7 @@ def _box(cell: PlanCell) -> tuple[np.ndarray, np.ndarray]:
 
 def _half(geo: CellGeometry, cell: PlanCell, theta: tuple[float, float]) -> PlanCell | None:
     """``cell`` over the orientations ``theta`` only. Its region is the
-    component of its own under region that holds most of the cell's region,
+    component of its own under region that holds the cell's region,
     within the cell's region's bounding box (a witness cell's region is
     computed in a window round its waypoints: the half's must not be wider
     only for being computed over the whole floor), united with the cell's
@@ -101,11 +102,20 @@ def _half(geo: CellGeometry, cell: PlanCell, theta: tuple[float, float]) -> Plan
     if geo.self_collision_status(lo, hi, lo, hi) != ADMISSIBLE:
         return None
     old = largest_polygon(cell.region)
-    shared = [(p.intersection(old).area, p) for p in polygons_of(geo.under_region(lo, hi))]
-    shared = [(a, p) for a, p in shared if a > 0.0]
+    frame = shapely.box(*old.bounds)
+    # Computed in a window round that box, exact inside it: on a 318 x 122 m
+    # floor the whole floor's region of a half cost about a second.
+    reach = geo.system_radius + WINDOW_PAD
+    minx, miny, maxx, maxy = old.bounds
+    window = (minx - reach, miny - reach, maxx + reach, maxy + reach)
+    # The cell's region lies in one component of the half's (a smaller box's
+    # under region holds the larger's): the pieces of it inside the box are
+    # those that share area with the cell's region.
+    shared = [p for p in polygons_of(geo.under_region_within(lo, hi, window).intersection(frame))
+              if p.intersection(old).area > 0.0]
     if not shared:
         return None
-    own = max(shared, key=lambda ap: ap[0])[1].intersection(shapely.box(*old.bounds))
+    own = shapely.union_all(shared)
     region = largest_polygon(own.union(old))
     return PlanCell(theta=theta, joints=cell.joints, region=MultiPolygon([plan_region(region)]))
 

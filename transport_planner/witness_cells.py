@@ -324,12 +324,15 @@ class WitnessSchedule:
     leave the cells less room, so they alternate). The witness goes first;
     each later attempt comes once the decomposition has made
     ``1 / iterations_per_slice`` slices per iteration granted to the earlier
-    ones. A slice's classification costs about as much as 10 iterations, so
-    the witness gets about two thirds of the work, the decomposition the
-    rest; a proof pays the first attempt (docs/method.md, "Interleaving")."""
+    ones, a slice of a floor with more than ``obstacles_per_slice``
+    obstacles counting as that many times more. A slice's classification
+    costs about as much as 10 iterations, so the witness gets about two
+    thirds of the work, the decomposition the rest; a proof pays the first
+    attempt (docs/method.md, "Interleaving")."""
 
     first_iterations: int = 1000
     iterations_per_slice: float = 20.0
+    obstacles_per_slice: float = 40.0   # beyond this many obstacles a slice counts as more work
     max_attempts: int = 8
     clearances: tuple[float, ...] = (0.05, 0.05, 0.015, 0.03, 0.008)   # attempt k: [k % 5]
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle
@@ -368,6 +371,10 @@ class WitnessSearch:
         self.goals = [np.concatenate([s.goal_object, q]) for q in joint_choices]
         self.attempts = 0
         self.iterations = 0     # RRT-Connect iterations granted so far
+        # A slice's work in units of a slice of a floor of at most
+        # schedule.obstacles_per_slice obstacles (the whole 200-shelf MovingAI
+        # floor: 5; a slice there took 0.6 s against 15 ms on the warehouse).
+        self.slice_work = max(1.0, len(s.workspace.obstacles) / schedule.obstacles_per_slice)
         self.last: CertifiedPath | None = None
         self._prefix: tuple[PlanCell, ...] = ()   # cells certified by earlier attempts
         self._resume: np.ndarray | None = None    # the configuration they end at
@@ -376,8 +383,10 @@ class WitnessSearch:
         """Whether the next attempt is due, the decomposition having made
         ``slices_made`` slices so far: once it has had as much work as the
         witness has had (so the witness goes first, and each then catches up
-        with the other)."""
-        return slices_made * self.schedule.iterations_per_slice >= self.iterations
+        with the other). A slice's work grows with the obstacles (its regions
+        cost a convex sum per obstacle and part), an iteration's hardly."""
+        return slices_made * self.slice_work * self.schedule.iterations_per_slice \
+            >= self.iterations
 
     def attempt(self, out_of_time: Callable[[], bool] = lambda: False
                 ) -> tuple[PlanCell, ...] | None:

@@ -9,8 +9,10 @@ nothing else meanwhile) and prints a markdown table: per run the outcome,
 collisions, states outside their cell, the achieved control rate and the
 state ages the robots acted on (metrics.json's control_rate and state_age),
 the peak internal force, simulated and wall time. A run that fails
-(not at the goal, a collision or a state outside its cell) is copied whole
-into ``--keep`` (default bench/results/realtime_failures/) to be diagnosed.
+(not at the goal, a collision or a state outside its cell) or whose peak
+internal force is over ``--force-bar`` (default 5 N) is copied whole into
+``--keep`` (default bench/results/realtime_failures/) to be diagnosed
+(bench/command_skew.py on it), and the exit code is 1.
 ``--robot-param`` (repeatable) is passed to every run, as ``./transport run``
 takes it (e.g. ``--robot-param funnel_accel=3``); ``--command-delay`` too
 (0: each command takes effect when it arrives, the law before commands
@@ -44,6 +46,8 @@ def main(argv=None) -> int:
     parser.add_argument('--scenarios', nargs='+', default=['warehouse', 'open_room'])
     parser.add_argument('--keep', default='bench/results/realtime_failures',
                         help='where a run that fails is copied whole (recording, logs, metrics)')
+    parser.add_argument('--force-bar', type=float, default=5.0, metavar='N',
+                        help='a run whose peak internal force is over this is kept too')
     parser.add_argument('--robot-param', action='append', default=[], metavar='NAME=VALUE',
                         help='a robot parameter for every run, as ./transport run takes it')
     parser.add_argument('--command-delay', type=float, default=None, metavar='S',
@@ -69,7 +73,8 @@ def main(argv=None) -> int:
                       f'{m["wall_time"]:.0f} |', flush=True)
                 # The outcome too: a run can reach the goal and still end stalled.
                 failed = not (m['reached_goal'] and m['outcome'] == 'goal'
-                              and m['collisions'] == 0 and m['invariance_violations'] == 0)
+                              and m['collisions'] == 0 and m['invariance_violations'] == 0
+                              and m['max_internal_force'] <= args.force_bar)
                 if failed:   # its recording and logs, to find out why
                     kept = keep / out.name
                     shutil.rmtree(kept, ignore_errors=True)

@@ -324,8 +324,8 @@ class WitnessSchedule:
     leave the cells less room, so they alternate). The witness goes first;
     each later attempt comes once the decomposition has made
     ``1 / iterations_per_slice`` slices per iteration granted to the earlier
-    ones, a slice of a floor with more than ``obstacles_per_slice``
-    obstacles counting as that many times more. A slice's classification
+    ones, a slice of a floor with n > ``obstacles_per_slice`` obstacles
+    counting as n / obstacles_per_slice slices. A slice's classification
     costs about as much as 10 iterations, so the witness gets about two
     thirds of the work, the decomposition the rest; a proof pays the first
     attempt (docs/method.md, "Interleaving")."""

@@ -88,16 +88,23 @@ class StatePairs:
         self.joints: dict[int, JointState] = {}
 
     def add(self, kept: dict, msg) -> None:
-        kept[stamp_ns(msg.header.stamp)] = msg
+        ns = stamp_ns(msg.header.stamp)
+        if kept and ns < max(kept):
+            kept.clear()   # the world's clock went back (a simulator resumed from its checkpoint)
+        kept[ns] = msg
         while len(kept) > self.KEPT:
             del kept[min(kept)]
 
     def due(self, answered: float | None, now: float | None,
             lead: float) -> list[tuple[Odometry, JointState]]:
         """The complete states stamped after ``answered`` (s), oldest first;
-        of those, the ones older than ``lead`` at ``now`` (s) only if newest."""
-        stamps = sorted(ns for ns in self.odom.keys() & self.joints.keys()
-                        if answered is None or ns * 1e-9 > answered + 1e-12)
+        of those, the ones older than ``lead`` at ``now`` (s) only if newest.
+        Where every one is older than ``answered`` the world's clock went
+        back (a simulator resumed from its checkpoint): its newest is news."""
+        complete = sorted(self.odom.keys() & self.joints.keys())
+        if answered is not None and complete and complete[-1] * 1e-9 < answered - 1e-12:
+            return [(self.odom[complete[-1]], self.joints[complete[-1]])]
+        stamps = [ns for ns in complete if answered is None or ns * 1e-9 > answered + 1e-12]
         if not stamps:   # the latest again (a re-published state, a late plan)
             return []
         newest = stamps[-1]

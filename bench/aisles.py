@@ -198,8 +198,9 @@ def failures(r: dict) -> list[str]:
     return out
 
 
-def print_table(rows: list[dict]) -> None:
-    """The markdown table of measured rows, the failures first."""
+def print_table(rows: list[dict]) -> int:
+    """The markdown table of measured rows, the failures first, and the
+    totals line; how many rows met the bar."""
     print('\n| layout | outcome | sim time [s] | cells | path [m] | mean speed [m/s] | '
           'longest below 5 cm/s before the last 0.5 m [s] | collisions | violations | '
           'internal force [N] | planning [s] |')
@@ -213,6 +214,10 @@ def print_table(rows: list[dict]) -> None:
               f'{r["path"]:.1f} | {r["mean_speed"]:.3f} | {r["longest_slow"]:.2f} | '
               f'{r["collisions"]} | {r["violations"]} | {r["internal_force"]:.2f} | '
               f'{r["planner_seconds"]:.1f} |')
+    good = sum(not r['failed'] for r in rows)
+    print(f'\n{good} of {len(rows)} layouts met the bar')
+    return good
+
 
 
 def main() -> int:
@@ -253,9 +258,7 @@ def main() -> int:
         r['failed'] = failures(r)
         rows.append(r)
         print(json.dumps(r), flush=True)
-    print_table(rows)
-    good = sum(not r['failed'] for r in rows)
-    print(f'\n{good} of {len(rows)} layouts met the bar')
+    good = print_table(rows)
     return 0 if good == len(rows) else 1
 
 

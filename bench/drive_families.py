@@ -49,9 +49,7 @@ def main() -> int:
         r['failed'] = failures(r)
         rows.append(r)
         print(json.dumps(r), flush=True)
-    print_table(rows)
-    good = sum(not r['failed'] for r in rows)
-    print(f'\n{good} of {len(rows)} layouts met the bar')
+    good = print_table(rows)
     for family in args.families:
         mine = [r for r in rows if r['family'] == family]
         met = sum(not r['failed'] for r in mine)

@@ -57,9 +57,9 @@ planner:
     description: Room a witness waypoint asks of the cell that holds it, as a share of its own clearance (at most 5 cm), inside the cell's region (docs/method.md "Room in the cells"); where the way is narrow a cell then holds fewer waypoints and its region is wider, and the governor, whose speed grows with the clearance, does not creep. A cell that cannot give it is grown without it. 0 grows every cell as long as it can be (the fewest cells).
   orientation_splits:
     type: integer
-    default: 8
+    default: 16
     range: [0, 1000]
-    description: Once a plan is found, up to this many of its cells are split in orientation (one half of the interval, or both in turn), where a half kept has a region at least 1.25 times wider (2 area / perimeter) than the cell's, or where the halves leave the object at least 1.25 times and 2 cm more room along its way through the cell (judged below 0.2 m); each half is certified as every cell is (docs/method.md "Orientation splits"). 8 by default since 2026-12-21. A long object's wide orientation interval narrows its region everywhere, and the governor, whose speed grows with the clearance, then creeps along aisles it could cross at full speed. 0 keeps the plan as found.
+    description: Once a plan is found, up to this many of its cells are split in orientation (one half of the interval, or both in turn), where a half kept has a region at least 1.25 times wider (2 area / perimeter) than the cell's, or where the halves leave the object at least 1.25 times and 2 cm more room along its way through the cell (judged below 0.2 m); each half is certified as every cell is (docs/method.md "Orientation splits"). A long object's wide orientation interval narrows its region everywhere, and the governor, whose speed grows with the clearance, then creeps along aisles it could cross at full speed. 0 keeps the plan as found.
   frame_id:
     type: string
     default: map

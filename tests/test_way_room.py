@@ -6,7 +6,14 @@ import math
 from shapely.geometry import MultiPolygon, Polygon, box
 
 from transport_common.plan import PlanCell
-from transport_common.way_room import bottleneck_room, leg_room, thin_way_note, way_rooms
+from transport_common.way_room import (
+    bottleneck_room,
+    crawl_seconds,
+    leg_room,
+    thin_way_note,
+    way_rooms,
+)
+from transport_planner.orientation_split import _judged_room
 
 JOINTS = (((-1.0, 0.0),), ((-1.0, 0.0),))
 
@@ -62,3 +69,20 @@ def test_a_robot_names_a_thin_way_and_the_speed_it_leaves():
     assert thin_way_note(leg_room(box(0, 0, 10, 2), (1, 1), (9, 1)), 0.17, 0.6) is None
     # 10 cm leaves the governor more than half its cap: not thin
     assert thin_way_note(leg_room(_necked(0.2), (1, 1), (9, 1)), 0.17, 0.6) is None
+
+
+def test_the_time_a_thin_way_costs_is_its_length_at_the_speed_its_room_allows():
+    # The neck: 1 m with 5 cm of room, at 1 m/s x 0.05 / 0.17, 2.4 s lost; and
+    # a little more on the way in and out, within 0.17 m of the neck's corners.
+    lost = crawl_seconds(_necked(0.1), (1.0, 1.0), (9.0, 1.0), free_room=0.17, max_speed=1.0)
+    assert 1.0 * (0.17 / 0.05 - 1.0) <= lost <= 1.25 * (0.17 / 0.05 - 1.0)
+    assert crawl_seconds(box(0, 0, 10, 2), (1.0, 1.0), (9.0, 1.0), 0.17, 1.0) == 0.0
+
+
+def test_a_short_leg_is_judged_for_a_split_only_where_the_governor_would_crawl_along_it():
+    def cell(neck):
+        return PlanCell(theta=(0.0, 0.2), joints=JOINTS, region=MultiPolygon([_necked(neck)]))
+    leg = ((4.0, 1.0), (6.0 - 1e-3, 1.0))          # under 2 m: judged only by its cost
+    assert _judged_room(cell(0.5), leg) is None     # 25 cm of room: no loss
+    crawl = _judged_room(cell(0.012), leg)          # 6 mm: 1 m at 3.5 cm/s
+    assert crawl is not None and math.isclose(crawl.least, 0.006, abs_tol=1e-6)

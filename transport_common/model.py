@@ -129,7 +129,9 @@ class Configuration:
 class Scenario:
     """A validated scenario. ``start_object`` and ``goal_object`` are
     [x, y, theta] of the object frame in the world frame; ``start_joints`` has
-    one tuple of N_A - 1 joint values per robot."""
+    one tuple of N_A - 1 joint values per robot. ``goal_joints`` is None
+    (the format's goal: any joints) except where the planner must end at
+    given joints (a goal inside the safety margin: transport_planner/start_margin.py)."""
 
     name: str
     source: str
@@ -139,6 +141,7 @@ class Scenario:
     start_object: tuple[float, float, float]
     start_joints: tuple[tuple[float, ...], ...]
     goal_object: tuple[float, float, float]
+    goal_joints: tuple[tuple[float, ...], ...] | None = None
 
     @property
     def joint_counts(self) -> tuple[int, ...]:
@@ -148,15 +151,21 @@ class Scenario:
     def n_robots(self) -> int:
         return len(self.robots)
 
-    def with_task(self, start_object, start_joints, goal_object) -> 'Scenario':
+    def with_task(self, start_object, start_joints, goal_object,
+                  goal_joints=None) -> 'Scenario':
         """This scenario from another start (the object's pose, every robot's
-        joints) to another goal pose: a goal served from the system's current
-        state (docs/usage.md, "Goals as actions"). Not validated here: see
+        joints) to another goal pose (with ``goal_joints``, to that whole
+        configuration): a goal served from the system's current state
+        (docs/usage.md, "Goals as actions"). Not validated here: see
         configuration_problems and object_pose_problems."""
         return replace(
-            self, start_object=_pose3(start_object),
-            start_joints=tuple(tuple(float(v) for v in qk) for qk in start_joints),
-            goal_object=_pose3(goal_object))
+            self, start_object=_pose3(start_object), start_joints=_joint_tuples(start_joints),
+            goal_object=_pose3(goal_object),
+            goal_joints=None if goal_joints is None else _joint_tuples(goal_joints))
+
+
+def _joint_tuples(joints) -> tuple[tuple[float, ...], ...]:
+    return tuple(tuple(float(v) for v in qk) for qk in joints)
 
 
 def _pose3(values) -> tuple[float, float, float]:

@@ -93,6 +93,24 @@ def leg_room(region, a, b) -> WayRoom:
                    float(np.median(room)))
 
 
+def crawl_seconds(region, a, b, free_room: float, max_speed: float,
+                  floor: float = 0.005) -> float:
+    """How much longer (s) than at ``max_speed`` (m/s) the object takes from
+    ``a`` to ``b`` (x, y) in ``region`` where the governor's speed falls with
+    the room below ``free_room`` (m) as thin_way_note says: the straight
+    leg's profile summed, or the whole leg at the roomiest way round's room
+    where the straight leg leaves the region. Rooms below ``floor`` (m)
+    count as ``floor``."""
+    s, _, room = leg_profile(region, a, b)
+    if room[1:-1].min(initial=1.0) <= 0.0:
+        least: np.ndarray = np.full(1, bottleneck_room(region, a, b))
+        ds: np.ndarray = np.full(1, s[-1])
+    else:
+        least, ds = np.minimum(room[1:], room[:-1]), np.diff(s)
+    share = np.clip(least / max(free_room, 1e-9), floor / max(free_room, 1e-9), 1.0)
+    return float(np.sum(ds * (1.0 / share - 1.0)) / max_speed)
+
+
 def way_rooms(cells, start, goal) -> list[WayRoom]:
     """Every cell's WayRoom along the way through the chain (one per cell),
     from the object's ``start`` to its ``goal`` position (x, y, ...)."""

@@ -17,6 +17,7 @@ import heapq
 import math
 from typing import NamedTuple
 
+import numpy as np
 from shapely.geometry import Point, Polygon
 
 from transport_common.plan import TWO_PI
@@ -58,13 +59,19 @@ class CellGraph(Cover):
         # their goal cells (a leaf's cells never change once classified).
         self._goal_theta = float(scenario.goal_object[2]) % TWO_PI
         self._goal_point = Point(scenario.goal_object[0], scenario.goal_object[1])
+        # A goal with given joints (start_margin.py's way in) lies only in
+        # the leaves whose box holds them too.
+        self._goal_joints = None if scenario.goal_joints is None else \
+            np.array([v for qk in scenario.goal_joints for v in qk])
         self._goal_leaves: set[int] = set()
         self._goal_cell_cache: dict = {}
         self.start_cell: CellId | None = None
         super().__init__(scenario, config, build)
 
     def _leaf_added(self, leaf: Leaf) -> None:
-        if self._theta_touch(leaf.lo[0], leaf.hi[0], self._goal_theta, self._goal_theta, False):
+        if self._theta_touch(leaf.lo[0], leaf.hi[0], self._goal_theta, self._goal_theta, False) \
+                and (self._goal_joints is None or (np.all(leaf.lo[1:] <= self._goal_joints)
+                                                   and np.all(self._goal_joints <= leaf.hi[1:]))):
             self._goal_leaves.add(leaf.id)
 
     def _leaf_removed(self, leaf: Leaf) -> None:
@@ -176,7 +183,8 @@ class CellGraph(Cover):
         return hit
 
     def goal_cells(self, kind: CellKind) -> list[CellId]:
-        """Cells that hold the goal object pose (any joint values).
+        """Cells that hold the goal object pose (any joint values, or the
+        scenario's goal_joints where it has them).
 
         The goal orientation must lie in the leaf's own (ideal) interval: the
         over cells cover it, and an under cell then holds it at least

@@ -23,7 +23,7 @@ class PlannerConfig:
     min_region_width: float = 0.15
     witness_attempts: int = 8            # witness searches at most (0: the paper's search alone)
     witness_room: float = 0.0            # share of a waypoint's clearance its cell keeps (0: none)
-    orientation_splits: int = 8          # cells split in orientation at most (0: none)
+    orientation_splits: int = 16         # cells split in orientation at most (0: none)
     initial_theta_levels: int = 3        # theta pre-split into 2**levels slices
     depth_weight: float = 0.5            # graph-search penalty per bisection level
     distance_weight: float = 0.2         # graph-search cost per metre between cells

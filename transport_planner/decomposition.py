@@ -39,7 +39,7 @@ from transport_planner.cell_graph import OVER, UNDER, CellGraph, CellId, CellKin
 from transport_planner.config import PlannerConfig
 from transport_planner.cover import Leaf, LimitReached, MinimumSlice
 from transport_planner.orientation_split import SplitConfig, split_orientations
-from transport_planner.start_margin import WayOut, way_out
+from transport_planner.start_margin import WayOut, way_in, way_out
 from transport_planner.witness_cells import WitnessSchedule, WitnessSearch
 
 __all__ = ['CellId', 'CellKind', 'Decomposition', 'LimitReached', 'MinimumSlice',
@@ -318,38 +318,72 @@ def explain_infeasible(dec: Decomposition, reachable: list[CellId]) -> tuple[str
 class PlanningResult:
     """What ``plan_scenario`` returns: the plan; the decomposition and the
     search's raw result (for figures and diagnostics); ``blocked``, the planar
-    region reachable from the start when the answer is not found (or None)."""
+    region reachable from the start when the answer is not found (or None);
+    ``ends``, the start's and the goal's own cells where they keep less than
+    the margin (start_margin.py)."""
 
     plan: CellPlan
     decomposition: Decomposition
     search: SearchResult
     blocked: object = None
-    way_out: WayOut | None = None   # the start's own cell, when it keeps less than the margin
+    ends: tuple[WayOut, ...] = ()
+
+    @property
+    def way_out(self) -> WayOut | None:
+        """The start's own cell, when it keeps less than the margin."""
+        return next((e for e in self.ends if e.end == 'start'), None)
+
+    @property
+    def way_in(self) -> WayOut | None:
+        """The goal's own cell, when it keeps less than the margin."""
+        return next((e for e in self.ends if e.end == 'goal'), None)
 
     def notes(self, safety_margin: float) -> list[str]:
         """What the plan's summary says beyond its cells (start_margin.py)."""
-        return [] if self.way_out is None else [self.way_out.note(safety_margin)]
+        return [e.note(safety_margin) for e in self.ends]
 
 
 def plan_scenario(scenario: Scenario, config: PlannerConfig = PlannerConfig(),
                   progress=None) -> PlanningResult:
     """Plan ``scenario`` (see PlanningResult). A start that keeps less than
     the safety margin gets a cell of its own to its way out, from which the
+    rest is planned; a goal that close, one from its way out, to which the
     rest is planned (start_margin.py)."""
     start = Configuration(*scenario.start_object, joints=scenario.start_joints)
     out = way_out(scenario, start, config.safety_margin)
-    if out is None:
+    into = way_in(scenario, config.safety_margin)
+    if out is None and into is None:
         return _plan(scenario, config, progress)
-    rest = _plan(scenario.with_task(out.exit, scenario.start_joints, scenario.goal_object),
-                 config, progress)
+    rest = _plan(scenario.with_task(
+        scenario.start_object if out is None else out.exit, scenario.start_joints,
+        scenario.goal_object if into is None else into.exit,
+        None if into is None else into.joints), config, progress)
+    ends = tuple(e for e in (out, into) if e is not None)
     plan = rest.plan
     if plan.status == PlanStatus.FOUND:
-        cells = (out.cell, *plan.cells)
+        cells = (*([out.cell] if out else []), *plan.cells, *([into.cell] if into else []))
         plan = replace(plan, cells=cells, stats=replace(plan.stats, cells=len(cells)))
     else:
-        plan = replace(plan, reason=f'from the start\'s way out at ({out.exit[0]:.3f}, '
-                                    f'{out.exit[1]:.3f}): {plan.reason}')
-    return replace(rest, plan=plan, way_out=out)
+        plan = replace(plan, status=_status_to_way_in(plan.status, into),
+                       reason='; '.join([*_way_reasons(out, into), plan.reason]))
+    return replace(rest, plan=plan, ends=ends)
+
+
+def _way_reasons(out: WayOut | None, into: WayOut | None) -> list[str]:
+    words = []
+    if out is not None:
+        words.append(f'from the start\'s way out at ({out.exit[0]:.3f}, {out.exit[1]:.3f})')
+    if into is not None:
+        words.append(f'to the goal\'s way out at ({into.exit[0]:.3f}, {into.exit[1]:.3f}) '
+                     'with the joints chosen for the goal')
+    return words
+
+
+def _status_to_way_in(status: PlanStatus, into: WayOut | None) -> PlanStatus:
+    """A proof that the goal's way out cannot be reached with the joints
+    chosen for it is no proof for the goal itself (other joints might reach
+    it): the answer is then ``limit``, not ``infeasible``."""
+    return PlanStatus.LIMIT if into is not None and status == PlanStatus.INFEASIBLE else status
 
 
 def _plan(scenario: Scenario, config: PlannerConfig, progress) -> PlanningResult:

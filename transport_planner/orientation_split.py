@@ -42,7 +42,13 @@ from transport_common.plan import (
     transition_way,
 )
 from transport_common.scenario import Scenario
-from transport_common.way_room import WayRoom, bottleneck_room, leg_profile, leg_room
+from transport_common.way_room import (
+    WayRoom,
+    bottleneck_room,
+    crawl_seconds,
+    leg_profile,
+    leg_room,
+)
 from transport_planner.cell_geometry import ADMISSIBLE, CellGeometry, plan_region, region_width
 from transport_planner.freespace import polygons_of
 
@@ -58,11 +64,18 @@ HALF_OVERLAP = 0.25   # of a cell's orientation interval, the two halves' overla
 # split for it must gain at least ROOM_GAIN (m) as well as WIDENING times.
 ROOM_ENOUGH = 0.2
 ROOM_GAIN = 0.02
-# Only legs this long (m) are judged by their room: along a shorter one the
-# governor loses less than the second or so of settling a split adds (the
-# shipped warehouse's thin legs, 0.2-1 m, split: 26 -> 29 cells, 18.85 ->
-# 20.94 s to the goal in closed loop).
+# Legs this long (m) are judged by their room; a shorter one only where the
+# governor would lose CRAWL_COST s on it at least (crawl_seconds, with the
+# shipped gains' free clearance ROOM_FREE m and speed cap ROOM_SPEED m/s):
+# along most short legs it loses less than the second or so of settling a
+# split adds (the shipped warehouse's thin legs, 0.2-1 m, at most 1.3 s:
+# split, 26 -> 29 cells, 18.85 -> 20.94 s to the goal in closed loop), but
+# a held-out hairpin's 1.4 m leg round a shelf's end with 6 mm of room took
+# 25.7 s.
 ROOM_LEG = 2.0
+CRAWL_COST = 3.0
+ROOM_FREE = 0.17
+ROOM_SPEED = 1.0
 WINDOW_PAD = 0.5   # m beyond the system's radius: a half's region is exact this far in
 
 
@@ -161,13 +174,22 @@ def _room_along(seq: list[PlanCell], leg: tuple, straight: bool) -> float:
 
 def _roomier(seq: list[PlanCell], leg: tuple | None, own: WayRoom | None) -> bool:
     """Whether ``seq`` leaves the object more room along the cell's ``leg``
-    than the cell does (``own``; None: not judged): WIDENING times and
-    ROOM_GAIN more, where it is below ROOM_ENOUGH on a leg ROOM_LEG long at
-    least."""
-    if leg is None or own is None or own.least >= ROOM_ENOUGH or own.length < ROOM_LEG:
+    than the cell does (``own``; None: not judged, _judged_room): WIDENING
+    times and ROOM_GAIN more, where it is below ROOM_ENOUGH."""
+    if leg is None or own is None or own.least >= ROOM_ENOUGH:
         return False
     return _room_along(seq, leg, own.straight) >= max(WIDENING * own.least,
                                                       own.least + ROOM_GAIN)
+
+
+def _judged_room(cell: PlanCell, leg: tuple) -> WayRoom | None:
+    """The room along ``leg`` where a split is judged by it (ROOM_LEG,
+    CRAWL_COST), else None. Measured only there: the way round costs a
+    dozen erosions of the region."""
+    if np.hypot(leg[1][0] - leg[0][0], leg[1][1] - leg[0][1]) >= ROOM_LEG or \
+            crawl_seconds(cell.region, leg[0], leg[1], ROOM_FREE, ROOM_SPEED) >= CRAWL_COST:
+        return leg_room(cell.region, leg[0], leg[1])
+    return None
 
 
 def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
@@ -193,11 +215,7 @@ def widened(geo: CellGeometry, cells: list[PlanCell], k: int, start, goal,
         return None
     wide = WIDENING * region_width(largest_polygon(cell.region))
     leg = (way[k], way[k + 1]) if way is not None else None
-    own = None
-    # Measured only on legs long enough to be judged (the way round costs a
-    # dozen erosions of the region).
-    if leg is not None and np.hypot(leg[1][0] - leg[0][0], leg[1][1] - leg[0][1]) >= ROOM_LEG:
-        own = leg_room(cell.region, leg[0], leg[1])
+    own = None if leg is None else _judged_room(cell, leg)
     before = cells[k - 1] if k > 0 else None
     after = cells[k + 1] if k + 1 < len(cells) else None
     for seq in ([lower], [upper], [lower, upper], [upper, lower]):

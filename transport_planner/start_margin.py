@@ -1,4 +1,5 @@
-"""A start closer to an obstacle than the safety margin: its way out.
+"""A start or goal closer to an obstacle than the safety margin: its way
+out (or in).
 
 The planner's cells keep ``safety_margin`` from every wall and obstacle, so
 a valid start that keeps less (a team parked 8 mm from a shelf, with a 3 cm
@@ -15,17 +16,23 @@ cells join there. So every configuration of the plan is free; only its
 first cell keeps less than ``safety_margin``, and never less than half of
 what the start has.
 
+A goal that close is the same in reverse (:func:`way_in`): its own cell is
+the plan's last, from the goal's way out, where the rest of the plan ends
+at the goal's orientation and the joints chosen for it (the format gives
+no goal joints: the start's, or the middle of their limits, whichever
+keeps more), so that the two cells join.
+
 Pure: shapely, numpy and the planner's geometry; no rclpy.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Point
 
-from transport_common.footprint import placed_polygons
+from transport_common.footprint import is_free, placed_polygons
 from transport_common.model import Configuration, Scenario
 from transport_common.plan import PlanCell
 from transport_planner.cell_geometry import CellGeometry, polygons_of
@@ -43,19 +50,26 @@ NEAR = 0.25          # m: the start's cell reaches this far beyond its way out, 
 class WayOut:
     """The start's own cell and where the rest of the plan begins.
 
-    ``clearance``: the start's (m); ``margin``: what its cell keeps (m);
-    ``exit``: the object pose the rest is planned from (x, y m, θ rad)."""
+    ``end``: 'start' or 'goal'; ``clearance``: its (m); ``margin``: what its
+    cell keeps (m); ``exit``: the object pose the rest is planned from (a
+    start's) or to (a goal's) (x, y m, θ rad); ``joints``: the
+    configuration's joints there (rad or m, one tuple per robot)."""
 
     cell: PlanCell
     exit: tuple[float, float, float]
     clearance: float
     margin: float
+    end: str = 'start'
+    joints: tuple[tuple[float, ...], ...] = ()
 
     def note(self, safety_margin: float) -> str:
         """What the plan's summary and the planner's log say of it."""
-        return (f'the start keeps {self.clearance * 1000:.1f} mm from the walls, less than '
-                f'safety_margin {safety_margin:g} m: its own first cell keeps at least '
-                f'{self.margin * 1000:.1f} mm, every later cell the margin (the way out: '
+        which = 'first' if self.end == 'start' else 'last'
+        others = 'every later cell' if self.end == 'start' else 'every earlier cell'
+        return (f'the {self.end} keeps {self.clearance * 1000:.1f} mm from the walls, less '
+                f'than safety_margin {safety_margin:g} m: its own {which} cell keeps at least '
+                f'{self.margin * 1000:.1f} mm, {others} the margin (its way '
+                f'{"out" if self.end == "start" else "in"}: '
                 f'({self.exit[0]:.3f}, {self.exit[1]:.3f}))')
 
 
@@ -133,8 +147,30 @@ def way_out(scenario: Scenario, config: Configuration, safety_margin: float,
         cell = PlanCell(theta=(float(lo[0]), float(hi[0])), joints=tuple(joints),
                         region=region)
         return WayOut(cell, (float(points[-1][0]), float(points[-1][1]), config.theta),
-                      d0, margin)
+                      d0, margin, joints=config.joints)
     return None
+
+
+def goal_joint_choices(scenario: Scenario) -> list[tuple[tuple[float, ...], ...]]:
+    """The joints a goal inside the margin is reached with, in order of
+    preference: the start's, then the middle of every joint's limits."""
+    middle = tuple(tuple(0.5 * (j.limits[0] + j.limits[1]) for j in r.arm.joints)
+                   for r in scenario.robots)
+    return [scenario.start_joints, middle]
+
+
+def way_in(scenario: Scenario, safety_margin: float) -> WayOut | None:
+    """The last cell and its way out of a goal pose that keeps less than
+    ``safety_margin`` with every joint choice of :func:`goal_joint_choices`
+    (with the one that keeps most), or None when one keeps the margin (the
+    planner then plans to the goal as usual) or none is free."""
+    choices = [Configuration(*scenario.goal_object, joints=q)
+               for q in goal_joint_choices(scenario)]
+    kept = [clearance(scenario, c) if is_free(scenario, c) else 0.0 for c in choices]
+    if max(kept) >= safety_margin:
+        return None
+    out = way_out(scenario, choices[int(np.argmax(kept))], safety_margin)
+    return None if out is None else replace(out, end='goal')
 
 
 def _component_holding(geometry: CellGeometry, lo, hi, points: np.ndarray):

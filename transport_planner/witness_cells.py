@@ -368,6 +368,8 @@ class WitnessSearch:
         rng = np.random.default_rng(0)
         joint_choices = [q0, 0.5 * (vr.lower[1:] + vr.upper[1:])] + \
             [rng.uniform(vr.lower[1:], vr.upper[1:]) for _ in range(schedule.goal_samples)]
+        if s.goal_joints is not None:    # a whole goal configuration (start_margin.py)
+            joint_choices = [np.array([v for qk in s.goal_joints for v in qk])]
         self.goals = [np.concatenate([s.goal_object, q]) for q in joint_choices]
         self.attempts = 0
         self.iterations = 0     # RRT-Connect iterations granted so far

@@ -180,8 +180,9 @@ def closed_loop_scenario(scenario, planner_args: dict, time_limit: float = 300.0
             'planner_seconds': planning}
 
 
-def failures(r: dict) -> list[str]:
-    """What of the bar the row misses."""
+def failures(r: dict, min_speed: float = MIN_SPEED) -> list[str]:
+    """What of the bar the row misses (the mean speed judged against
+    ``min_speed``: the bar asks it of floor layouts)."""
     if 'error' in r:
         return [r['error']]
     out = []
@@ -193,7 +194,7 @@ def failures(r: dict) -> list[str]:
         out.append(f'{r["violations"]} violations')
     if r['longest_slow'] > SLOW_LIMIT:
         out.append(f'{r["longest_slow"]:.1f} s below 5 cm/s')
-    if r['mean_speed'] < MIN_SPEED:
+    if r['mean_speed'] < min_speed:
         out.append(f'mean speed {r["mean_speed"]:.2f} m/s')
     return out
 

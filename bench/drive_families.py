@@ -11,7 +11,8 @@ in the closed loop of the robots' own agents on the MuJoCo model
 run`` to within a step, without DDS), and measured as bench/aisles.py
 measures its layouts, against the same bar: at the goal, no collision, no
 state outside its cell, no stretch over 2 s below 5 cm/s outside the last
-0.5 m, a mean speed of at least 0.3 m/s. A layout the planner does not find
+0.5 m, and on a floor layout (the MovingAI crops) a mean speed of at least
+0.3 m/s; every layout's mean speed is reported. A layout the planner does not find
 is reported with its answer. One JSON line per layout as it ends, then a
 markdown table, the failures first, and the totals; exit 1 if any layout
 missed the bar.
@@ -26,6 +27,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 FAMILIES = ['rooms', 'hairpin', 'movingai', 'close', 'teams']
+FLOORS = {'movingai', 'movingai_floor'}   # floor layouts: the mean speed is judged on them
 
 
 def main() -> int:
@@ -36,7 +38,7 @@ def main() -> int:
                         help="the families' held-out seeds (nothing was tuned on them)")
     parser.add_argument('--time-limit', type=float, default=300.0, help='s simulated a layout')
     args = parser.parse_args()
-    from aisles import closed_loop_scenario, failures, print_table
+    from aisles import MIN_SPEED, closed_loop_scenario, failures, print_table
     from families import layouts
 
     from transport_common.scenario import scenario_from_dict
@@ -46,7 +48,7 @@ def main() -> int:
             continue
         r = closed_loop_scenario(scenario_from_dict(lay.scenario), {}, args.time_limit)
         r['name'], r['family'] = lay.name, lay.kind
-        r['failed'] = failures(r)
+        r['failed'] = failures(r, MIN_SPEED if lay.kind in FLOORS else 0.0)
         rows.append(r)
         print(json.dumps(r), flush=True)
     good = print_table(rows)

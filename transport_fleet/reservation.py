@@ -79,6 +79,16 @@ class ReservationBook:
             self.held.setdefault(team, {})[cell] = area
         return other
 
+    def reserve_all(self, team: str, areas: dict) -> str | None:
+        """Hold every area of ``areas`` (cell -> area) for ``team``, or none
+        of them: None when held, else the first team in the way."""
+        for area in areas.values():
+            other = self.blocker(team, area)
+            if other is not None:
+                return other
+        self.held.setdefault(team, {}).update(areas)
+        return None
+
     def release(self, team: str, cell: int) -> None:
         """``team`` has left ``cell``: its area is free for the others."""
         self.held.get(team, {}).pop(cell, None)

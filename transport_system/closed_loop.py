@@ -102,7 +102,8 @@ def _check_between(cell, index: int, states: list[_Measurement], n: int,
                                      tuple(tuple(m.z[k][3:]) for k in range(n))))
 
 
-def _measure(sim: Simulation, n: int) -> _Measurement:
+def measure(sim: Simulation, n: int) -> _Measurement:
+    """The simulated state now: the object's, and the n robots' joints."""
     obj = sim.object_state()
     states = [sim.robot_state(k) for k in range(n)]
     return _Measurement(sim.time, obj.pose.copy(), obj.twist.copy(),
@@ -113,8 +114,9 @@ def _internal_force(sim: Simulation, n: int) -> float:
     return float(internal_force(np.array([w[:2] for w in sim.grasp_wrenches()])).max())
 
 
-def _agents(scenario: Scenario, plan: CellPlan, gains: ControlGains,
+def make_agents(scenario: Scenario, plan: CellPlan, gains: ControlGains,
             max_state_age: float) -> list[RobotAgent]:
+    """The scenario's robot agents, each executing ``plan`` from its start."""
     agents = []
     for k in range(scenario.n_robots):
         agent = RobotAgent(scenario, k, gains, max_state_age)
@@ -172,7 +174,7 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
     if start is not None:
         sim.reset(start)
     n = scenario.n_robots
-    agents = _agents(scenario, plan, gains, max_state_age)
+    agents = make_agents(scenario, plan, gains, max_state_age)
     offsets = clock_offsets or [0.0] * n
     steps = int(round(period / TIMESTEP))
     lag = int(round(faults.delay / TIMESTEP))
@@ -194,7 +196,7 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
                                    trace.announcements, t)
             restart = None
         if not history:
-            history.append(_measure(sim, n))
+            history.append(measure(sim, n))
         seen = history[0]                       # what the robots see: delay s old
         for k, agent in enumerate(agents):
             if freeze is not None and freeze.robot == k and freeze.frozen(t):
@@ -250,7 +252,7 @@ def run(scenario: Scenario, plan: CellPlan, duration: float, period: float = 0.0
             internal = _internal_force(sim, n)
             trace.max_internal_force = max(trace.max_internal_force, internal)
             monitor.update(sim.contacts())
-            history.append(_measure(sim, n))    # every physics step: delays in ms
+            history.append(measure(sim, n))    # every physics step: delays in ms
             if i < steps - 1:
                 between.append(history[-1])
         if len(set(cells)) == 1:

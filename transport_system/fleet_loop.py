@@ -67,11 +67,12 @@ class TeamTrace:
 @dataclass
 class FleetTrace:
     """The whole run: each team's trace, the collisions between teams
-    (onsets, with the pair and the time), the reservation messages, the
-    control steps' times."""
+    (onsets, with the pair and the time) and the least distance between
+    them, the reservation messages, the control steps' times."""
 
     teams: list[TeamTrace]
     between: list = field(default_factory=list)   # (t, team, team)
+    closest: float = float('inf')   # m: the least distance between two teams' footprints
     reservation_messages: int = 0
     t: list = field(default_factory=list)
 
@@ -212,7 +213,9 @@ def _between_teams(teams: list[_Team], touching: set, trace: FleetTrace) -> set:
     now = set()
     for j in range(len(teams)):
         for i in range(j):
-            if shapes[i].distance(shapes[j]) < CONTACT_DISTANCE:
+            d = shapes[i].distance(shapes[j])
+            trace.closest = min(trace.closest, d)
+            if d < CONTACT_DISTANCE:
                 now.add((i, j))
                 if (i, j) not in touching:
                     trace.between.append((teams[0].sim.time, teams[i].scenario.name,

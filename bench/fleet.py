@@ -18,10 +18,45 @@ touched.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
+
+
+def measure_fleet(fleet, duration: float) -> bool:
+    """Plan, run together and alone, print the fleet's table; whether every
+    team arrived with nothing touched and every state in its cell."""
+    from transport_fleet.lanes import lane_plan
+    from transport_planner.decomposition import PlannerConfig, plan_scenario
+    from transport_system.fleet_loop import run_fleet, solo_times
+
+    plans = []
+    for team in fleet.teams:
+        plan = plan_scenario(team, PlannerConfig()).plan
+        if plan.status != 'found':
+            print(f'{fleet.name}: team {team.name} not planned ({plan.status}: {plan.reason})')
+            return False
+        plans.append(lane_plan(plan, team.start_object, team.goal_object))
+    trace = run_fleet(fleet, plans, duration)
+    alone = solo_times(fleet, plans, duration)
+    print(f'\n### {fleet.name} ({len(fleet.teams)} teams)\n')
+    print('| team | at the goal together [s] | alone [s] | waited [s] | waited for | '
+          'cells | ready messages | states outside their cell |')
+    print('|---|---|---|---|---|---|---|---|')
+    for tt, solo in zip(trace.teams, alone):
+        waited = ', '.join(f'{k} {v:.2f} s' for k, v in tt.waited_for.items()) or '-'
+        print(f'| {tt.name} | {_s(tt.goal_time)} | {_s(solo)} | {tt.waiting:.2f} | '
+              f'{waited} | {tt.cells} | {tt.ready_messages} | {len(tt.violations)} |')
+    last = max((t.goal_time or float('inf')) for t in trace.teams)
+    total = sum(s or float('inf') for s in alone)
+    print(f'\nlast arrival {_s(last)} s against {_s(total)} s one after another '
+          f'({_ratio(last, total)}); collisions {trace.collisions} '
+          f'({len(trace.between)} between teams); closest teams {trace.closest:.2f} m; '
+          f'reservation messages {trace.reservation_messages}', flush=True)
+    return trace.reached_goal and trace.collisions == 0 and \
+        not any(t.violations for t in trace.teams)
 
 
 def main() -> int:
@@ -32,41 +67,14 @@ def main() -> int:
     parser.add_argument('--duration', type=float, default=120.0, help='s simulated at most')
     args = parser.parse_args()
     from transport_common.fleet import load_fleet
-    from transport_fleet.lanes import lane_plan
-    from transport_planner.decomposition import PlannerConfig, plan_scenario
-    from transport_system.fleet_loop import run_fleet, solo_times
-
     good = True
     for path in args.fleets:
-        fleet = load_fleet(path)
-        plans = []
-        for team in fleet.teams:
-            plan = plan_scenario(team, PlannerConfig()).plan
-            if plan.status != 'found':
-                print(f'{fleet.name}: team {team.name} not planned ({plan.status}: {plan.reason})')
-                good = False
-                break
-            plans.append(lane_plan(plan, team.start_object, team.goal_object))
-        else:
-            trace = run_fleet(fleet, plans, args.duration)
-            alone = solo_times(fleet, plans, args.duration)
-            print(f'\n### {fleet.name} ({len(fleet.teams)} teams)\n')
-            print('| team | at the goal together [s] | alone [s] | waited [s] | waited for | '
-                  'cells | ready messages | states outside their cell |')
-            print('|---|---|---|---|---|---|---|---|')
-            for tt, solo in zip(trace.teams, alone):
-                waited = ', '.join(f'{k} {v:.2f} s' for k, v in tt.waited_for.items()) or '-'
-                print(f'| {tt.name} | {_s(tt.goal_time)} | {_s(solo)} | {tt.waiting:.2f} | '
-                      f'{waited} | {tt.cells} | {tt.ready_messages} | {len(tt.violations)} |')
-            last = max((t.goal_time or float('inf')) for t in trace.teams)
-            total = sum(s or float('inf') for s in alone)
-            print(f'\nlast arrival {_s(last)} s against {_s(total)} s one after another '
-                  f'({last / total:.2f}x); collisions {trace.collisions} '
-                  f'({len(trace.between)} between teams); closest teams {trace.closest:.2f} m; '
-                  f'reservation messages {trace.reservation_messages}')
-            good &= trace.reached_goal and trace.collisions == 0 and \
-                not any(t.violations for t in trace.teams)
+        good &= measure_fleet(load_fleet(path), args.duration)
     return 0 if good else 1
+
+
+def _ratio(a: float, b: float) -> str:
+    return f'{a / b:.2f}x' if math.isfinite(a) and math.isfinite(b) else '-'
 
 
 def _s(t: float | None) -> str:

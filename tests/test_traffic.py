@@ -7,11 +7,19 @@ at any tick, teams whose routes cross all arrive (one waits), and a team
 whose way a parked team blocks is never granted it."""
 from __future__ import annotations
 
+import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Point, box
 
 from transport_common.plan import CellPlan, PlanCell, PlanStats, PlanStatus, transition_way
-from transport_fleet.lanes import LANE_HALF_WIDTH, LANE_LENGTH, LANE_OVERLAP, lane_plan
+from transport_fleet.lanes import (
+    LANE_HALF_WIDTH,
+    LANE_LENGTH,
+    LANE_OVERLAP,
+    lane_plan,
+    lanes_of,
+    way_round,
+)
 from transport_fleet.traffic import TeamRoute, Traffic
 
 
@@ -105,3 +113,21 @@ def test_lanes_cut_a_long_cell_along_its_way_and_keep_the_chain():
         assert a.region.intersection(b.region).area > 0.1
     points, kept = transition_way(lanes.cells, start, goal)
     assert kept and len(points) == 4
+
+
+def test_lanes_follow_the_way_round_where_the_straight_leg_leaves_the_region():
+    # An L of two 3 m wide aisles: from the west end of the lower one to the
+    # north end of the right one the straight leg cuts the inner corner.
+    region = shapely.union_all([box(0.0, 0.0, 12.0, 3.0), box(9.0, 0.0, 12.0, 12.0)])
+    a, b = np.array([1.0, 1.5]), np.array([10.5, 11.0])
+    way = way_round(region, a, b)
+    assert way is not None and region.buffer(1e-9).covers(way)
+    assert way.length < np.hypot(*(b - a)) + 4.0 and len(way.coords) == 3   # bends at the corner
+    cell = PlanCell(theta=(-0.1, 0.1), joints=(((-0.3, 0.3),), ((-0.3, 0.3),)),
+                    region=MultiPolygon([region]))
+    lanes = lanes_of(cell, a, b)
+    assert len(lanes) == int(np.ceil(way.length / LANE_LENGTH))
+    assert lanes[0].region.covers(Point(a)) and lanes[-1].region.covers(Point(b))
+    for x, y in zip(lanes, lanes[1:]):
+        assert x.region.intersection(y.region).area > 0.1
+    assert max(lane.region.area for lane in lanes) < 0.2 * region.area

@@ -5,16 +5,18 @@ by the team's footprint: a plan across an open room is often one cell, and
 its area is the room, so a second team could never move while the first
 holds it. Any part of a cell's region is a cell too (with the same box:
 every configuration of it is one of the cell's, so it is free), so each
-cell whose leg of the way (start or transition point to transition point
-or goal, plan.transition_way) is straight inside its region is cut along
-that leg into pieces at most LANE_LENGTH long: the region within
-LANE_HALF_WIDTH of the piece, extended by LANE_OVERLAP at each end so
-that consecutive pieces share area. The governor's speed is bounded by the
-room only below its free clearance (0.17 m with the shipped gains), far
-below LANE_HALF_WIDTH, so lanes do not slow a team. A cell whose leg is
-not straight, or short, is kept whole.
+cell is cut along its leg of the way (start or transition point to
+transition point or goal, plan.transition_way) into pieces at most
+LANE_LENGTH long: the region within LANE_HALF_WIDTH of the piece,
+extended by LANE_OVERLAP at each end so
+that consecutive pieces share area; where the straight leg leaves the
+region (it bends round a shelf's end), along the shortest way round inside
+the region instead. The governor's speed is bounded by the room only below
+its free clearance (0.17 m with the shipped gains), far below
+LANE_HALF_WIDTH, so lanes do not slow a team. A cell whose way is short is
+kept whole.
 
-Pure: shapely and numpy; no rclpy.
+Pure: shapely, numpy and scipy; no rclpy.
 """
 from __future__ import annotations
 
@@ -22,7 +24,10 @@ from dataclasses import replace
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, MultiPolygon, Point
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+from shapely.geometry import LineString, MultiPolygon
+from shapely.ops import substring
 
 from transport_common.plan import CellPlan, PlanCell, largest_polygon, transition_way
 from transport_common.way_room import leg_profile
@@ -33,31 +38,55 @@ LANE_OVERLAP = 0.5      # m by which consecutive lanes overlap along the way
 
 
 def lanes_of(cell: PlanCell, a, b) -> list[PlanCell]:
-    """``cell`` cut along its straight leg from ``a`` to ``b`` (x, y), or
-    ``[cell]`` where the leg is short or leaves the region."""
-    a2, b2 = np.asarray(a[:2], float), np.asarray(b[:2], float)
-    length = float(np.hypot(*(b2 - a2)))
-    pieces = int(np.ceil(length / LANE_LENGTH))
-    if pieces <= 1:
-        return [cell]
-    _, _, room = leg_profile(cell.region, a, b)
-    if room[1:-1].min(initial=1.0) <= 0.0:
-        return [cell]
+    """``cell`` cut along its way from ``a`` to ``b`` (x, y): the straight leg
+    where it stays in the region, else the shortest way round inside it
+    (:func:`way_round`); ``[cell]`` where that way is short or not found."""
     region = largest_polygon(cell.region)
-    u = (b2 - a2) / length
+    a2, b2 = np.asarray(a[:2], float), np.asarray(b[:2], float)
+    _, _, room = leg_profile(region, a2, b2)
+    way = LineString([a2, b2]) if room[1:-1].min(initial=1.0) > 0.0 else way_round(region, a2, b2)
+    if way is None or way.length <= LANE_LENGTH:
+        return [cell]
+    pieces = int(np.ceil(way.length / LANE_LENGTH))
     out = []
     for k in range(pieces):
-        s0 = max(0.0, k * length / pieces - LANE_OVERLAP)
-        s1 = min(length, (k + 1) * length / pieces + LANE_OVERLAP)
-        p0, p1 = a2 + s0 * u, a2 + s1 * u
-        lane = region.intersection(LineString([p0, p1]).buffer(LANE_HALF_WIDTH))
+        s0 = max(0.0, k * way.length / pieces - LANE_OVERLAP)
+        s1 = min(way.length, (k + 1) * way.length / pieces + LANE_OVERLAP)
+        stretch = substring(way, s0, s1)
+        ends = shapely.points([stretch.coords[0], stretch.coords[-1]])
+        lane = region.intersection(stretch.buffer(LANE_HALF_WIDTH))
         piece = next((q for q in getattr(lane, 'geoms', [lane])
-                      if q.geom_type == 'Polygon' and q.covers(Point(p0))
-                      and q.covers(Point(p1))), None)
+                      if q.geom_type == 'Polygon' and shapely.covers(q, ends).all()), None)
         if piece is None:
             return [cell]
         out.append(replace(cell, region=MultiPolygon([shapely.normalize(piece)])))
     return out
+
+
+def way_round(region, a: np.ndarray, b: np.ndarray) -> LineString | None:
+    """The shortest way from ``a`` to ``b`` inside ``region`` (a polygon): a
+    shortest path bends only at the region's vertices, so it is the
+    shortest path over the graph of the region's vertices and the two ends
+    joined where the segment between them lies in the region (Dijkstra,
+    scipy). None where the ends are not joined."""
+    rings = [region.exterior, *region.interiors]
+    corners = np.concatenate([np.asarray(r.coords)[:-1] for r in rings])
+    nodes = np.vstack([a, b, corners])
+    i, j = np.triu_indices(len(nodes), 1)
+    segments = shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1))
+    shapely.prepare(region)
+    inside = shapely.covers(region, segments)
+    lengths = np.hypot(*(nodes[i] - nodes[j]).T)
+    n = len(nodes)
+    graph = csr_matrix((lengths[inside] + 1e-12, (i[inside], j[inside])), shape=(n, n))
+    dist, before = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+    if not np.isfinite(dist[1]):
+        return None
+    path, k = [1], 1
+    while k != 0:
+        k = int(before[k])
+        path.append(k)
+    return LineString(nodes[path[::-1]])
 
 
 def lane_plan(plan: CellPlan, start, goal) -> CellPlan:

@@ -17,13 +17,14 @@ what it holds, so no two teams touch, whatever their timing.
 
 No deadlock: a team waits only at the end of a segment (or at its start),
 whose area meets no other team's remaining route; routes only shrink, so
-a waiting team's area never meets what another team will ask for, and a
-team's start footprint lies in its own A_0, which no waiting team's area
-meets either. A waiting team therefore waits only for teams that move
-(each through a segment it holds whole, so it reaches the segment's end)
-or for a team parked at its goal. Unless a team's last cell meets another
-team's route, every team arrives; where one does, the team behind it waits
-until its run's time is up (the outcome names the team in the way).
+a waiting team's area never meets what another team will ask for. A team
+still at its start may be in the way (its footprint lies in its own A_0),
+but it waits itself only for teams that move or are parked, or for a
+team whose start lies on its own way. So unless a team's last cell meets
+another team's route, or two teams' ways each pass the other's start (a
+swap: one must first wait in a bay off the other's way, which the plans
+do not have yet), every team arrives; otherwise the team behind waits
+until its run's time is up (its record names the team in the way).
 The answers depend on the order of the requests only: ``request`` is
 called in the teams' order each control period, the same on every run.
 

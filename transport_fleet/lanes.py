@@ -55,8 +55,11 @@ def lanes_of(cell: PlanCell, a, b) -> list[PlanCell]:
         stretch = substring(way, s0, s1)
         ends = shapely.points([stretch.coords[0], stretch.coords[-1]])
         lane = region.intersection(stretch.buffer(LANE_HALF_WIDTH))
+        # (the way round runs along the region's edge: its points lie on it to
+        # the rounding, so "covers" is asked with a tolerance)
         piece = next((q for q in getattr(lane, 'geoms', [lane])
-                      if q.geom_type == 'Polygon' and shapely.covers(q, ends).all()), None)
+                      if q.geom_type == 'Polygon' and shapely.distance(q, ends).max() < 1e-9),
+                     None)
         if piece is None:
             return [cell]
         out.append(replace(cell, region=MultiPolygon([shapely.normalize(piece)])))

@@ -1,6 +1,6 @@
 """Benchmark: several teams on one floor against the same teams one after another.
 
-    ./transport env -- python bench/fleet.py [FLEET.yaml ...] [--duration 120]
+    ./transport env -- python bench/fleet.py [FLEET.yaml ...] [--duration 120] [--figures DIR]
 
 Each fleet (default: config/fleets/*.yaml) is planned team by team with the
 defaults, each plan cut into lanes (transport_fleet/lanes.py), and run in
@@ -25,9 +25,10 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 
 
-def measure_fleet(fleet, duration: float) -> bool:
-    """Plan, run together and alone, print the fleet's table; whether every
-    team arrived with nothing touched and every state in its cell."""
+def measure_fleet(fleet, duration: float, figures: Path | None = None) -> bool:
+    """Plan, run together and alone, print the fleet's table (and draw its
+    run into ``figures``/NAME.png); whether every team arrived with nothing
+    touched and every state in its cell."""
     from transport_fleet.lanes import lane_plan
     from transport_planner.decomposition import PlannerConfig, plan_scenario
     from transport_system.fleet_loop import run_fleet, solo_times
@@ -40,6 +41,11 @@ def measure_fleet(fleet, duration: float) -> bool:
             return False
         plans.append(lane_plan(plan, team.start_object, team.goal_object))
     trace = run_fleet(fleet, plans, duration)
+    if figures is not None:
+        from transport_system.fleet_figure import draw_fleet
+        from transport_system.fleet_loop import fleet_traffic
+        figures.mkdir(parents=True, exist_ok=True)
+        draw_fleet(fleet, fleet_traffic(fleet, plans), trace, figures / f'{fleet.name}.png')
     alone = solo_times(fleet, plans, duration)
     print(f'\n### {fleet.name} ({len(fleet.teams)} teams)\n')
     print('| team | at the goal together [s] | alone [s] | waited [s] | waited for | '
@@ -65,11 +71,12 @@ def main() -> int:
     parser.add_argument('fleets', nargs='*',
                         default=sorted(str(p) for p in (REPO / 'config' / 'fleets').glob('*.yaml')))
     parser.add_argument('--duration', type=float, default=120.0, help='s simulated at most')
+    parser.add_argument('--figures', type=Path, help="draw each fleet's run here (NAME.png)")
     args = parser.parse_args()
     from transport_common.fleet import load_fleet
     good = True
     for path in args.fleets:
-        good &= measure_fleet(load_fleet(path), args.duration)
+        good &= measure_fleet(load_fleet(path), args.duration, args.figures)
     return 0 if good else 1
 
 

@@ -1,7 +1,7 @@
 """Benchmark: teams from the dock into the aisles of a public warehouse floor, together.
 
     ./transport env -- python bench/fleet_floors.py [--teams 2 3] [--layouts 0 1]
-        [--duration 200] [--write DIR]
+        [--duration 200] [--write DIR] [--figures DIR]
 
 A crop of the MovingAI warehouse floor warehouse-10-20-10-2-1 (bench/maps/;
 as bench/aisles.py crops it: the dock band and 3 columns by 4 rows of its
@@ -82,6 +82,7 @@ def main() -> int:
     parser.add_argument('--layouts', type=int, nargs='+', default=[0])
     parser.add_argument('--duration', type=float, default=200.0, help='s simulated at most')
     parser.add_argument('--write', type=Path, help='also write each fleet file here')
+    parser.add_argument('--figures', type=Path, help="draw each fleet's run here (NAME.png)")
     args = parser.parse_args()
     from transport_common.fleet import fleet_from_dict
     good = True
@@ -91,7 +92,7 @@ def main() -> int:
             if args.write:
                 args.write.mkdir(parents=True, exist_ok=True)
                 (args.write / f'{doc["name"]}.yaml').write_text(yaml.safe_dump(doc))
-            good &= measure_fleet(fleet_from_dict(doc, doc['name']), args.duration)
+            good &= measure_fleet(fleet_from_dict(doc, doc['name']), args.duration, args.figures)
     return 0 if good else 1
 
 

@@ -48,3 +48,16 @@ def test_the_second_team_waited_for_the_first_at_rest_before_the_junction(crossi
     # ready announcements: one per robot and cell switched
     for team in trace.teams:
         assert team.ready_messages == 2 * (team.cells - 1)
+
+
+def test_the_wait_is_recorded_where_it_began_and_the_run_is_drawn(crossing, tmp_path):
+    from transport_system.fleet_figure import draw_fleet
+    from transport_system.fleet_loop import fleet_traffic
+    fleet, plans, trace = crossing
+    north = trace.teams[1]
+    assert [w[3] for w in north.wait_starts] == ['east']
+    t, x, y, _ = north.wait_starts[0]
+    assert abs(x - 10.0) < 1.0 and y < 10.0 - 2.0      # before the junction's centre
+    path = tmp_path / 'crossing.png'
+    draw_fleet(fleet, fleet_traffic(fleet, plans), trace, path)
+    assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n' and path.stat().st_size > 20_000

@@ -50,7 +50,8 @@ class TeamTrace:
     """What one team did: its arrival (s, None: not at its goal), the time
     it spent waiting for a reservation (s), its ready announcements, its
     collisions with walls and obstacles, its physics steps outside the cell
-    it executed (t, cell), the teams it waited for (name -> s), its object
+    it executed (t, cell), the teams it waited for (name -> s) and where
+    each wait began (t, object x, y, the team in the way), its object
     poses every control step."""
 
     name: str
@@ -61,6 +62,7 @@ class TeamTrace:
     collisions: int = 0
     violations: list = field(default_factory=list)
     waited_for: dict = field(default_factory=dict)
+    wait_starts: list = field(default_factory=list)   # (t, x, y, team in the way)
     pose: list = field(default_factory=list)
 
 
@@ -93,6 +95,7 @@ class _Team:
     agents: list
     pending: list = field(default_factory=list)   # (stamp, robot, cell) held back
     efforts: dict = field(default_factory=dict)   # robot -> its last command's efforts
+    waiting: bool = False                         # its last request was refused
     monitor: SafetyMonitor = field(default_factory=SafetyMonitor)
 
 
@@ -152,10 +155,9 @@ def _control(team: _Team, tt: TeamTrace, traffic: Traffic, t: float, period: flo
     if tt.goal_time is None:
         nxt = min(a.cell for a in team.agents) + 1 if traffic.reserved[name] >= 0 else 0
         if not traffic.holds(name, nxt) and nxt < len(team.plan.cells):
-            other = traffic.request(name)
-            if other is not None:
-                tt.waiting += period
-                tt.waited_for[other] = tt.waited_for.get(other, 0.0) + period
+            _wait(team, tt, traffic.request(name), t, period)
+        else:
+            team.waiting = False
     _deliver(team, traffic)
     if traffic.reserved[name] < 0:
         return                                  # not started: its drives brake
@@ -183,6 +185,20 @@ def _check_cell(team: _Team, tt: TeamTrace, m) -> None:
     joints = tuple(tuple(m.z[k][3:]) for k in range(team.scenario.n_robots))
     if not team.plan.cells[c].contains(*m.pose, joints):
         tt.violations.append((m.t, c))
+
+
+def _wait(team: _Team, tt: TeamTrace, other: str | None, t: float, period: float) -> None:
+    """Record a refused request (``other``: the team in the way, None:
+    granted): the time waited, for whom, and where each wait began."""
+    if other is None:
+        team.waiting = False
+        return
+    if not team.waiting:
+        x, y, _ = team.sim.object_state().pose
+        tt.wait_starts.append((t, float(x), float(y), other))
+    team.waiting = True
+    tt.waiting += period
+    tt.waited_for[other] = tt.waited_for.get(other, 0.0) + period
 
 
 def _deliver(team: _Team, traffic: Traffic) -> None:

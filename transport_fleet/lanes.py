@@ -24,9 +24,10 @@ from dataclasses import replace
 
 import numpy as np
 import shapely
+import shapely.ops
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
-from shapely.geometry import LineString, MultiPolygon
+from shapely.geometry import LineString, MultiPolygon, Point
 from shapely.ops import substring
 
 from transport_common.plan import CellPlan, PlanCell, largest_polygon, transition_way
@@ -35,6 +36,7 @@ from transport_common.way_room import leg_profile
 LANE_LENGTH = 2.0       # m of the way a lane holds at most
 LANE_HALF_WIDTH = 0.5   # m each side of the way
 LANE_OVERLAP = 0.5      # m by which consecutive lanes overlap along the way
+WAY_CLEARANCES = (0.4, 0.2, 0.1, 0.0)   # m from the region's edge a way round keeps, tried in turn
 
 
 def lanes_of(cell: PlanCell, a, b) -> list[PlanCell]:
@@ -44,7 +46,7 @@ def lanes_of(cell: PlanCell, a, b) -> list[PlanCell]:
     region = largest_polygon(cell.region)
     a2, b2 = np.asarray(a[:2], float), np.asarray(b[:2], float)
     _, _, room = leg_profile(region, a2, b2)
-    way = LineString([a2, b2]) if room[1:-1].min(initial=1.0) > 0.0 else way_round(region, a2, b2)
+    way = LineString([a2, b2]) if room[1:-1].min(initial=1.0) > 0.0 else _way_clear(region, a2, b2)
     if way is None or way.length <= LANE_LENGTH:
         return [cell]
     pieces = int(np.ceil(way.length / LANE_LENGTH))
@@ -64,6 +66,26 @@ def lanes_of(cell: PlanCell, a, b) -> list[PlanCell]:
             return [cell]
         out.append(replace(cell, region=MultiPolygon([shapely.normalize(piece)])))
     return out
+
+
+def _way_clear(region, a: np.ndarray, b: np.ndarray) -> LineString | None:
+    """The way round kept WAY_CLEARANCE (or as much of it as joins the ends)
+    from the region's edge, so that no lane pinches at a corner the bare
+    shortest way grazes (the governor's speed falls with the room there):
+    the shortest way in the region eroded, from each end straight to it."""
+    for clearance in WAY_CLEARANCES:
+        eroded = region.buffer(-clearance) if clearance > 0.0 else region
+        for piece in getattr(eroded, 'geoms', [eroded]):
+            if piece.is_empty or piece.geom_type != 'Polygon':
+                continue
+            ea, eb = (np.asarray(shapely.ops.nearest_points(piece, Point(p))[0].coords[0])
+                      for p in (a, b))
+            if not (region.covers(LineString([a, ea])) and region.covers(LineString([eb, b]))):
+                continue
+            middle = way_round(piece, ea, eb)
+            if middle is not None:
+                return LineString([a, *middle.coords, b])
+    return None
 
 
 def way_round(region, a: np.ndarray, b: np.ndarray) -> LineString | None:

@@ -48,7 +48,7 @@ NEAR = 0.25          # m: the start's cell reaches this far beyond its way out, 
 
 @dataclass(frozen=True)
 class WayOut:
-    """The start's own cell and where the rest of the plan begins.
+    """A start's (or goal's) own cell and where the rest of the plan begins (or ends).
 
     ``end``: 'start' or 'goal'; ``clearance``: its (m); ``margin``: what its
     cell keeps (m); ``exit``: the object pose the rest is planned from (a

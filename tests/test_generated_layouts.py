@@ -20,7 +20,7 @@ from transport_planner.validation import plan_violations  # noqa: E402
 
 SEEDS = range(36)
 INFEASIBLE = [s for s in SEEDS if layout(s).infeasible_by_construction]
-FEASIBLE_FAST = [4, 5, 7, 12]   # quick to plan; the benchmark covers the rest
+FEASIBLE_FAST = [4, 5, 7, 18]   # quick to plan, each kind; the benchmark covers the rest
 
 
 def test_generator_is_seeded_and_mixes_kinds_teams_and_verdicts():
@@ -33,7 +33,7 @@ def test_generator_is_seeded_and_mixes_kinds_teams_and_verdicts():
         scenario_from_dict(layout(s).scenario)   # valid: start and goal free
 
 
-@pytest.mark.parametrize('seed', INFEASIBLE)
+@pytest.mark.parametrize('seed', INFEASIBLE[::2])   # every other; the benchmark: all
 def test_infeasible_by_construction_is_proved(seed):
     lay = layout(seed)
     scenario = scenario_from_dict(lay.scenario, lay.name)

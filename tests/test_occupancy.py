@@ -194,7 +194,8 @@ def test_a_map_end_to_end(tmp_path):
     assert r.returncode == 0, r.stderr
     assert '3 obstacles' in r.stdout, r.stdout
     out = tmp_path / 'run'
-    r = _run('transport_system.run', str(scenario), '--out', str(out), '--quiet')
+    r = _run('transport_system.run', str(scenario), '--out', str(out), '--quiet',
+             '--no-video')
     assert r.returncode == 0, r.stderr
     metrics = json.loads((out / 'metrics.json').read_text())
     assert metrics['reached_goal'] and metrics['collisions'] == 0

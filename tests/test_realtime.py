@@ -38,6 +38,7 @@ def _run(tmp_path: Path, freeze: str | None = None) -> dict:
         runner = subprocess.Popen(
             [sys.executable, '-m', 'transport_system.run', str(SCENARIO), '--out', str(out),
              '--mode', 'realtime', '--time-limit', '60', '--domain-id', str(did), '--quiet',
+             '--no-video',
              *TWO_CELLS_FLAGS],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
             env=dict(os.environ, PYTHONUNBUFFERED='1'))

@@ -31,9 +31,11 @@ METRIC_FIELDS = {'reached_goal': bool, 'position_error': float, 'orientation_err
 PLOTS = ('path.png', 'object.png', 'joints.png', 'forces.png')
 
 
-def _run(out, scenario=SCENARIO, *extra, timeout=600):
+def _run(out, scenario=SCENARIO, *extra, timeout=600, video=False):
+    """``./transport run``; without ``video``, with ``--no-video`` (only the
+    first run's video is looked at: rendering one takes as long as the run)."""
     cmd = [sys.executable, '-m', 'transport_system.run', str(scenario), '--out', str(out),
-           *extra]
+           *extra, *(() if video else ('--no-video',))]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
                           env=dict(os.environ, PYTHONUNBUFFERED='1'))
 
@@ -52,7 +54,7 @@ def _measured(metrics: dict) -> dict:
 @pytest.fixture(scope='module')
 def first_run(tmp_path_factory):
     out = tmp_path_factory.mktemp('run') / 'a'
-    proc = _run(out, SCENARIO, *TWO_CELLS_FLAGS)
+    proc = _run(out, SCENARIO, *TWO_CELLS_FLAGS, video=True)
     return out, proc
 
 
@@ -156,20 +158,13 @@ def test_the_recording_is_read_as_the_messages_decoded_in_log_order(first_run):
         r.stamp for r in rec.ready)
 
 
-def test_run_repeats_exactly_in_lockstep(first_run, tmp_path):
-    out, _ = first_run
-    again = _run(tmp_path / 'b', SCENARIO, *TWO_CELLS_FLAGS)
-    assert again.returncode == 0, again.stderr[-3000:]
-    a = json.loads((out / 'metrics.json').read_text())
-    b = json.loads((tmp_path / 'b' / 'metrics.json').read_text())
-    assert _deterministic(a) == _deterministic(b)
-
-
 @pytest.mark.parametrize('order', [
     ('planner', 'wait_plan', 'sim', 'robot_0', 'robot_1'),   # robots join after the plan
     ('robot_1', 'robot_0', 'sim', 'planner'),                # the planner last
 ], ids=['robots-after-plan', 'planner-last'])
 def test_any_start_order_gives_the_same_run(first_run, ros_domain, tmp_path, order):
+    """Lock-step runs repeat exactly: the same nodes started in another
+    order measure exactly what the first run measured."""
     out, _ = first_run
     expected = json.loads((out / 'metrics.json').read_text())
     system = System(ros_domain, tmp_path, SCENARIO, planner_parameters=TWO_CELLS)
@@ -321,20 +316,28 @@ def _aligned_pillar(tmp_path):
 
 def test_a_pillar_exactly_between_start_and_goal_is_passed_over_dds(tmp_path):
     """The route around the puncture (docs/method.md, "Holes"): the whole
-    system goes round the pillar instead of stalling in front of it."""
+    system goes round the pillar instead of stalling in front of it.
+
+    With a stall timeout of 1 s: simulated time stands still until the
+    robots have prepared the plan (a large floor: tens of CPU seconds each);
+    a timeout of 1 s once ended a run "stuck at None s" before the
+    simulation began, and it is ten times longer until simulated time first
+    moves."""
     out = tmp_path / 'run'
-    proc = _run(out, _aligned_pillar(tmp_path), '--no-progress-time', '10')
+    proc = _run(out, _aligned_pillar(tmp_path), '--no-progress-time', '10',
+                '--stall-timeout', '1')
     assert proc.returncode == 0, proc.stderr
     metrics = json.loads((out / 'metrics.json').read_text())
     assert metrics['outcome'] == 'goal' and metrics['reached_goal']
     assert metrics['collisions'] == 0 and metrics['invariance_violations'] == 0
     assert metrics['sim_time'] < 30.0
+    assert not (out / 'run.mp4').exists() and (out / 'path.png').exists()   # --no-video
 
 
 def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
     """A governor slowed to 1 mm/s makes no 1 cm of progress in 5 s."""
     out = tmp_path / 'run'
-    proc = _run(out, _aligned_pillar(tmp_path), '--no-progress-time', '5',
+    proc = _run(out, SCENARIO, *TWO_CELLS_FLAGS, '--no-progress-time', '5',
                 '--robot-param', 'governor_max_speed=0.001')
     assert proc.returncode == 1, proc.stderr
     metrics = json.loads((out / 'metrics.json').read_text())
@@ -347,17 +350,6 @@ def test_a_run_without_progress_ends_stalled_and_says_where(tmp_path):
     assert metrics['sim_time'] < 30.0          # well before the 120 s limit
     assert metrics['collisions'] == 0 and metrics['invariance_violations'] == 0
     assert 'stalled: no progress' in proc.stderr
-
-
-def test_the_stall_timeout_waits_longer_while_the_robots_prepare(tmp_path):
-    """Simulated time stands still until the robots have prepared the plan
-    (a large floor: tens of CPU seconds each): a stall timeout of 1 s ended
-    this run "stuck at None s" before the simulation began; the timeout is
-    ten times longer until simulated time first moves."""
-    out = tmp_path / 'run'
-    proc = _run(out, SCENARIO, '--stall-timeout', '1')
-    assert proc.returncode == 0, proc.stderr
-    assert json.loads((out / 'metrics.json').read_text())['outcome'] == 'goal'
 
 
 def test_progress_watch_resets_on_transitions_and_on_coming_closer():

@@ -34,7 +34,7 @@ def _wait(condition, timeout: float, what: str) -> None:
 def _start_run(tmp_path, did: int, scenario=SCENARIO, extra=()) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, '-m', 'transport_system.run', str(scenario), '--out',
-         str(tmp_path / 'out'), '--domain-id', str(did), '--quiet', *extra],
+         str(tmp_path / 'out'), '--domain-id', str(did), '--quiet', '--no-video', *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env=dict(os.environ, PYTHONUNBUFFERED='1'))
 

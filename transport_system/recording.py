@@ -7,21 +7,20 @@ waiting lock-step simulator re-publishes a state; the first copy counts).
 from __future__ import annotations
 
 import math
-import struct
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Callable
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import WrenchStamped
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Header
 
 from transport_common.authentication import Authenticator, Verdict
+from transport_common.kinematics import quaternion_xyzw_to_yaw
 from transport_common.ros.authenticated import check
 from transport_common.ros.interfaces import (
     EFFORT_COMMAND,
@@ -39,6 +38,7 @@ from transport_common.ros.interfaces import (
 from transport_common.ros.recorder import datatype
 from transport_msgs.msg import CellPlan as CellPlanMsg
 from transport_msgs.msg import Ready, SafetyStatus
+from transport_system import cdr_rows
 
 
 class RecordingError(ValueError):
@@ -94,42 +94,71 @@ def _odom_row(msg: Odometry) -> tuple[float, ...]:
     return tuple(np.concatenate(odometry_pose_twist(msg)))
 
 
-class _HeaderStamp:
-    """Only the header stamp of a serialised message that begins with a
-    std_msgs/Header (CDR: 4 bytes of encapsulation, then the stamp's int32
-    sec and uint32 nanosec), read without decoding the rest: the effort
-    commands are a third of a recording and only their stamps are kept.
-    Read only from a channel whose schema is ``DATATYPE`` (``_messages``)."""
+def _fast_odom_row(data: bytes) -> tuple[int, tuple[float, ...]] | None:
+    """(stamp ns, (x, y, yaw, vx, vy, wz)) read without decoding (cdr_rows)."""
+    row = cdr_rows.odometry_row(data)
+    if row is None:
+        return None
+    stamp, (x, y, _, qx, qy, qz, qw, vx, vy, _, _, _, wz) = row
+    return stamp, (x, y, quaternion_xyzw_to_yaw(qx, qy, qz, qw), vx, vy, wz)
 
-    DATATYPE = datatype(JointState)
 
-    def __init__(self, data: bytes):
-        if len(data) < 12 or data[1] != 1:   # not little-endian CDR: decode it all
-            self.header = deserialize_message(data, JointState).header
-            return
-        sec, nanosec = struct.unpack_from('<iI', data, 4)
-        self.header = Header(stamp=Time(sec=sec, nanosec=nanosec))
+def _stamp_only(data: bytes) -> tuple[int, None] | None:
+    stamp = cdr_rows.header_stamp(data)
+    return None if stamp is None else (stamp, None)
+
+
+def _decoded_row(topic_kind: str, msg) -> tuple[int, object]:
+    """What the fast readers give, from a decoded message (their fallback)."""
+    stamp = stamp_ns(msg.header.stamp)
+    if topic_kind == OBJECT_ODOM:
+        return stamp, _odom_row(msg)
+    if topic_kind == JOINT_STATES:
+        return stamp, tuple(msg.position)
+    if topic_kind == GRASP_WRENCH:
+        w = msg.wrench
+        return stamp, (w.force.x, w.force.y, w.torque.z)
+    if topic_kind == SAFETY:
+        return stamp, (msg.collision_count, msg.max_grasp_violation)
+    return stamp, None   # an effort command: only its stamp is kept
+
+
+# The high-rate topics' fast readers (by the topic's own name): about six
+# thousand messages a simulated second, read without building messages.
+_FAST: dict[str, Callable[[bytes], tuple[int, Any] | None]] = {
+    OBJECT_ODOM: _fast_odom_row, JOINT_STATES: cdr_rows.joint_positions,
+    GRASP_WRENCH: cdr_rows.wrench_row, SAFETY: cdr_rows.safety_row, EFFORT_COMMAND: _stamp_only}
 
 
 def _messages(path: Path, types: dict):
-    """Every message on ``types``' topics, in the file's order (the order
-    written, chunk by chunk: not merged into log-time order, which took
-    half of the reading on a 20 s run's 137 000 messages; the caller orders
-    what needs it): (topic, MCAP message, ROS message). RecordingError
-    where the file is cut short (removed while written, a full disk) or
-    not MCAP, or where a topic's schema is not the type it is read as."""
+    """Every message on ``types``' topics (topic -> (ROS type, its own name
+    for _FAST)), in the file's order (the order written, chunk by chunk: not
+    merged into log-time order, which took half of the reading on a 20 s
+    run's 137 000 messages; the caller orders what needs it): (topic, MCAP
+    message, row) where a fast reader serves the topic (row: (stamp ns,
+    fields)), else (topic, MCAP message, ROS message). RecordingError where
+    the file is cut short (removed while written, a full disk) or not MCAP,
+    or where a topic's schema is not the type it is read as."""
     try:
         with open(path, 'rb') as stream:
             for schema, channel, message in make_reader(stream).iter_messages(
                     topics=list(types), log_time_order=False):
-                kind = types[channel.topic]
-                expected = kind.DATATYPE if kind is _HeaderStamp else datatype(kind)
-                if schema is not None and schema.name != expected:
+                kind, name = types[channel.topic]
+                if schema is not None and schema.name != datatype(kind):
                     raise RecordingError(f'{path}: topic {channel.topic} holds {schema.name}, '
-                                         f'not {expected}')
-                msg = _HeaderStamp(message.data) if kind is _HeaderStamp else \
-                    deserialize_message(message.data, kind)
-                yield channel.topic, message, msg
+                                         f'not {datatype(kind)}')
+                fast = _FAST.get(name)
+                if fast is None:
+                    yield channel.topic, message, deserialize_message(message.data, kind)
+                    continue
+                row: tuple[int, object] | None = fast(message.data)
+                if row is None:   # not what the reader expects: decode it all
+                    msg = deserialize_message(message.data, kind)
+                    if name == SAFETY:
+                        yield channel.topic, message, msg
+                        continue
+                    row = _decoded_row(name, msg)
+                yield channel.topic, message, row
     except (McapError, EOFError) as exc:
         raise RecordingError(f'{path}: unreadable recording ({type(exc).__name__}: {exc})'
                              ) from None
@@ -145,9 +174,10 @@ def read_recording(path: str | Path, n_robots: int,
         raise RecordingError(f'{path}: no recording (the simulator did not write it)')
     own = robot_topics(n_robots)
     own_types = {JOINT_STATES: JointState, GRASP_WRENCH: WrenchStamped,
-                 EFFORT_COMMAND: _HeaderStamp}
-    types = {OBJECT_ODOM: Odometry, SAFETY: SafetyStatus, READY: Ready, PLAN: CellPlanMsg,
-             **{topic: own_types[name] for topic, (_, name) in own.items()}}
+                 EFFORT_COMMAND: JointState}
+    types = {OBJECT_ODOM: (Odometry, OBJECT_ODOM), SAFETY: (SafetyStatus, SAFETY),
+             READY: (Ready, READY), PLAN: (CellPlanMsg, PLAN),
+             **{topic: (own_types[name], name) for topic, (_, name) in own.items()}}
     odom: dict[int, tuple] = {}
     safety: dict[int, tuple[int, float]] = {}
     joints: list[dict[int, tuple]] = [dict() for _ in range(n_robots)]
@@ -156,33 +186,34 @@ def read_recording(path: str | Path, n_robots: int,
     contacts: list[tuple[float, str, str]] = []
     plan_msgs: list[tuple[int, CellPlanMsg]] = []
     commands: list[list[tuple[float, float]]] = [[] for _ in range(n_robots)]
-    for topic, message, msg in _messages(path, types):
+    for topic, message, item in _messages(path, types):
         if topic == OBJECT_ODOM:
-            odom.setdefault(stamp_ns(msg.header.stamp), _odom_row(msg))
+            odom.setdefault(*item)
         elif topic == SAFETY:
-            ns = stamp_ns(msg.header.stamp)
-            if ns not in safety:
-                safety[ns] = (msg.collision_count, msg.max_grasp_violation)
-                contacts += [(ns * 1e-9, c.body1, c.body2) for c in msg.contacts]
+            if isinstance(item, SafetyStatus):    # it lists contacts: decoded
+                ns = stamp_ns(item.header.stamp)
+                if ns not in safety:
+                    contacts += [(ns * 1e-9, c.body1, c.body2) for c in item.contacts]
+                item = (ns, (item.collision_count, item.max_grasp_violation))
+            safety.setdefault(*item)
         elif topic in (READY, PLAN) and check(
-                msg, authenticator, 'the planner' if topic == PLAN else f'robot_{msg.robot_id}'
+                item, authenticator, 'the planner' if topic == PLAN else f'robot_{item.robot_id}'
         ) is not Verdict.AUTHENTIC:
             continue   # forged, unsigned or replayed: not the run's
         elif topic == READY:
-            ready.append(ReadyRecord(msg.robot_id, msg.cell_index, stamp_seconds(msg.stamp),
-                                     message.log_time * 1e-9, msg.plan_id))
+            ready.append(ReadyRecord(item.robot_id, item.cell_index, stamp_seconds(item.stamp),
+                                     message.log_time * 1e-9, item.plan_id))
         elif topic == PLAN:
-            plan_msgs.append((message.log_time, msg))
+            plan_msgs.append((message.log_time, item))
         else:
             k, name = own[topic]
-            ns = stamp_ns(msg.header.stamp)
+            ns, row = item
             if name == EFFORT_COMMAND:
                 commands[k].append((message.log_time * 1e-9, ns * 1e-9))
             elif name == JOINT_STATES:
-                joints[k].setdefault(ns, tuple(msg.position))
+                joints[k].setdefault(ns, row)
             else:
-                w = msg.wrench
-                wrench[k].setdefault(ns, (w.force.x, w.force.y, w.torque.z))
+                wrench[k].setdefault(ns, row)
     stamps = sorted(s for s in odom if s in safety and all(s in j and s in w for j, w in
                                                               zip(joints, wrench)))
     if not stamps:

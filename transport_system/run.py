@@ -367,6 +367,9 @@ def _parser(specs: dict) -> argparse.ArgumentParser:
     parser.add_argument('--domain-id', type=int,
                         help='ROS domain to run in (default: a free one, reserved)')
     parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
+    parser.add_argument('--no-video', action='store_true',
+                        help='write no run.mp4 (its rendering takes about as long as the '
+                             'simulated time; the plots and metrics are written as always)')
     return parser
 
 
@@ -648,7 +651,7 @@ def _run(args, scenario: Scenario, scenario_path: Path, out: Path,
         return exc.code
     wall = time.monotonic() - t0
     code = _report(scenario, plan, outcome, ready_messages, wall, args.mode, out,
-                   args.ready_delay, args.free_room, dropped)
+                   args.ready_delay, args.free_room, dropped, video=not args.no_video)
     if killed and code == EXIT_REACHED:
         _say('failed: ' + ', '.join(killed) + ' had to be killed at the end')
         return EXIT_FAILED
@@ -676,7 +679,7 @@ def salvage_recording(out: Path) -> None:
 
 def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_messages: int,
             wall: float, mode: str, out: Path, ready_delay: float, free_room: float,
-            dropped: int = 0) -> int:
+            dropped: int = 0, video: bool = True) -> int:
     from transport_system.metrics import compute_metrics, measured_span
     from transport_system.plots import draw_all
     from transport_system.recording import RecordingError, read_recording
@@ -701,10 +704,11 @@ def _report(scenario: Scenario, plan: CellPlan | None, outcome: Outcome, ready_m
                               dropped_messages=dropped)
     metrics.outcome, metrics.outcome_detail = outcome.kind, outcome.detail
     metrics.write(out / 'metrics.json')
-    _say('drawing the plots and the video')
+    _say('drawing the plots' + (' and the video' if video else ''))
     if plan.cells:
         draw_all(scenario, plan, rec, span.cell, span.stop, out)
-        _write_video(scenario, plan, rec, span, out)
+        if video:
+            _write_video(scenario, plan, rec, span, out)
     else:
         from transport_planner.figure import draw_plan
         draw_plan(scenario, plan, str(out / 'path.png'))

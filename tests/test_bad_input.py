@@ -42,7 +42,12 @@ def test_plan_and_run_refuse_it(tmp_path, capsys, case, mutate, field, words):
         assert not out.exists()
 
 
-@pytest.mark.parametrize('case,mutate,field,words', BAD_CASES, ids=[c[0] for c in BAD_CASES])
+# Every node validates with the one loader the CLIs use (transport_common.scenario),
+# which test_plan_and_run_refuse_it checks on every case; the nodes on every third.
+NODE_CASES = BAD_CASES[::3]
+
+
+@pytest.mark.parametrize('case,mutate,field,words', NODE_CASES, ids=[c[0] for c in NODE_CASES])
 def test_every_node_refuses_it(ros_domain, tmp_path, case, mutate, field, words):
     path = write(tmp_path, variant(mutate))
     procs = {exe: ros_domain.start([executable(exe), '--ros-args', '-p', f'scenario:={path}'],

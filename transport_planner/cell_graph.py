@@ -55,6 +55,13 @@ class CellGraph(Cover):
         self._point_cache: dict = {}
         self._heuristic_cache: dict = {}
         self._bounds_cache: dict = {}
+        # (leaf id, kind) -> its cells, and their regions' bounding boxes as an
+        # (n, 4) array: a leaf's cells never change once it is classified, and
+        # on a 200-shelf floor a slice has hundreds of them, so a cell's
+        # neighbours are found among the boxes that meet its own, vectorised
+        # (testing each pair by itself was 70 % of a floor's planning).
+        self._cells_cache: dict = {}
+        self._boxes_cache: dict = {}
         # Leaves whose ideal theta interval holds the goal orientation, and
         # their goal cells (a leaf's cells never change once classified).
         self._goal_theta = float(scenario.goal_object[2]) % TWO_PI
@@ -90,8 +97,32 @@ class CellGraph(Cover):
         return (leaf.under if cell[1] == UNDER else leaf.over)[cell[2]]
 
     def cells_of(self, leaf: Leaf, kind: CellKind) -> list[CellId]:
-        n = len(leaf.under if kind == UNDER else leaf.over)
-        return [CellId(leaf.id, kind, k) for k in range(n)]
+        key = (leaf.id, kind)
+        hit = self._cells_cache.get(key)
+        if hit is None or hit[0] is not leaf:
+            n = len(leaf.under if kind == UNDER else leaf.over)
+            hit = self._cells_cache[key] = (leaf, [CellId(leaf.id, kind, k) for k in range(n)])
+        return list(hit[1])
+
+    def _boxes_of(self, leaf: Leaf, kind: CellKind) -> np.ndarray:
+        """The bounding boxes (minx, miny, maxx, maxy) of the leaf's cells of
+        ``kind``, in their order, as an (n, 4) array."""
+        key = (leaf.id, kind)
+        hit = self._boxes_cache.get(key)
+        if hit is None or hit[0] is not leaf:
+            cells = self.cells_of(leaf, kind)
+            boxes = np.array([self.bounds(c) for c in cells], float).reshape(-1, 4)
+            hit = self._boxes_cache[key] = (leaf, boxes)
+        return hit[1]
+
+    def _meeting(self, cell: CellId, other: Leaf) -> list[CellId]:
+        """The cells of ``other`` (of ``cell``'s kind, in their order) whose
+        bounding boxes meet ``cell``'s: the only ones ``adjacent`` can accept."""
+        boxes = self._boxes_of(other, cell[1])
+        ax0, ay0, ax1, ay1 = self.bounds(cell)
+        meet = (boxes[:, 0] <= ax1) & (ax0 <= boxes[:, 2]) & \
+            (boxes[:, 1] <= ay1) & (ay0 <= boxes[:, 3])
+        return [CellId(other.id, cell[1], int(k)) for k in np.flatnonzero(meet)]
 
     def adjacent(self, a: CellId, b: CellId) -> bool:
         """Cell adjacency: slices adjacent and planar projections intersecting.
@@ -132,7 +163,7 @@ class CellGraph(Cover):
             for nid in sorted(leaf.neighbours):
                 other = self.leaves[nid]
                 step = 1.0 + cfg.depth_weight * other.depth
-                for c in self.cells_of(other, cell[1]):
+                for c in self._meeting(cell, other):
                     if self.adjacent(cell, c):
                         cx, cy = self.point(c)
                         hit.append((c, step + cfg.distance_weight * math.hypot(cx - x, cy - y)))
@@ -155,6 +186,9 @@ class CellGraph(Cover):
                 self._bounds_cache.pop(c, None)
         for key in self._adjacent_keys.pop(leaf.id, ()):
             self._adjacent_cache.pop(key, None)
+        for kind in (UNDER, OVER):
+            self._cells_cache.pop((leaf.id, kind), None)
+            self._boxes_cache.pop((leaf.id, kind), None)
 
     def point(self, cell: CellId) -> tuple[float, float]:
         """A point inside the cell's region (for distances in the search)."""

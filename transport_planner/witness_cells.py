@@ -325,9 +325,7 @@ class WitnessSchedule:
     each later attempt comes once the decomposition has made
     ``1 / iterations_per_slice`` slices per iteration granted to the earlier
     ones, a slice of a floor with n > ``obstacles_per_slice`` obstacles
-    counting as n / obstacles_per_slice slices, an iteration of a team of
-    m > ``robots_per_iteration`` robots as m / robots_per_iteration
-    iterations. A slice's classification
+    counting as n / obstacles_per_slice slices. A slice's classification
     costs about as much as 10 iterations, so the witness gets about two
     thirds of the work, the decomposition the rest; a proof pays the first
     attempt (docs/method.md, "Interleaving")."""
@@ -335,7 +333,6 @@ class WitnessSchedule:
     first_iterations: int = 1000
     iterations_per_slice: float = 20.0
     obstacles_per_slice: float = 40.0   # beyond this many obstacles a slice counts as more work
-    robots_per_iteration: float = 2.0   # beyond this many robots an iteration counts as more work
     max_attempts: int = 8
     clearances: tuple[float, ...] = (0.05, 0.05, 0.015, 0.03, 0.008)   # attempt k: [k % 5]
     goal_samples: int = 6   # random goal joint vectors tried besides the start's and the middle
@@ -380,12 +377,6 @@ class WitnessSearch:
         # schedule.obstacles_per_slice obstacles (the whole 200-shelf MovingAI
         # floor: 5; a slice there took 0.6 s against 15 ms on the warehouse).
         self.slice_work = max(1.0, len(s.workspace.obstacles) / schedule.obstacles_per_slice)
-        # An iteration's work in units of a two-robot team's (what the schedule
-        # was measured with): a poll took 4.2 ms for four robots against 2.1 ms
-        # for two (generated warehouses), a slice about the same for both, so
-        # without it a four-robot team's proofs paid three failed attempts
-        # (30 s) for a decomposition of 2 s.
-        self.iteration_work = max(1.0, s.n_robots / schedule.robots_per_iteration)
         self.last: CertifiedPath | None = None
         self._prefix: tuple[PlanCell, ...] = ()   # cells certified by earlier attempts
         self._resume: np.ndarray | None = None    # the configuration they end at
@@ -395,11 +386,9 @@ class WitnessSearch:
         ``slices_made`` slices so far: once it has had as much work as the
         witness has had (so the witness goes first, and each then catches up
         with the other). A slice's work grows with the obstacles (its regions
-        cost a convex sum per obstacle and part), an iteration's hardly; an
-        iteration's grows with the robots (each checked state places every
-        robot's chain), a slice's hardly."""
+        cost a convex sum per obstacle and part), an iteration's hardly."""
         return slices_made * self.slice_work * self.schedule.iterations_per_slice \
-            >= self.iterations * self.iteration_work
+            >= self.iterations
 
     def attempt(self, out_of_time: Callable[[], bool] = lambda: False
                 ) -> tuple[PlanCell, ...] | None:

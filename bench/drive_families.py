@@ -1,7 +1,8 @@
 """Benchmark: every plan of the planner benchmark's families, driven.
 
     ./transport env -- python bench/drive_families.py [--held-out] [--families rooms hairpin ...]
-        [--time-limit 300]
+        [--time-limit 300] [--skip LOG ...]
+    ./transport env -- python bench/drive_families.py --merge LOG ...   # the table again
 
 A plan is not done until it is driven. Each layout of bench/families.py that
 has a path (the ``gaps`` family and every layout infeasible by construction
@@ -37,14 +38,23 @@ def main() -> int:
     parser.add_argument('--held-out', action='store_true',
                         help="the families' held-out seeds (nothing was tuned on them)")
     parser.add_argument('--time-limit', type=float, default=300.0, help='s simulated a layout')
+    parser.add_argument('--merge', nargs='+', metavar='LOG',
+                        help="no runs: the table of earlier runs' JSON lines")
+    parser.add_argument('--skip', nargs='+', metavar='LOG', default=[],
+                        help="leave out the layouts these earlier runs' JSON lines measured "
+                             '(to finish a run that was stopped)')
     args = parser.parse_args()
     from aisles import MIN_SPEED, closed_loop_scenario, failures, print_table
     from families import layouts
 
     from transport_common.scenario import scenario_from_dict
+    if args.merge:
+        rows = _rows(args.merge)
+        return 0 if print_table(rows) == len(rows) else 1
+    done = {r['name'] for r in _rows(args.skip)}
     rows = []
     for lay in layouts(args.families, args.held_out):
-        if lay.infeasible_by_construction:
+        if lay.infeasible_by_construction or lay.name in done:
             continue
         r = closed_loop_scenario(scenario_from_dict(lay.scenario), {}, args.time_limit)
         r['name'], r['family'] = lay.name, lay.kind
@@ -57,6 +67,12 @@ def main() -> int:
         met = sum(not r['failed'] for r in mine)
         print(f'  {family}: {met} of {len(mine)}')
     return 0 if good == len(rows) else 1
+
+
+def _rows(logs: list[str]) -> list[dict]:
+    """The JSON lines of earlier runs (other lines skipped)."""
+    return [json.loads(line) for log in logs for line in Path(log).read_text().splitlines()
+            if line.startswith('{')]
 
 
 if __name__ == '__main__':

@@ -59,7 +59,7 @@ class CellGraph(Cover):
         # (n, 4) array: a leaf's cells never change once it is classified, and
         # on a 200-shelf floor a slice has hundreds of them, so a cell's
         # neighbours are found among the boxes that meet its own, vectorised
-        # (testing each pair by itself was 70 % of a floor's planning).
+        # (testing each pair by itself took 938 of a limited floor run's 1338 s).
         self._cells_cache: dict = {}
         self._boxes_cache: dict = {}
         # Leaves whose ideal theta interval holds the goal orientation, and

@@ -20,7 +20,7 @@ from transport_planner.validation import plan_violations  # noqa: E402
 
 SEEDS = range(36)
 INFEASIBLE = [s for s in SEEDS if layout(s).infeasible_by_construction]
-FEASIBLE_FAST = [4, 5, 7, 8]   # quick to plan, each kind; the benchmark covers the rest
+FEASIBLE_FAST = [4, 5, 7, 8]   # quick grids and L-halls; the benchmark covers the rest
 
 
 def test_generator_is_seeded_and_mixes_kinds_teams_and_verdicts():

@@ -69,3 +69,20 @@ def test_what_the_readers_do_not_expect_is_left_to_decoding():
     data[1] = 0   # big-endian CDR
     assert _fast_odom_row(bytes(data)) is None
     assert cdr_rows.joint_positions(serialize_message(Odometry())[:20]) is None   # cut short
+
+
+def test_the_decoded_fallback_gives_the_same_rows():
+    """A message the fast readers leave is decoded in full (recording._decoded_row):
+    the rows are the same either way."""
+    from transport_common.ros.interfaces import GRASP_WRENCH, JOINT_STATES, OBJECT_ODOM
+    from transport_system.recording import _decoded_row
+    odom = odometry_message([1.0, -2.0, 0.3], [0.1, 0.2, -0.4], stamp_from_seconds(4.2), 'world')
+    joints = JointState(name=['a', 'b'], position=[0.1, -0.2], velocity=[0.0, 0.0])
+    joints.header.stamp = stamp_from_seconds(4.2)
+    wrench = WrenchStamped()
+    wrench.header.stamp = stamp_from_seconds(4.2)
+    wrench.wrench.force.x, wrench.wrench.torque.z = 3.0, -1.5
+    for name, msg, fast in [(OBJECT_ODOM, odom, _fast_odom_row),
+                            (JOINT_STATES, joints, cdr_rows.joint_positions),
+                            (GRASP_WRENCH, wrench, cdr_rows.wrench_row)]:
+        assert _decoded_row(name, msg) == fast(serialize_message(msg)), name

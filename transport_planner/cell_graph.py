@@ -99,21 +99,21 @@ class CellGraph(Cover):
     def cells_of(self, leaf: Leaf, kind: CellKind) -> list[CellId]:
         key = (leaf.id, kind)
         hit = self._cells_cache.get(key)
-        if hit is None or hit[0] is not leaf:
+        if hit is None:
             n = len(leaf.under if kind == UNDER else leaf.over)
-            hit = self._cells_cache[key] = (leaf, [CellId(leaf.id, kind, k) for k in range(n)])
-        return list(hit[1])
+            hit = self._cells_cache[key] = [CellId(leaf.id, kind, k) for k in range(n)]
+        return list(hit)
 
     def _boxes_of(self, leaf: Leaf, kind: CellKind) -> np.ndarray:
         """The bounding boxes (minx, miny, maxx, maxy) of the leaf's cells of
         ``kind``, in their order, as an (n, 4) array."""
         key = (leaf.id, kind)
         hit = self._boxes_cache.get(key)
-        if hit is None or hit[0] is not leaf:
+        if hit is None:
             cells = self.cells_of(leaf, kind)
-            boxes = np.array([self.bounds(c) for c in cells], float).reshape(-1, 4)
-            hit = self._boxes_cache[key] = (leaf, boxes)
-        return hit[1]
+            hit = self._boxes_cache[key] = \
+                np.array([self.bounds(c) for c in cells], float).reshape(-1, 4)
+        return hit
 
     def _meeting(self, cell: CellId, other: Leaf) -> list[CellId]:
         """The cells of ``other`` (of ``cell``'s kind, in their order) whose

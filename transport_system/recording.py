@@ -118,8 +118,6 @@ def _decoded_row(topic_kind: str, msg) -> tuple[int, object]:
     if topic_kind == GRASP_WRENCH:
         w = msg.wrench
         return stamp, (w.force.x, w.force.y, w.torque.z)
-    if topic_kind == SAFETY:
-        return stamp, (msg.collision_count, msg.max_grasp_violation)
     return stamp, None   # an effort command: only its stamp is kept
 
 
